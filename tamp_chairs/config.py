@@ -1,0 +1,297 @@
+"""Strict YAML reading: every value keeps its file, key path and line for error messages.
+
+:func:`read_yaml` parses a file into a :class:`YNode` tree; accessors check types and ranges and
+raise the caller's error class (``DomainError``, ``ConfigError``) naming the file, the key path
+and the line.  :func:`options_from_node` builds a frozen options dataclass from a mapping and
+rejects unknown keys.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import types
+import typing
+from collections.abc import Iterator, Mapping
+from pathlib import Path
+from typing import Any, TypeVar
+
+import yaml
+
+from tamp_chairs.errors import ConfigError, InputError
+
+__all__ = ["YNode", "options_from_mapping", "options_from_node", "read_yaml"]
+
+T = TypeVar("T")
+
+
+def _key_join(path: str, key: str | int) -> str:
+    if isinstance(key, int):
+        return f"{path}[{key}]"
+    return f"{path}.{key}" if path else key
+
+
+class YNode:
+    """One value of a YAML document with where it came from.
+
+    Attributes:
+        node: the underlying ``yaml.Node``.
+        path: the key path from the top (``tables[2].pose``), empty at the top.
+        file: the file name used in error messages.
+        error: the exception class raised on bad values.
+    """
+
+    def __init__(
+        self, node: yaml.Node, path: str, file: str, error: type[InputError] = ConfigError
+    ) -> None:
+        self.node = node
+        self.path = path
+        self.file = file
+        self.error = error
+        self._used: set[str] = set()
+
+    @property
+    def line(self) -> int:
+        """1-based line of the value in its file."""
+        return int(self.node.start_mark.line) + 1
+
+    def fail(self, message: str) -> InputError:
+        """An error (to ``raise``) about this value."""
+        return self.error(message, file=self.file, key=self.path or None, line=self.line)
+
+    # -- structure -----------------------------------------------------------------------------
+    def is_mapping(self) -> bool:
+        """Whether the value is a YAML mapping."""
+        return isinstance(self.node, yaml.MappingNode)
+
+    def is_sequence(self) -> bool:
+        """Whether the value is a YAML sequence."""
+        return isinstance(self.node, yaml.SequenceNode)
+
+    def _pairs(self) -> list[tuple[str, YNode]]:
+        if not self.is_mapping():
+            raise self.fail(f"expected a mapping, got {self._kind()}")
+        out: list[tuple[str, YNode]] = []
+        seen: set[str] = set()
+        for knode, vnode in self.node.value:
+            if not isinstance(knode, yaml.ScalarNode):
+                raise YNode(knode, self.path, self.file, self.error).fail("keys must be strings")
+            key = str(knode.value)
+            if key in seen:
+                raise YNode(knode, _key_join(self.path, key), self.file, self.error).fail(
+                    "duplicate key"
+                )
+            seen.add(key)
+            out.append((key, YNode(vnode, _key_join(self.path, key), self.file, self.error)))
+        return out
+
+    def keys(self) -> list[str]:
+        """Keys of a mapping, in file order."""
+        return [k for k, _ in self._pairs()]
+
+    def items(self) -> Iterator[tuple[str, YNode]]:
+        """``(key, value)`` pairs of a mapping (marks every key used)."""
+        for key, value in self._pairs():
+            self._used.add(key)
+            yield key, value
+
+    def has(self, key: str) -> bool:
+        """Whether a mapping has ``key``."""
+        return key in self.keys()
+
+    def get(self, key: str) -> YNode | None:
+        """The value under ``key`` of a mapping, or ``None``; marks the key used."""
+        self._used.add(key)
+        for k, v in self._pairs():
+            if k == key:
+                return v
+        return None
+
+    def req(self, key: str) -> YNode:
+        """The value under ``key``; a missing key is an error."""
+        value = self.get(key)
+        if value is None:
+            raise self.fail(f"missing required key {key!r}")
+        return value
+
+    def check_keys(self, allowed: typing.Iterable[str] | None = None) -> None:
+        """Reject keys other than ``allowed`` (default: those read so far)."""
+        ok = set(self._used if allowed is None else allowed)
+        for key, value in self._pairs():
+            if key not in ok:
+                raise value.fail(f"unknown key; expected one of: {', '.join(sorted(ok))}")
+
+    def seq(self) -> list[YNode]:
+        """Items of a sequence."""
+        if not self.is_sequence():
+            raise self.fail(f"expected a list, got {self._kind()}")
+        return [
+            YNode(n, _key_join(self.path, i), self.file, self.error)
+            for i, n in enumerate(self.node.value)
+        ]
+
+    # -- scalars -------------------------------------------------------------------------------
+    def _kind(self) -> str:
+        if isinstance(self.node, yaml.MappingNode):
+            return "a mapping"
+        if isinstance(self.node, yaml.SequenceNode):
+            return "a list"
+        return f"{self.node.value!r}"
+
+    def value(self) -> Any:
+        """The plain Python value (for scalars, as YAML resolves it)."""
+        if not isinstance(self.node, yaml.ScalarNode):
+            raise self.fail(f"expected a single value, got {self._kind()}")
+        return yaml.SafeLoader("").construct_object(self.node)
+
+    def as_float(
+        self, *, minimum: float | None = None, positive: bool = False, maximum: float | None = None
+    ) -> float:
+        """A number (int or float), optionally at least ``minimum``, positive, at most
+        ``maximum``."""
+        v = self.value() if isinstance(self.node, yaml.ScalarNode) else None
+        if isinstance(v, bool) or not isinstance(v, int | float):
+            raise self.fail(f"expected a number, got {self._kind()}")
+        f = float(v)
+        if not math.isfinite(f):
+            raise self.fail(f"expected a finite number, got {f}")
+        if positive and not f > 0:
+            raise self.fail(f"must be positive, got {f:g}")
+        if minimum is not None and f < minimum:
+            raise self.fail(f"must be at least {minimum:g}, got {f:g}")
+        if maximum is not None and f > maximum:
+            raise self.fail(f"must be at most {maximum:g}, got {f:g}")
+        return f
+
+    def as_int(self, *, minimum: int | None = None) -> int:
+        """An integer, optionally at least ``minimum``."""
+        v = self.value() if isinstance(self.node, yaml.ScalarNode) else None
+        if isinstance(v, bool) or not isinstance(v, int):
+            raise self.fail(f"expected an integer, got {self._kind()}")
+        if minimum is not None and v < minimum:
+            raise self.fail(f"must be at least {minimum}, got {v}")
+        return v
+
+    def as_str(self, choices: typing.Collection[str] | None = None) -> str:
+        """A string, optionally one of ``choices``."""
+        v = self.value() if isinstance(self.node, yaml.ScalarNode) else None
+        if not isinstance(v, str) or v == "":
+            raise self.fail(f"expected a non-empty string, got {self._kind()}")
+        if choices is not None and v not in choices:
+            raise self.fail(f"must be one of {', '.join(sorted(choices))}; got {v!r}")
+        return v
+
+    def as_bool(self) -> bool:
+        """``true`` or ``false``."""
+        v = self.value() if isinstance(self.node, yaml.ScalarNode) else None
+        if not isinstance(v, bool):
+            raise self.fail(f"expected true or false, got {self._kind()}")
+        return v
+
+    def floats(self, n: int) -> list[float]:
+        """A list of exactly ``n`` numbers."""
+        items = self.seq()
+        if len(items) != n:
+            raise self.fail(f"expected a list of {n} numbers, got {len(items)} items")
+        return [i.as_float() for i in items]
+
+
+def read_yaml(path: str | Path, error: type[InputError] = ConfigError) -> YNode:
+    """Parse ``path`` into a :class:`YNode`; the top level must be a mapping.
+
+    Raises:
+        error: the file is missing or unreadable, not valid YAML, empty, or not a mapping.
+    """
+    file = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise error("file not found", file=file) from None
+    except IsADirectoryError:
+        raise error("is a directory, expected a YAML file", file=file) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise error(f"cannot read: {exc}", file=file) from None
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        line = None if mark is None else mark.line + 1
+        what = exc.problem or exc.context or "invalid YAML"
+        raise error(f"YAML syntax error: {what}", file=file, line=line) from None
+    except yaml.YAMLError as exc:
+        raise error(f"YAML error: {exc}", file=file) from None
+    if node is None:
+        raise error("file is empty, expected a mapping", file=file)
+    top = YNode(node, "", file, error)
+    if not top.is_mapping():
+        raise top.fail(f"top level must be a mapping, got {top._kind()}")
+    return top
+
+
+def _hint_kind(hint: Any) -> tuple[type, ...]:
+    origin = typing.get_origin(hint)
+    if origin in (typing.Union, types.UnionType):
+        out: tuple[type, ...] = ()
+        for a in typing.get_args(hint):
+            out += _hint_kind(a)
+        return out
+    if origin is not None:
+        return (origin,)
+    return (hint,) if isinstance(hint, type) else (object,)
+
+
+def options_from_node(cls: type[T], node: YNode | None) -> T:
+    """Build the frozen dataclass ``cls`` from a YAML mapping, strict about keys and types.
+
+    The dataclass validates ranges in its ``__post_init__``; a ``ValueError`` from it becomes an
+    error naming the file and key.
+    """
+    if node is None:
+        return cls()
+    if not dataclasses.is_dataclass(cls):
+        raise TypeError(f"{cls!r} is not a dataclass")
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
+    kwargs: dict[str, Any] = {}
+    for key, value in node.items():
+        if key not in fields:
+            raise value.fail(f"unknown option; expected one of: {', '.join(sorted(fields))}")
+        kinds = _hint_kind(hints[key])
+        if bool in kinds:
+            kwargs[key] = value.as_bool()
+        elif float in kinds:
+            kwargs[key] = value.as_float()
+        elif int in kinds:
+            kwargs[key] = value.as_int()
+        elif str in kinds:
+            kwargs[key] = value.as_str()
+        elif tuple in kinds or list in kinds:
+            kwargs[key] = tuple(v.value() for v in value.seq())
+        elif dict in kinds or Mapping in kinds:
+            kwargs[key] = {k: v.value() for k, v in value.items()}
+        else:
+            kwargs[key] = value.value()
+    try:
+        return cls(**kwargs)
+    except (ValueError, TypeError) as exc:
+        raise node.fail(str(exc)) from None
+
+
+def options_from_mapping(cls: type[T], data: Mapping[str, Any] | None, where: str = "") -> T:
+    """Build the frozen dataclass ``cls`` from a plain mapping (the Python API's equal of
+    :func:`options_from_node`), rejecting unknown keys."""
+    if data is None:
+        return cls()
+    if not dataclasses.is_dataclass(cls):
+        raise TypeError(f"{cls!r} is not a dataclass")
+    names = {f.name for f in dataclasses.fields(cls) if f.init}
+    for key in data:
+        if key not in names:
+            raise ConfigError(
+                f"unknown option {key!r}; expected one of: {', '.join(sorted(names))}",
+                key=where or None,
+            )
+    try:
+        return cls(**dict(data))
+    except (ValueError, TypeError) as exc:
+        raise ConfigError(str(exc), key=where or None) from None

@@ -1,0 +1,20 @@
+"""Plane geometry: SE(2) poses, boxes and bodies, obstacle elements, coal collision queries."""
+
+from tamp_chairs.geometry.collision import CollisionWorld, PathCollision, interpolate_path
+from tamp_chairs.geometry.elements import ObstacleElements, sample_contour
+from tamp_chairs.geometry.pose import Pose2, poses_to_array, wrap_angle
+from tamp_chairs.geometry.shapes import Body, Box2, Part
+
+__all__ = [
+    "Body",
+    "Box2",
+    "CollisionWorld",
+    "ObstacleElements",
+    "Part",
+    "PathCollision",
+    "Pose2",
+    "interpolate_path",
+    "poses_to_array",
+    "sample_contour",
+    "wrap_angle",
+]

@@ -1,0 +1,183 @@
+"""Collision and distance queries through coal.
+
+:class:`CollisionWorld` holds named obstacle bodies in a coal broadphase manager.  Moving bodies
+(the robot, the robot with its held chair) are queried at a pose or along a path; every box of a
+body is a 3D ``coal.Box`` with its own height range, so heights matter (a chair seat passes under
+a table top, a robot does not).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+import coal
+import numpy as np
+
+from tamp_chairs.geometry.pose import Pose2
+from tamp_chairs.geometry.shapes import Body, Part
+
+__all__ = ["CollisionWorld", "PathCollision", "interpolate_path"]
+
+
+def _transform(pose: Pose2, part: Part) -> coal.Transform3s:
+    p = pose @ part.box.pose
+    c, s = math.cos(p.yaw), math.sin(p.yaw)
+    rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return coal.Transform3s(rot, np.array([p.x, p.y, part.z_center]))
+
+
+def _objects(body: Body, pose: Pose2) -> list[coal.CollisionObject]:
+    objs = []
+    for part in body.parts:
+        shape = coal.Box(part.box.length, part.box.width, part.height)
+        obj = coal.CollisionObject(shape, _transform(pose, part))
+        obj.computeAABB()
+        objs.append(obj)
+    return objs
+
+
+@dataclass(frozen=True)
+class PathCollision:
+    """The first colliding sample of a path: the segment ``index`` (from pose ``index`` to
+    ``index + 1``), the colliding ``pose`` and the obstacles hit."""
+
+    index: int
+    pose: Pose2
+    obstacles: tuple[str, ...]
+
+
+def interpolate_path(poses: Sequence[Pose2], radius: float, resolution: float) -> list[Pose2]:
+    """Densify ``poses`` so that no point within ``radius`` [m] of the body origin moves more than
+    ``resolution`` [m] between consecutive samples (translation plus ``radius`` times rotation)."""
+    if not resolution > 0:
+        raise ValueError(f"resolution must be positive, got {resolution}")
+    out: list[Pose2] = list(poses[:1])
+    for a, b in zip(poses, poses[1:], strict=False):
+        travel = a.distance(b) + radius * a.yaw_error(b)
+        n = max(1, math.ceil(travel / resolution))
+        out.extend(a.interpolate(b, k / n) for k in range(1, n + 1))
+    return out
+
+
+class _Query:
+    """Reusable coal objects for one moving body (shapes built once, transforms updated)."""
+
+    def __init__(self, body: Body) -> None:
+        self.body = body
+        self.objects = _objects(body, Pose2())
+
+    def place(self, pose: Pose2) -> list[coal.CollisionObject]:
+        for part, obj in zip(self.body.parts, self.objects, strict=True):
+            obj.setTransform(_transform(pose, part))
+            obj.computeAABB()
+        return self.objects
+
+
+class CollisionWorld:
+    """Named obstacle bodies at poses, queried with coal.
+
+    Example:
+        >>> world = CollisionWorld()
+        >>> world.add("table", Body.box("table", 1.2, 0.7, 0.7), Pose2(2.0, 0.0, 0.0))
+        >>> world.in_collision(Body.box("robot", 0.7, 0.45, 1.3), Pose2(1.5, 0.0, 0.0))
+        True
+    """
+
+    def __init__(self) -> None:
+        self._manager = coal.DynamicAABBTreeCollisionManager()
+        self._objects: dict[str, list[coal.CollisionObject]] = {}
+        self._bodies: dict[str, tuple[Body, Pose2]] = {}
+        self._queries: dict[int, _Query] = {}
+        self.checks = 0  # number of pose queries answered, for statistics
+
+    # -- obstacles -----------------------------------------------------------------------------
+    def add(self, name: str, body: Body, pose: Pose2) -> None:
+        """Add obstacle ``name`` (replacing one of that name) at ``pose``."""
+        if name in self._objects:
+            self.remove(name)
+        objs = _objects(body, pose)
+        for obj in objs:
+            self._manager.registerObject(obj)
+        self._manager.setup()
+        self._objects[name] = objs
+        self._bodies[name] = (body, pose)
+
+    def remove(self, name: str) -> None:
+        """Remove obstacle ``name`` (no error if absent)."""
+        for obj in self._objects.pop(name, []):
+            self._manager.unregisterObject(obj)
+        self._bodies.pop(name, None)
+        self._manager.update()
+
+    def names(self) -> tuple[str, ...]:
+        """Names of the obstacles present."""
+        return tuple(self._objects)
+
+    def pose_of(self, name: str) -> Pose2:
+        """Current pose of obstacle ``name``."""
+        return self._bodies[name][1]
+
+    # -- queries -------------------------------------------------------------------------------
+    def _query(self, body: Body) -> _Query:
+        q = self._queries.get(id(body))
+        if q is None or q.body is not body:
+            q = _Query(body)
+            self._queries[id(body)] = q
+        return q
+
+    def in_collision(self, body: Body, pose: Pose2) -> bool:
+        """Whether ``body`` at ``pose`` penetrates or touches any obstacle."""
+        self.checks += 1
+        for obj in self._query(body).place(pose):
+            cb = coal.CollisionCallBackDefault()
+            self._manager.collide(obj, cb)
+            if cb.data.result.isCollision():
+                return True
+        return False
+
+    def collisions(self, body: Body, pose: Pose2) -> tuple[str, ...]:
+        """Names of the obstacles that ``body`` at ``pose`` collides with (sorted)."""
+        hit = set()
+        req = coal.CollisionRequest()
+        for obj in self._query(body).place(pose):
+            for name, others in self._objects.items():
+                if name in hit:
+                    continue
+                for other in others:
+                    res = coal.CollisionResult()
+                    if coal.collide(obj, other, req, res):
+                        hit.add(name)
+                        break
+        return tuple(sorted(hit))
+
+    def clearance(self, body: Body, pose: Pose2) -> float:
+        """Smallest distance [m] from ``body`` at ``pose`` to any obstacle (negative when it
+        penetrates; ``inf`` in an empty world)."""
+        best = math.inf
+        for obj in self._query(body).place(pose):
+            cb = coal.DistanceCallBackDefault()
+            self._manager.distance(obj, cb)
+            best = min(best, float(cb.data.result.min_distance))
+        return best
+
+    def first_collision(
+        self, body: Body, poses: Sequence[Pose2], resolution: float = 0.02
+    ) -> PathCollision | None:
+        """The first collision of ``body`` moving along ``poses``, checked at ``resolution`` [m]
+        (no point of the body moves further between two checks), or ``None`` if the path is
+        free."""
+        radius = body.radius
+        if poses and self.in_collision(body, poses[0]):
+            return PathCollision(0, poses[0], self.collisions(body, poses[0]))
+        for i, (a, b) in enumerate(zip(poses, poses[1:], strict=False)):
+            for p in interpolate_path([a, b], radius, resolution)[1:]:
+                if self.in_collision(body, p):
+                    return PathCollision(i, p, self.collisions(body, p))
+        return None
+
+    def bodies(self) -> Iterable[tuple[str, Body, Pose2]]:
+        """Every obstacle as ``(name, body, pose)``."""
+        for name, (body, pose) in self._bodies.items():
+            yield name, body, pose

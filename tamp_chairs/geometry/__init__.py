@@ -4,6 +4,7 @@ from tamp_chairs.geometry.collision import CollisionWorld, PathCollision, interp
 from tamp_chairs.geometry.elements import ObstacleElements, sample_contour
 from tamp_chairs.geometry.pose import Pose2, poses_to_array, wrap_angle
 from tamp_chairs.geometry.shapes import Body, Box2, Part
+from tamp_chairs.geometry.world import World
 
 __all__ = [
     "Body",
@@ -13,6 +14,7 @@ __all__ = [
     "Part",
     "PathCollision",
     "Pose2",
+    "World",
     "interpolate_path",
     "poses_to_array",
     "sample_contour",

@@ -1,0 +1,278 @@
+"""The room: furniture, tables with their slots, chairs, the chair-to-slot assignment."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+from tamp_chairs.geometry import Body, Box2, Part, Pose2
+
+__all__ = [
+    "Chair",
+    "ChairSpec",
+    "Domain",
+    "RobotSpec",
+    "Room",
+    "Slot",
+    "Table",
+    "TableSpec",
+]
+
+
+def _positive(owner: str, **values: float) -> None:
+    for name, v in values.items():
+        if not (math.isfinite(v) and v > 0):
+            raise ValueError(f"{owner}.{name} must be positive, got {v}")
+
+
+@dataclass(frozen=True)
+class ChairSpec:
+    """An office chair on casters, in its own frame: origin at the centre of its footprint on
+    the floor, x forward (the way the sitter faces), backrest at the rear.
+
+    Attributes:
+        width: along y [m]. depth: along x [m]. height: top of the backrest [m].
+        seat_height: top of the seat [m]. seat_thickness: [m].
+        backrest_thickness: depth of the backrest slab [m]. base_height: the five-star base
+        with its casters, from the floor [m].
+    """
+
+    width: float = 0.50
+    depth: float = 0.50
+    height: float = 0.90
+    seat_height: float = 0.47
+    seat_thickness: float = 0.08
+    backrest_thickness: float = 0.06
+    base_height: float = 0.12
+
+    def __post_init__(self) -> None:
+        _positive(
+            "chair",
+            width=self.width,
+            depth=self.depth,
+            height=self.height,
+            seat_height=self.seat_height,
+            seat_thickness=self.seat_thickness,
+            backrest_thickness=self.backrest_thickness,
+            base_height=self.base_height,
+        )
+        if not self.base_height < self.seat_height - self.seat_thickness:
+            raise ValueError("chair.base_height must be below the seat")
+        if not self.seat_height < self.height:
+            raise ValueError("chair.seat_height must be below chair.height")
+        if not self.backrest_thickness < self.depth:
+            raise ValueError("chair.backrest_thickness must be less than chair.depth")
+
+    def body(self, name: str = "chair") -> Body:
+        """The chair as boxes: five-star base, seat, backrest (chair frame)."""
+        seat_bottom = self.seat_height - self.seat_thickness
+        outline = Box2(Pose2(), self.depth, self.width)
+        back_x = -self.depth / 2 + self.backrest_thickness / 2
+        seat_len = self.depth - self.backrest_thickness
+        parts = (
+            Part(outline, 0.0, self.base_height),
+            Part(
+                Box2(Pose2(self.depth / 2 - seat_len / 2, 0.0, 0.0), seat_len, self.width),
+                seat_bottom,
+                self.seat_height,
+            ),
+            Part(
+                Box2(Pose2(back_x, 0.0, 0.0), self.backrest_thickness, self.width),
+                seat_bottom,
+                self.height,
+            ),
+        )
+        # the gas column between the base and the seat
+        column = Part(Box2(Pose2(), 0.08, 0.08), self.base_height, seat_bottom)
+        return Body(name, (*parts, column), outline)
+
+
+@dataclass(frozen=True)
+class TableSpec:
+    """A table: a top slab on four corner legs, in its own frame (origin at the centre of its
+    footprint, x along its ``depth``, y along its ``width``).
+
+    Attributes:
+        depth: along x [m]. width: along y [m]. height: top surface [m].
+        top_thickness: [m]. leg_size: square legs, side [m]. leg_inset: from the edges [m].
+    """
+
+    depth: float = 0.70
+    width: float = 1.20
+    height: float = 0.70
+    top_thickness: float = 0.03
+    leg_size: float = 0.05
+    leg_inset: float = 0.02
+
+    def __post_init__(self) -> None:
+        _positive(
+            "table",
+            depth=self.depth,
+            width=self.width,
+            height=self.height,
+            top_thickness=self.top_thickness,
+            leg_size=self.leg_size,
+        )
+        if self.leg_inset < 0 or 2 * (self.leg_inset + self.leg_size) > min(
+            self.depth, self.width
+        ):
+            raise ValueError("table legs do not fit under the top")
+        if not self.top_thickness < self.height:
+            raise ValueError("table.top_thickness must be less than table.height")
+
+    def body(self, name: str = "table") -> Body:
+        """The table as boxes: top slab and four legs (table frame)."""
+        outline = Box2(Pose2(), self.depth, self.width)
+        under = self.height - self.top_thickness
+        parts = [Part(outline, under, self.height)]
+        lx = self.depth / 2 - self.leg_inset - self.leg_size / 2
+        ly = self.width / 2 - self.leg_inset - self.leg_size / 2
+        for sx in (-1, 1):
+            for sy in (-1, 1):
+                leg = Box2(Pose2(sx * lx, sy * ly, 0.0), self.leg_size, self.leg_size)
+                parts.append(Part(leg, 0.0, under))
+        return Body(name, tuple(parts), outline)
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """The mobile base as the planners see it before a robot model is loaded.
+
+    Attributes:
+        start: the base pose at the start of the plan.
+        length, width: base footprint [m] (the Aero: 0.70 x 0.45). height: [m].
+    """
+
+    start: Pose2 = field(default_factory=Pose2)
+    length: float = 0.70
+    width: float = 0.45
+    height: float = 1.30
+
+    def __post_init__(self) -> None:
+        _positive("robot", length=self.length, width=self.width, height=self.height)
+
+    def body(self) -> Body:
+        """The base and body as one box (robot frame)."""
+        return Body.box("robot", self.length, self.width, self.height)
+
+
+@dataclass(frozen=True)
+class Room:
+    """A rectangular room ``[0, width] x [0, depth]`` [m] with walls of ``wall_thickness``
+    outside it, ``height`` tall."""
+
+    width: float
+    depth: float
+    wall_thickness: float = 0.10
+    height: float = 2.50
+
+    def __post_init__(self) -> None:
+        _positive(
+            "room",
+            width=self.width,
+            depth=self.depth,
+            wall_thickness=self.wall_thickness,
+            height=self.height,
+        )
+
+    def walls(self) -> list[tuple[str, Body, Pose2]]:
+        """The four walls as ``(name, body, pose)``, just outside the floor area."""
+        t, w, d = self.wall_thickness, self.width, self.depth
+        spec = [
+            ("wall_south", w + 2 * t, t, w / 2, -t / 2),
+            ("wall_north", w + 2 * t, t, w / 2, d + t / 2),
+            ("wall_west", t, d, -t / 2, d / 2),
+            ("wall_east", t, d, w + t / 2, d / 2),
+        ]
+        return [
+            (name, Body.box(name, lx, ly, self.height), Pose2(x, y, 0.0))
+            for name, lx, ly, x, y in spec
+        ]
+
+    def contains(self, box: Box2, margin: float = 0.0) -> bool:
+        """Whether ``box`` lies on the floor, at least ``margin`` [m] from every wall."""
+        c = box.corners()
+        return bool(
+            (c[:, 0] >= margin - 1e-9).all()
+            and (c[:, 0] <= self.width - margin + 1e-9).all()
+            and (c[:, 1] >= margin - 1e-9).all()
+            and (c[:, 1] <= self.depth - margin + 1e-9).all()
+        )
+
+
+@dataclass(frozen=True)
+class Slot:
+    """Where a chair belongs: ``pose`` is the chair pose when stowed (facing the table, seat
+    under the top); ``table`` the table id; ``side`` the table side (``front`` is the table's
+    +x side, ``back`` its -x side)."""
+
+    id: str
+    table: str
+    side: str
+    pose: Pose2
+
+
+@dataclass(frozen=True)
+class Table:
+    """A table ``id`` at ``pose`` (centre of its footprint) with its ``slots``."""
+
+    id: str
+    pose: Pose2
+    slots: tuple[Slot, ...]
+
+
+@dataclass(frozen=True)
+class Chair:
+    """A chair ``id`` and its start ``pose``."""
+
+    id: str
+    pose: Pose2
+
+
+@dataclass(frozen=True)
+class Domain:
+    """A whole problem: the room, the furniture, chairs and where each chair goes.
+
+    ``assignment`` maps chair id -> slot id; every chair is assigned, no slot twice.
+    ``source`` is the file the domain was read from (for messages), ``seed`` the seed used for
+    random chair placement.
+    """
+
+    name: str
+    room: Room
+    chair_spec: ChairSpec
+    table_spec: TableSpec
+    tables: tuple[Table, ...]
+    chairs: tuple[Chair, ...]
+    assignment: Mapping[str, str]
+    robot: RobotSpec = field(default_factory=RobotSpec)
+    slot_insertion: float = 0.25
+    seed: int = 0
+    source: str = "<code>"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "assignment", MappingProxyType(dict(self.assignment)))
+
+    @property
+    def slots(self) -> dict[str, Slot]:
+        """Every slot by id."""
+        return {s.id: s for t in self.tables for s in t.slots}
+
+    def chair(self, chair_id: str) -> Chair:
+        """The chair with id ``chair_id``."""
+        for c in self.chairs:
+            if c.id == chair_id:
+                return c
+        raise KeyError(chair_id)
+
+    def slot_of(self, chair_id: str) -> Slot:
+        """The slot assigned to chair ``chair_id``."""
+        return self.slots[self.assignment[chair_id]]
+
+    def with_chairs(self, chairs: tuple[Chair, ...]) -> Domain:
+        """The same domain with other chair start poses (same ids, same assignment)."""
+        from dataclasses import replace
+
+        return replace(self, chairs=chairs)

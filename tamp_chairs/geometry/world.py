@@ -1,0 +1,73 @@
+"""A planning world: named obstacle bodies with their poses, kept in sync for the coal queries
+and for the 2D obstacle elements of the local planner."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+from tamp_chairs.geometry.collision import CollisionWorld
+from tamp_chairs.geometry.elements import ObstacleElements
+from tamp_chairs.geometry.pose import Pose2
+from tamp_chairs.geometry.shapes import Body, Box2
+
+__all__ = ["World"]
+
+
+class World:
+    """Obstacles (name -> body at pose) inside the rectangle ``bounds`` = (x_min, y_min, x_max,
+    y_max) [m].
+
+    Args:
+        bounds: the free floor area [m].
+        element_spacing: distance between obstacle elements on each contour [m].
+    """
+
+    def __init__(self, bounds: tuple[float, float, float, float], element_spacing: float = 0.05):
+        if not element_spacing > 0:
+            raise ValueError(f"element_spacing must be positive, got {element_spacing}")
+        self.bounds = bounds
+        self.element_spacing = element_spacing
+        self.collision = CollisionWorld()
+        self._outlines: dict[str, Box2] = {}
+        self._elements: ObstacleElements | None = None
+
+    def add(self, name: str, body: Body, pose: Pose2) -> None:
+        """Add (or move) obstacle ``name``."""
+        self.collision.add(name, body, pose)
+        self._outlines[name] = body.placed_outline(pose)
+        self._elements = None
+
+    def remove(self, name: str) -> None:
+        """Remove obstacle ``name`` (for example a chair the robot picks up)."""
+        self.collision.remove(name)
+        self._outlines.pop(name, None)
+        self._elements = None
+
+    def names(self) -> tuple[str, ...]:
+        """Names of the obstacles present."""
+        return tuple(self._outlines)
+
+    def outline(self, name: str) -> Box2:
+        """The plan-view outline of obstacle ``name`` at its pose."""
+        return self._outlines[name]
+
+    def elements(self) -> ObstacleElements:
+        """Obstacle elements of every obstacle (cached until the world changes)."""
+        if self._elements is None:
+            self._elements = ObstacleElements.from_outlines(
+                list(self._outlines.items()), self.element_spacing
+            )
+        return self._elements
+
+    def bounds_contain(self, body: Body, pose: Pose2) -> bool:
+        """Whether the outline of ``body`` at ``pose`` lies within ``bounds``."""
+        c = body.placed_outline(pose).corners()
+        x0, y0, x1, y1 = self.bounds
+        return bool(
+            (c[:, 0] >= x0).all() and (c[:, 0] <= x1).all()
+            and (c[:, 1] >= y0).all() and (c[:, 1] <= y1).all()
+        )
+
+    def outlines(self) -> Iterable[tuple[str, Box2]]:
+        """``(name, outline)`` of every obstacle."""
+        return self._outlines.items()

@@ -1,0 +1,31 @@
+"""Base-motion planners behind one contract; built-ins register on import."""
+
+from tamp_chairs.planning.base import (
+    BasePlanner,
+    Budget,
+    HeldChair,
+    MotionProblem,
+    MotionResult,
+    MotionStats,
+    Status,
+)
+from tamp_chairs.planning.hybrid import HybridOptions, HybridPlanner
+from tamp_chairs.planning.ompl_planner import OMPL_PLANNERS, OmplOptions, OmplPlanner
+from tamp_chairs.planning.similarity import SimilarityOptions, SimilarityPlanner
+
+__all__ = [
+    "OMPL_PLANNERS",
+    "BasePlanner",
+    "Budget",
+    "HeldChair",
+    "HybridOptions",
+    "HybridPlanner",
+    "MotionProblem",
+    "MotionResult",
+    "MotionStats",
+    "OmplOptions",
+    "OmplPlanner",
+    "SimilarityOptions",
+    "SimilarityPlanner",
+    "Status",
+]

@@ -1,0 +1,177 @@
+"""The base-planner contract, OMPL's in miniature: a problem, a budget, a result with a status."""
+
+from __future__ import annotations
+
+import abc
+import enum
+import math
+import threading
+import time
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+from tamp_chairs.geometry import Body, Pose2, World
+
+__all__ = [
+    "BasePlanner",
+    "Budget",
+    "HeldChair",
+    "MotionProblem",
+    "MotionResult",
+    "MotionStats",
+    "Status",
+]
+
+
+class Status(enum.Enum):
+    """How a planner ended (OMPL's PlannerStatus, plus DEADLOCK for local methods)."""
+
+    EXACT = "exact"
+    APPROXIMATE = "approximate"
+    TIMEOUT = "timeout"
+    DEADLOCK = "deadlock"
+    INVALID_START = "invalid_start"
+    INVALID_GOAL = "invalid_goal"
+    INFEASIBLE = "infeasible"
+
+    @property
+    def solved(self) -> bool:
+        """Whether the status means the goal was reached."""
+        return self is Status.EXACT
+
+
+@dataclass(frozen=True)
+class HeldChair:
+    """A chair held rigidly by the robot: its ``id``, its ``body`` (chair frame) and its pose
+    ``in_base`` in the robot base frame."""
+
+    id: str
+    body: Body
+    in_base: Pose2
+
+    def pose(self, base: Pose2) -> Pose2:
+        """Chair pose for base pose ``base``."""
+        return base @ self.in_base
+
+    def base_for(self, chair: Pose2) -> Pose2:
+        """Base pose that puts the chair at ``chair``."""
+        return chair @ self.in_base.inverse()
+
+
+@dataclass(frozen=True)
+class MotionProblem:
+    """Move the base from ``start`` to ``goal`` through ``world`` (the obstacles, without the
+    held chair), carrying ``held`` if given.
+
+    Attributes:
+        robot: the robot's body (base frame).
+        goal_tolerance: position [m] and heading [rad] tolerances of the goal.
+    """
+
+    world: World
+    robot: Body
+    start: Pose2
+    goal: Pose2
+    held: HeldChair | None = None
+    goal_tolerance: tuple[float, float] = (0.005, math.radians(0.5))
+
+    def moving_body(self) -> Body:
+        """The body that moves: the robot, or the robot and its held chair as one."""
+        if self.held is None:
+            return self.robot
+        return self.robot.merged(self.held.body, self.held.in_base, f"robot+{self.held.id}")
+
+    def at_goal(self, pose: Pose2) -> bool:
+        """Whether ``pose`` is within the goal tolerance."""
+        return pose.distance(self.goal) <= self.goal_tolerance[0] and (
+            pose.yaw_error(self.goal) <= self.goal_tolerance[1]
+        )
+
+
+class Budget:
+    """How much a planner may spend: wall time [s] and iterations, and a cancel flag.
+
+    Budgets compose with ``&`` (the result expires when either does) and are cancellable from
+    another thread with :meth:`cancel`.
+    """
+
+    def __init__(self, time_s: float = math.inf, max_iterations: int | None = None) -> None:
+        if not time_s > 0:
+            raise ValueError(f"Budget.time_s must be positive, got {time_s}")
+        if max_iterations is not None and max_iterations < 1:
+            raise ValueError(f"Budget.max_iterations must be >= 1, got {max_iterations}")
+        self.time_s = time_s
+        self.max_iterations = max_iterations
+        self._cancel = threading.Event()
+        self._deadline = time.monotonic() + time_s
+        self._parents: tuple[Budget, ...] = ()
+
+    def __and__(self, other: Budget) -> Budget:
+        both = Budget()
+        both._parents = (self, other)
+        return both
+
+    def cancel(self) -> None:
+        """Make the budget expire now."""
+        self._cancel.set()
+
+    def remaining_s(self) -> float:
+        """Seconds left [s] (``inf`` when unlimited)."""
+        own = self._deadline - time.monotonic()
+        return min([own, *(p.remaining_s() for p in self._parents)])
+
+    def expired(self, iterations: int = 0) -> bool:
+        """Whether the time is up, the budget was cancelled, or ``iterations`` reached the cap."""
+        if self._cancel.is_set() or time.monotonic() > self._deadline:
+            return True
+        if self.max_iterations is not None and iterations >= self.max_iterations:
+            return True
+        return any(p.expired(iterations) for p in self._parents)
+
+
+@dataclass
+class MotionStats:
+    """What a planner spent: iterations, similarity-threshold raises, collision checks, time."""
+
+    iterations: int = 0
+    threshold_raises: int = 0
+    collision_checks: int = 0
+    time_s: float = 0.0
+    fallbacks: int = 0
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class MotionResult:
+    """A planner's answer: ``status``, the ``path`` of base poses (start first) and ``stats``.
+
+    Truthy only when the goal was reached.  ``message`` says why not, otherwise.
+    """
+
+    status: Status
+    path: tuple[Pose2, ...]
+    stats: MotionStats
+    message: str = ""
+
+    def __bool__(self) -> bool:
+        return self.status.solved
+
+
+class BasePlanner(abc.ABC):
+    """A base-motion planner plugin (role ``planner``).
+
+    Subclasses set ``name`` and optionally ``Options`` (a frozen dataclass); register with
+    ``@tamp_chairs.registry.register("planner")``.
+    """
+
+    name: ClassVar[str]
+    Options: ClassVar[type[Any] | None] = None
+
+    def __init__(self, options: Any = None) -> None:
+        if self.Options is not None and options is None:
+            options = self.Options()
+        self.options = options
+
+    @abc.abstractmethod
+    def solve(self, problem: MotionProblem, budget: Budget) -> MotionResult:
+        """Plan a path for ``problem`` within ``budget``; never raise on planning failure."""

@@ -1,0 +1,185 @@
+"""Global SE(2) planning with OMPL for the base alone or the base with its held chair.
+
+Validity is a coal query of the moving body (the robot, or robot and chair as one rigid body)
+inside the room bounds.  The SO(2) weight of the SE(2) distance is set to the body's radius, so
+the state-space distance bounds how far any point of the body moves; the validity-checking
+resolution then follows from ``resolution`` [m] and cannot step over thin obstacles.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any
+
+from tamp_chairs.errors import BackendMissing
+from tamp_chairs.geometry import Pose2
+from tamp_chairs.planning.base import (
+    BasePlanner,
+    Budget,
+    MotionProblem,
+    MotionResult,
+    MotionStats,
+    Status,
+)
+from tamp_chairs.registry import register
+
+__all__ = ["OMPL_PLANNERS", "OmplOptions", "OmplPlanner"]
+
+#: Planner names accepted by ``OmplOptions.planner`` (OMPL geometric planners).
+OMPL_PLANNERS = (
+    "RRTConnect", "RRT", "RRTstar", "InformedRRTstar", "SORRTstar", "BITstar", "AORRTC",
+    "PRM", "PRMstar", "KPIECE1", "BKPIECE1", "LBKPIECE1", "FMT", "BFMT",
+)
+_OPTIMISING = {"RRTstar", "InformedRRTstar", "SORRTstar", "BITstar", "AORRTC", "PRMstar",
+               "FMT", "BFMT", "PRM"}
+
+_seeded: list[int] = []
+
+
+def _ompl() -> tuple[Any, Any, Any]:
+    try:
+        from ompl import base as ob
+        from ompl import geometric as og
+        from ompl import util as ou
+    except ImportError as exc:  # pragma: no cover - ompl is a dependency
+        raise BackendMissing("ompl", "the OMPL planner") from exc
+    return ob, og, ou
+
+
+def seed_ompl(seed: int) -> bool:
+    """Seed OMPL's global RNG; only the first call of a process takes effect (OMPL ignores a
+    seed set after its first planner exists).  Returns whether this call set it."""
+    _, _, ou = _ompl()
+    if _seeded:
+        return False
+    ou.RNG.setSeed(int(seed))
+    ou.setLogLevel(ou.LOG_WARN)
+    _seeded.append(seed)
+    return True
+
+
+@dataclass(frozen=True)
+class OmplOptions:
+    """Options of the OMPL planner.
+
+    Attributes:
+        planner: OMPL geometric planner by name (see :data:`OMPL_PLANNERS`).
+        time_s: planning time limit [s] (the budget may cut it shorter).
+        resolution: largest motion of any point of the body between validity checks [m].
+        simplify: shortcut and smooth the solution path (a fixed number of passes).
+        seed: OMPL's RNG seed (>= 1), set once per process before the first planner.
+        range: planner step range [m], 0 for OMPL's default.
+    """
+
+    planner: str = "RRTConnect"
+    time_s: float = 2.0
+    resolution: float = 0.02
+    simplify: bool = True
+    seed: int = 1
+    range: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.planner not in OMPL_PLANNERS:
+            raise ValueError(
+                f"unknown OMPL planner {self.planner!r}; known: {', '.join(OMPL_PLANNERS)}"
+            )
+        if self.seed < 1:
+            raise ValueError(f"seed must be >= 1 (OMPL rejects 0), got {self.seed}")
+        if not self.time_s > 0 or not self.resolution > 0 or self.range < 0:
+            raise ValueError("time_s and resolution must be positive, range >= 0")
+
+
+@register("planner")
+class OmplPlanner(BasePlanner):
+    """OMPL SE(2) planning (registered as ``ompl``); RRTConnect by default."""
+
+    name = "ompl"
+    Options = OmplOptions
+    options: OmplOptions
+
+    def solve(self, problem: MotionProblem, budget: Budget) -> MotionResult:
+        """Plan with OMPL within ``min(time_s, budget)``; never raises on planning failure."""
+        ob, og, ou = _ompl()
+        o = self.options
+        seed_ompl(o.seed)
+        t0 = time.perf_counter()
+        stats = MotionStats()
+        coll = problem.world.collision
+        checks0 = coll.checks
+        body = problem.moving_body()
+        world = problem.world
+
+        def done(status: Status, path: list[Pose2], message: str = "") -> MotionResult:
+            stats.time_s = time.perf_counter() - t0
+            stats.collision_checks = coll.checks - checks0
+            return MotionResult(status, tuple(path), stats, message)
+
+        def valid_pose(p: Pose2) -> bool:
+            return world.bounds_contain(body, p) and not coll.in_collision(body, p)
+
+        if not valid_pose(problem.start):
+            return done(Status.INVALID_START, [problem.start],
+                        "start collides with " + ", ".join(coll.collisions(body, problem.start)))
+        if not valid_pose(problem.goal):
+            return done(Status.INVALID_GOAL, [problem.start],
+                        "goal collides with " + ", ".join(coll.collisions(body, problem.goal)))
+
+        space = ob.SE2StateSpace()
+        bounds = ob.RealVectorBounds(2)
+        x0, y0, x1, y1 = world.bounds
+        bounds.setLow(0, x0)
+        bounds.setHigh(0, x1)
+        bounds.setLow(1, y0)
+        bounds.setHigh(1, y1)
+        space.setBounds(bounds)
+        space.setSubspaceWeight(1, max(body.radius, 1e-3))
+        setup = og.SimpleSetup(space)
+        setup.setStateValidityChecker(
+            lambda s: valid_pose(Pose2(s.getX(), s.getY(), s.getYaw()))
+        )
+        si = setup.getSpaceInformation()
+        si.setStateValidityCheckingResolution(
+            min(0.5, o.resolution / max(space.getMaximumExtent(), 1e-9))
+        )
+        start, goal = space.allocState(), space.allocState()
+        start.setXY(problem.start.x, problem.start.y)
+        start.setYaw(problem.start.yaw)
+        goal.setXY(problem.goal.x, problem.goal.y)
+        goal.setYaw(problem.goal.yaw)
+        setup.setStartAndGoalStates(start, goal, 1e-6)
+        planner = getattr(og, o.planner)(si)
+        if o.range > 0 and hasattr(planner, "setRange"):
+            planner.setRange(o.range)
+        setup.setPlanner(planner)
+        if o.planner in _OPTIMISING:
+            # optimising planners use their whole time otherwise: stop at a path within 30 % of
+            # the straight-line cost
+            objective = ob.PathLengthOptimizationObjective(si)
+            objective.setCostThreshold(ob.Cost(1.3 * space.distance(start, goal)))
+            setup.setOptimizationObjective(objective)
+        limit = min(o.time_s, budget.remaining_s())
+        if not limit > 0:
+            return done(Status.TIMEOUT, [problem.start], "no time left in the budget")
+        status = setup.solve(limit)
+        stats.iterations = 1
+        name = status.asString() if hasattr(status, "asString") else str(status)
+        if not setup.haveExactSolutionPath():
+            kind = Status.TIMEOUT if "timeout" in name.lower() or "approx" in name.lower() else (
+                Status.INFEASIBLE
+            )
+            return done(kind, [problem.start], f"OMPL {o.planner} found no path in {limit:.1f} s")
+        if o.simplify:
+            simplifier = og.PathSimplifier(si)
+            path = setup.getSolutionPath()
+            for _ in range(3):
+                simplifier.reduceVertices(path)
+                simplifier.ropeShortcutPath(path)
+            simplifier.collapseCloseVertices(path)
+        path = setup.getSolutionPath()
+        poses = [
+            Pose2(s.getX(), s.getY(), s.getYaw())
+            for s in (path.getState(i) for i in range(path.getStateCount()))
+        ]
+        poses[0], poses[-1] = problem.start, problem.goal
+        return done(Status.EXACT, poses)

@@ -1,0 +1,293 @@
+"""The paper's local obstacle avoidance by vector similarity (Sec. IV-C, Eq. 2-5).
+
+Observation points are unit vectors on a circle around the base centre (and, when a chair is
+held, around the chair centre).  Each gets the largest cosine similarity to the directions of the
+obstacle elements within an influence radius (Eq. 2, Eq. 4).  Among the directions whose value is
+under the similarity threshold, the one most aligned with the way to the target is taken and the
+base (or the chair) moves a step of alpha (beta) along it, turning to face it (Eq. 3, Eq. 5).
+With no admissible direction the threshold is raised step by step (the paper's deadlock policy);
+no progress over a window of steps ends with ``Status.DEADLOCK``.
+
+Deviations, each an option: v_pk is measured from the chair centre (the evident intent of Eq. 4);
+``check_steps`` rejects a direction whose swept step collides (coal), which the paper does not;
+a straight final approach to the exact goal pose once it is within ``final_approach_radius``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from tamp_chairs.geometry import Pose2, wrap_angle
+from tamp_chairs.planning.base import (
+    BasePlanner,
+    Budget,
+    MotionProblem,
+    MotionResult,
+    MotionStats,
+    Status,
+)
+from tamp_chairs.registry import register
+
+__all__ = [
+    "SimilarityOptions",
+    "SimilarityPlanner",
+    "observation_points",
+    "select_direction",
+    "similarity_values",
+]
+
+FloatArray = NDArray[np.float64]
+
+
+def observation_points(n: int) -> FloatArray:
+    """``n`` unit vectors ``g_i`` equally spaced on the unit circle, ``(n, 2)``."""
+    if n < 3:
+        raise ValueError(f"need at least 3 observation points, got {n}")
+    a = 2.0 * np.pi * np.arange(n) / n
+    return np.stack([np.cos(a), np.sin(a)], axis=1)
+
+
+def similarity_values(points: FloatArray, centre: FloatArray, elements: FloatArray) -> FloatArray:
+    """Eq. (2) (and Eq. (4) around a chair): ``G_i = max(0, max_k g_i . v_k / |v_k|)``.
+
+    Args:
+        points: observation unit vectors ``g_i``, ``(N, 2)``.
+        centre: where the vectors ``v_k`` start (base or chair centre) [m], ``(2,)``.
+        elements: obstacle elements ``(M, 2)`` [m] (already limited to the influence radius).
+
+    Returns:
+        ``(N,)`` values in [0, 1]; all zero when there are no elements.
+    """
+    if len(elements) == 0:
+        return np.zeros(len(points))
+    v = elements - centre
+    norm = np.linalg.norm(v, axis=1)
+    v = v[norm > 1e-9] / norm[norm > 1e-9, None]
+    if len(v) == 0:
+        return np.zeros(len(points))
+    return np.maximum(0.0, (points @ v.T).max(axis=1))
+
+
+def select_direction(
+    points: FloatArray,
+    values: FloatArray,
+    to_target: FloatArray,
+    threshold: float,
+    blocked: NDArray[np.bool_] | None = None,
+) -> int:
+    """Index of the observation point with the largest ``g_i . v_g`` among those with
+    ``values < threshold`` (and not ``blocked``), or -1 when there is none.
+
+    ``values`` may be the element-wise maximum of G_i and H_j (both must pass the threshold).
+    """
+    ok = values < threshold
+    if blocked is not None:
+        ok &= ~blocked
+    if not ok.any():
+        return -1
+    score = np.where(ok, points @ to_target, -np.inf)
+    return int(np.argmax(score))
+
+
+@dataclass(frozen=True)
+class SimilarityOptions:
+    """Options of the similarity planner (defaults from the paper where it gives them).
+
+    Attributes:
+        observation_points: number of g_i (and h_j) on the unit circle.
+        alpha: base step without a chair, Eq. (3) [m]. beta: chair step, Eq. (5) [m].
+        similarity_threshold: G_i, H_j must be below it (paper: 0.95, and 0.85).
+        threshold_step: raise per retry on deadlock. threshold_max: highest threshold.
+        influence_radius: elements nearer than this to the base centre count [m].
+        chair_influence_radius: the same around the held chair [m].
+        max_yaw_step: largest heading change per step [rad].
+        align_radius: within it, turn toward the goal heading instead of the motion [m].
+        final_approach_radius: within it, try a straight move to the exact goal [m].
+        check_steps: reject directions whose swept step collides (not in the paper).
+        resolution: largest motion of any body point between two collision checks [m].
+        stall_window, stall_progress: DEADLOCK when the distance to the target has not shrunk by
+            ``stall_progress`` [m] in ``stall_window`` steps.
+        max_iterations: cap on steps.
+    """
+
+    observation_points: int = 36
+    alpha: float = 0.05
+    beta: float = 0.04
+    similarity_threshold: float = 0.95
+    threshold_step: float = 0.01
+    threshold_max: float = 0.999
+    influence_radius: float = 0.9
+    chair_influence_radius: float = 0.7
+    max_yaw_step: float = 0.15
+    align_radius: float = 1.2
+    final_approach_radius: float = 0.6
+    check_steps: bool = True
+    resolution: float = 0.02
+    stall_window: int = 80
+    stall_progress: float = 0.10
+    max_iterations: int = 4000
+
+    def __post_init__(self) -> None:
+        if self.observation_points < 3:
+            raise ValueError("observation_points must be at least 3")
+        for name in ("alpha", "beta", "influence_radius", "chair_influence_radius",
+                     "max_yaw_step", "resolution", "stall_progress", "threshold_step"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
+        if not 0.0 < self.similarity_threshold <= self.threshold_max <= 1.0:
+            raise ValueError(
+                "need 0 < similarity_threshold <= threshold_max <= 1, got "
+                f"{self.similarity_threshold} and {self.threshold_max}"
+            )
+        if self.align_radius < 0 or self.final_approach_radius < 0:
+            raise ValueError("align_radius and final_approach_radius must be >= 0")
+        if self.stall_window < 1 or self.max_iterations < 1:
+            raise ValueError("stall_window and max_iterations must be >= 1")
+
+
+@register("planner")
+class SimilarityPlanner(BasePlanner):
+    """The paper's vector-similarity local planner (Sec. IV-C), registered as ``similarity``."""
+
+    name = "similarity"
+    Options = SimilarityOptions
+    options: SimilarityOptions
+
+    def solve(self, problem: MotionProblem, budget: Budget) -> MotionResult:
+        """Step toward the goal with Eq. (2)-(5) until it is reached or the method deadlocks."""
+        o = self.options
+        t0 = time.perf_counter()
+        stats = MotionStats()
+        coll = problem.world.collision
+        checks0 = coll.checks
+        body = problem.moving_body()
+        held = problem.held
+
+        def done(status: Status, path: list[Pose2], message: str = "") -> MotionResult:
+            stats.time_s = time.perf_counter() - t0
+            stats.collision_checks = coll.checks - checks0
+            return MotionResult(status, tuple(path), stats, message)
+
+        if coll.in_collision(body, problem.start):
+            hits = ", ".join(coll.collisions(body, problem.start))
+            return done(Status.INVALID_START, [problem.start], f"start collides with {hits}")
+        if coll.in_collision(body, problem.goal):
+            hits = ", ".join(coll.collisions(body, problem.goal))
+            return done(Status.INVALID_GOAL, [problem.start], f"goal collides with {hits}")
+
+        g = observation_points(o.observation_points)
+        elements = problem.world.elements().points
+        goal = problem.goal
+        pose = problem.start
+        path = [pose]
+        best = math.inf
+        since_best = 0
+        for it in range(o.max_iterations):
+            stats.iterations = it
+            if budget.expired(it):
+                return done(Status.TIMEOUT, path, "budget expired")
+            if problem.at_goal(pose):
+                return done(Status.EXACT, path)
+            ctrl = pose if held is None else held.pose(pose)
+            target = goal if held is None else held.pose(goal)
+            dist = ctrl.distance(target)
+            if dist <= o.final_approach_radius and (
+                coll.first_collision(body, [pose, goal], o.resolution) is None
+            ):
+                path.append(goal)
+                return done(Status.EXACT, path)
+            if dist < best - o.stall_progress:
+                best, since_best = dist, 0
+            else:
+                since_best += 1
+                if since_best > o.stall_window:
+                    return done(
+                        Status.DEADLOCK, path,
+                        f"stalled {dist:.2f} m from the goal (no progress in {o.stall_window} steps)",
+                    )
+            nxt = self._step(problem, pose, ctrl, target, dist, g, elements, stats)
+            if nxt is None:
+                return done(
+                    Status.DEADLOCK, path,
+                    f"no admissible direction up to threshold {o.threshold_max:g}, "
+                    f"{dist:.2f} m from the goal",
+                )
+            pose = nxt
+            path.append(pose)
+        return done(Status.DEADLOCK, path, f"no arrival in {o.max_iterations} steps")
+
+    def _step(
+        self,
+        problem: MotionProblem,
+        pose: Pose2,
+        ctrl: Pose2,
+        target: Pose2,
+        dist: float,
+        g: FloatArray,
+        elements: FloatArray,
+        stats: MotionStats,
+    ) -> Pose2 | None:
+        """One step of Eq. (3) (or Eq. (5) with a chair); ``None`` on deadlock."""
+        o = self.options
+        held = problem.held
+        coll = problem.world.collision
+        body = problem.moving_body()
+        base_c = pose.position
+        near = _within(elements, base_c, o.influence_radius)
+        values = similarity_values(g, base_c, near)  # G_i, Eq. (2)
+        if held is not None:
+            chair_c = ctrl.position
+            near_h = _within(elements, chair_c, o.chair_influence_radius)
+            values = np.maximum(values, similarity_values(g, chair_c, near_h))  # H_j, Eq. (4)
+        to_target = target.position - ctrl.position
+        to_target = to_target / max(float(np.linalg.norm(to_target)), 1e-12)
+        step_len = o.alpha if held is None else o.beta
+        step_len = min(step_len, dist)
+        threshold = o.similarity_threshold
+        blocked = np.zeros(len(g), dtype=bool)
+        while True:
+            i = select_direction(g, values, to_target, threshold, blocked)
+            if i < 0:
+                if threshold >= o.threshold_max:
+                    return None
+                threshold = min(threshold + o.threshold_step, o.threshold_max)
+                stats.threshold_raises += 1
+                blocked[:] = False
+                continue
+            for turn in (True, False):
+                cand_ctrl = _displace(ctrl, target, g[i], step_len, dist, o, turn)
+                cand = cand_ctrl if held is None else held.base_for(cand_ctrl)
+                if not o.check_steps or coll.first_collision(body, [pose, cand], o.resolution) is None:
+                    return cand
+            blocked[i] = True
+
+
+def _within(points: FloatArray, centre: FloatArray, radius: float) -> FloatArray:
+    d2 = np.sum((points - centre) ** 2, axis=1)
+    return points[d2 <= radius * radius]
+
+
+def _displace(
+    ctrl: Pose2,
+    target: Pose2,
+    direction: FloatArray,
+    step: float,
+    dist: float,
+    o: SimilarityOptions,
+    turn: bool,
+) -> Pose2:
+    """Eq. (3)/(5): move ``step`` [m] along ``direction`` and turn toward its heading
+    ``atan2(y, x)`` (toward the goal heading within ``align_radius``), limited per step."""
+    x = ctrl.x + step * float(direction[0])
+    y = ctrl.y + step * float(direction[1])
+    if not turn:
+        return Pose2(x, y, ctrl.yaw)
+    heading = math.atan2(float(direction[1]), float(direction[0]))
+    want = target.yaw if dist <= o.align_radius else heading
+    dyaw = float(np.clip(wrap_angle(want - ctrl.yaw), -o.max_yaw_step, o.max_yaw_step))
+    return Pose2(x, y, ctrl.yaw + dyaw)

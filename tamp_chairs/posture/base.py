@@ -1,0 +1,65 @@
+"""Posture candidates and the posture-scorer contract (Sec. IV-B)."""
+
+from __future__ import annotations
+
+import abc
+import enum
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from tamp_chairs.geometry import Pose2
+
+__all__ = ["Candidate", "GraspMode", "PostureScorer", "ScoringContext"]
+
+
+class GraspMode(enum.Enum):
+    """How the robot holds a chair: both hands on the backrest, or one hand."""
+
+    TWO_ARM = "two_arm"
+    RIGHT = "right"
+    LEFT = "left"
+
+    @property
+    def one_arm(self) -> bool:
+        """Whether only one hand holds the chair."""
+        return self is not GraspMode.TWO_ARM
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A candidate base pose ``p_m``: its ``label`` (p1, p2, p3), the grasp ``mode`` it implies,
+    its ``kind`` (``grasp`` relative to a chair, ``stow`` relative to a slot) and the base
+    ``pose`` in the world."""
+
+    label: str
+    mode: GraspMode
+    kind: str
+    pose: Pose2
+
+
+@dataclass(frozen=True)
+class ScoringContext:
+    """What a scorer may look at: the obstacle element positions ``(M, 2)`` [m] (without the
+    chair being handled) and the robot's current base position ``(2,)`` [m]."""
+
+    obstacles: NDArray[np.float64]
+    robot_position: NDArray[np.float64]
+
+
+class PostureScorer(abc.ABC):
+    """A posture-scorer plugin (role ``posture_scorer``): lower cost is better."""
+
+    name: ClassVar[str]
+    Options: ClassVar[type[Any] | None] = None
+
+    def __init__(self, options: Any = None) -> None:
+        if self.Options is not None and options is None:
+            options = self.Options()
+        self.options = options
+
+    @abc.abstractmethod
+    def score(self, candidates: list[Candidate], context: ScoringContext) -> NDArray[np.float64]:
+        """One cost per candidate, ``(len(candidates),)``; the smallest wins."""

@@ -1,0 +1,60 @@
+"""The sequencer contract: a domain and a motion layer in, a plan and per-chair outcomes out."""
+
+from __future__ import annotations
+
+import abc
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+from tamp_chairs.domain import Domain
+from tamp_chairs.geometry import Pose2
+from tamp_chairs.motion import MotionLayer
+from tamp_chairs.plan import Plan
+from tamp_chairs.planning import Budget
+
+__all__ = ["ChairOutcome", "SequenceResult", "Sequencer"]
+
+
+@dataclass
+class ChairOutcome:
+    """What happened to one chair: ``status`` ``arranged`` or ``failed`` with its ``reason``,
+    the grasp ``modes`` used, ``regrasps``, planner ``fallbacks`` and its ``final_pose``."""
+
+    chair: str
+    slot: str
+    status: str
+    final_pose: Pose2
+    reason: str | None = None
+    modes: list[str] = field(default_factory=list)
+    regrasps: int = 0
+    fallbacks: int = 0
+    candidates: dict[str, str] = field(default_factory=dict)
+
+
+@dataclass
+class SequenceResult:
+    """A plan and one outcome per chair."""
+
+    plan: Plan
+    outcomes: dict[str, ChairOutcome]
+
+    @property
+    def success(self) -> bool:
+        """Whether every chair is arranged."""
+        return all(o.status == "arranged" for o in self.outcomes.values())
+
+
+class Sequencer(abc.ABC):
+    """A sequencer plugin (role ``sequencer``)."""
+
+    name: ClassVar[str]
+    Options: ClassVar[type[Any] | None] = None
+
+    def __init__(self, options: Any = None) -> None:
+        if self.Options is not None and options is None:
+            options = self.Options()
+        self.options = options
+
+    @abc.abstractmethod
+    def plan(self, domain: Domain, motion: MotionLayer, budget: Budget) -> SequenceResult:
+        """Order the chairs and refine each step with ``motion`` within ``budget``."""

@@ -1,0 +1,273 @@
+"""The Aero robot: the pinocchio model generated from the robot config, its joint groups, hand
+and grasp frames, the planning footprint, and the grasp targets on a chair.
+
+All poses are in the robot's base frame (origin on the floor at the centre of the base
+footprint, x forward, z up) unless said otherwise.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from tamp_chairs.errors import ConfigError
+from tamp_chairs.geometry import Body, Box2, Part, Pose2
+from tamp_chairs.robot.config import SIDES, CollisionBox, RobotConfig, read_robot_config
+from tamp_chairs.robot.grasp import (
+    ChairGeometry,
+    chair_to_base,
+    grasp_frames_in_chair,
+    mode_sides,
+    push_frames_in_chair,
+)
+from tamp_chairs.robot.urdf import urdf_from_config
+
+__all__ = ["AeroRobot", "load_robot", "write_urdf"]
+
+log = logging.getLogger(__name__)
+
+FloatArray = NDArray[np.float64]
+
+
+class AeroRobot:
+    """The Aero model: pinocchio ``model``/``data``, joint ``groups``, limits and frames.
+
+    Attributes:
+        config: the robot description it was built from.
+        model: the pinocchio model (``nq == nv``: revolute and prismatic joints only).
+        data: a pinocchio data for ``model`` (not thread-safe: one robot per thread).
+        joint_names: the movable joints in configuration order.
+        groups: group name (lift, waist, left_arm, right_arm, neck) -> indices into q.
+        lower, upper: joint position limits [rad or m], shape ``(nq,)``.
+        velocity: joint velocity limits [rad/s or m/s], shape ``(nq,)``.
+    """
+
+    def __init__(self, config: RobotConfig) -> None:
+        self.config = config
+        self._urdf = urdf_from_config(config)
+        self.model: pin.Model = pin.buildModelFromXML(self._urdf)
+        self.data: pin.Data = self.model.createData()
+        if self.model.nq != self.model.nv:
+            raise ConfigError("only revolute and prismatic joints are supported", file=config.file)
+        names = [str(n) for n in self.model.names[1:]]
+        self.joint_names: tuple[str, ...] = tuple(names)
+        by_name = {j.name: j for j in config.movable_joints}
+        self._q_index = {
+            n: int(self.model.joints[self.model.getJointId(n)].idx_q) for n in self.joint_names
+        }
+        self.groups: dict[str, tuple[int, ...]] = {
+            g: tuple(self._q_index[j] for j in members) for g, members in config.groups.items()
+        }
+        self.lower: FloatArray = np.array(self.model.lowerPositionLimit, dtype=float)
+        self.upper: FloatArray = np.array(self.model.upperPositionLimit, dtype=float)
+        self.velocity = np.zeros(self.model.nq)
+        for name, i in self._q_index.items():
+            self.velocity[i] = by_name[name].velocity
+        self._grasp_frames = {
+            side: self._frame_id(config.hands[side].grasp, "grasp frame") for side in SIDES
+        }
+        self._hand_frames = {
+            side: self._frame_id(config.hands[side].hand, "hand link") for side in SIDES
+        }
+        log.debug("built %s: nq=%d, groups=%s", config.name, self.model.nq, self.groups)
+
+    def _frame_id(self, name: str, what: str) -> int:
+        if not self.model.existFrame(name):
+            raise ConfigError(f"{what} {name!r} is not a frame of the model", file=self.config.file)
+        return int(self.model.getFrameId(name))
+
+    # -- description -----------------------------------------------------------------------------
+    @property
+    def nq(self) -> int:
+        """Number of joint positions."""
+        return int(self.model.nq)
+
+    def urdf(self) -> str:
+        """The generated URDF (XML text)."""
+        return self._urdf
+
+    def write_urdf(self, path: str | Path) -> Path:
+        """Write the URDF to ``path`` (folders are created) and return the path."""
+        out = Path(path)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(self._urdf, encoding="utf-8")
+        return out
+
+    def q_index(self, joint: str) -> int:
+        """The index of ``joint`` in q.
+
+        Raises:
+            ConfigError: an unknown joint (the message lists the joints).
+        """
+        try:
+            return self._q_index[joint]
+        except KeyError:
+            raise ConfigError(
+                f"unknown joint {joint!r}; joints: {', '.join(self.joint_names)}"
+            ) from None
+
+    def group_indices(self, groups: Sequence[str]) -> tuple[int, ...]:
+        """The q indices of the union of ``groups``, sorted.
+
+        Raises:
+            ConfigError: an unknown group (the message lists the groups).
+        """
+        out: set[int] = set()
+        for g in groups:
+            if g not in self.groups:
+                raise ConfigError(
+                    f"unknown joint group {g!r}; groups: {', '.join(sorted(self.groups))}"
+                )
+            out.update(self.groups[g])
+        return tuple(sorted(out))
+
+    def reset_configuration(self) -> FloatArray:
+        """The reset (home) posture, shape ``(nq,)`` [rad or m]: joints the config does not
+        name are at 0 (clipped into their limits)."""
+        q = np.clip(np.zeros(self.nq), self.lower, self.upper)
+        for name, value in self.config.reset.items():
+            q[self._q_index[name]] = value
+        return q
+
+    def within_limits(self, q: FloatArray, tol: float = 1e-9) -> bool:
+        """Whether ``q`` lies inside the position limits (up to ``tol``)."""
+        return bool(np.all(q >= self.lower - tol) and np.all(q <= self.upper + tol))
+
+    # -- frames ----------------------------------------------------------------------------------
+    def hand_frame(self, side: str) -> int:
+        """The pinocchio frame id of the grasp (tool) frame of hand ``side`` (left, right)."""
+        return self._grasp_frames[self._side(side)]
+
+    def hand_link_frame(self, side: str) -> int:
+        """The pinocchio frame id of the hand link of ``side``."""
+        return self._hand_frames[self._side(side)]
+
+    @staticmethod
+    def _side(side: str) -> str:
+        if side not in SIDES:
+            raise ConfigError(f"unknown hand {side!r}; expected one of: {', '.join(SIDES)}")
+        return side
+
+    def forward(self, q: FloatArray) -> None:
+        """Forward kinematics of ``q`` into ``self.data`` (joints and frames)."""
+        pin.framesForwardKinematics(self.model, self.data, q)
+
+    def hand_poses(self, q: FloatArray) -> dict[str, pin.SE3]:
+        """side -> pose of the grasp frame in the base frame at ``q``."""
+        self.forward(q)
+        return {s: pin.SE3(self.data.oMf[f]) for s, f in self._grasp_frames.items()}
+
+    def frame_pose(self, q: FloatArray, frame: str) -> pin.SE3:
+        """Pose of the frame (or link) named ``frame`` in the base frame at ``q``."""
+        fid = self._frame_id(frame, "frame")
+        self.forward(q)
+        return pin.SE3(self.data.oMf[fid])
+
+    def box_poses(self, q: FloatArray) -> list[tuple[CollisionBox, pin.SE3]]:
+        """Every collision box with the pose of its centre in the base frame at ``q`` (for
+        viewers and collision checks)."""
+        self.forward(q)
+        out: list[tuple[CollisionBox, pin.SE3]] = []
+        for box in self.config.collision_boxes:
+            link = self.data.oMf[self.model.getFrameId(box.link)]
+            local = pin.SE3(pin.rpy.rpyToMatrix(*box.rpy), np.array(box.xyz))
+            out.append((box, pin.SE3(link * local)))
+        return out
+
+    # -- planning footprint ----------------------------------------------------------------------
+    @property
+    def footprint(self) -> tuple[float, float]:
+        """The nominal base footprint (length along x, width along y) [m] (0.70 x 0.45)."""
+        return self.config.footprint
+
+    def planning_body(self, q: FloatArray | None = None, name: str = "robot") -> Body:
+        """The robot as a planning :class:`~tamp_chairs.geometry.Body` in the base frame.
+
+        Each of the config's ``planning_boxes`` at posture ``q`` (default: the reset posture)
+        becomes a part: the plan-view bounding rectangle of the box, aligned with the base, and
+        its height range above the floor [m].  The outline is the bounding rectangle of all
+        parts (the 0.72 x 0.45 base box, 0.018 m ahead of the base origin, for the Aero).
+        """
+        q = self.reset_configuration() if q is None else q
+        wanted = set(self.config.planning_boxes)
+        half = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+        parts: list[Part] = []
+        for box, pose in self.box_poses(q):
+            if box.name not in wanted:
+                continue
+            corners = (half * (np.array(box.size) / 2)) @ pose.rotation.T + pose.translation
+            lo, hi = corners.min(axis=0), corners.max(axis=0)
+            centre = (lo + hi) / 2
+            rect = Box2(
+                Pose2(float(centre[0]), float(centre[1]), 0.0),
+                float(hi[0] - lo[0]),
+                float(hi[1] - lo[1]),
+            )
+            parts.append(Part(rect, max(0.0, float(lo[2])), float(hi[2])))
+        pts = np.vstack([p.box.corners() for p in parts])
+        lo2, hi2 = pts.min(axis=0), pts.max(axis=0)
+        c2 = (lo2 + hi2) / 2
+        outline = Box2(Pose2(float(c2[0]), float(c2[1]), 0.0), *(float(v) for v in hi2 - lo2))
+        return Body(name, tuple(parts), outline)
+
+    # -- grasps ----------------------------------------------------------------------------------
+    def base_in_chair(self, mode: str) -> Pose2:
+        """The config's base pose in the chair frame for grasp ``mode`` (two_arm = p1,
+        right = p2, left = p3)."""
+        mode_sides(mode)
+        return Pose2(*self.config.grasp.base_in_chair[mode])
+
+    def grasp_targets(
+        self,
+        mode: str,
+        base_in_chair: Pose2 | None = None,
+        chair: ChairGeometry | None = None,
+        advance: float = 0.0,
+    ) -> dict[str, pin.SE3]:
+        """Hand targets (side -> grasp-frame pose in the base frame) for grasp ``mode``.
+
+        Args:
+            mode: two_arm, right or left.
+            base_in_chair: the base pose in the chair frame; default the config's for ``mode``.
+            chair: the chair's dimensions; default the paper's chair.
+            advance: the hands moved forward along the chair's x by this much [m] (holding
+                and pushing the chair, e.g. the last bit of a stow).
+        """
+        base = self.base_in_chair(mode) if base_in_chair is None else base_in_chair
+        frames = grasp_frames_in_chair(mode, self.config.grasp, chair or ChairGeometry(), advance)
+        return chair_to_base(base, frames)
+
+    def push_targets(
+        self,
+        mode: str,
+        distance: float = 0.0,
+        base_in_chair: Pose2 | None = None,
+        chair: ChairGeometry | None = None,
+    ) -> dict[str, pin.SE3]:
+        """Hand targets (side -> grasp-frame pose in the base frame) for pushing the backrest
+        forward by ``distance`` [m] from its rear face (the one-arm stow push: ``right`` or
+        ``left``, solved with groups arm, waist and lift)."""
+        base = self.base_in_chair(mode) if base_in_chair is None else base_in_chair
+        frames = push_frames_in_chair(mode, self.config.grasp, chair or ChairGeometry(), distance)
+        return chair_to_base(base, frames)
+
+
+def load_robot(path: str | Path | None = None) -> AeroRobot:
+    """The robot of config ``path`` (default: the Aero config shipped with the package,
+    identical to ``configs/robots/aero.yaml``).
+
+    Raises:
+        ConfigError: the config is not valid (the message names the file, key and line).
+    """
+    return AeroRobot(read_robot_config(path))
+
+
+def write_urdf(path: str | Path, config: str | Path | None = None) -> Path:
+    """Write the URDF of robot config ``config`` (default: the Aero) to ``path``; this is what
+    ``tamp-chairs robot --urdf OUT`` calls."""
+    return load_robot(config).write_urdf(path)

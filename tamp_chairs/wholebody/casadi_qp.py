@@ -1,0 +1,400 @@
+"""The whole-body QP of the paper (Eq. 6–11), solved with CasADi: plugin ``casadi_qp``.
+
+Each iteration linearises the hands' pose errors at the current configuration and solves
+
+    min_Δq  |v − J Δq|² + λ|Δq|²                                   (Eq. 8–9, damped)
+    s.t.    q̲ ≤ q + Δq ≤ q̄                                          (Eq. 11)
+            |Δq_i| ≤ q̇̄_i dt                                         (per-step velocity limit)
+
+with ``J`` the dual-arm Jacobian of Eq. (10) and ``v`` the error twist (``gain`` times the pose
+error).  In the form of Eq. (6–7) this is ``½ xᵀQx + cᵀx`` with ``Q = 2(JᵀJ + λI)`` and
+``c = −2Jᵀv``; the constraints are all bounds on ``x = Δq``.  The damping ``λ`` is a deviation
+from the paper: without it ``JᵀJ`` is singular (12 rows, up to 18 columns) and the QP has no
+unique solution.
+
+The QP is built once per problem shape with ``J`` and ``v`` as parameters and called through
+CasADi's numpy buffer interface, so an iteration does no ``DM`` conversion.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import casadi as ca
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from tamp_chairs.config import options_from_mapping
+from tamp_chairs.errors import ConfigError
+from tamp_chairs.registry import register
+from tamp_chairs.robot import SIDES, AeroRobot
+from tamp_chairs.wholebody.base import (
+    ARMS,
+    WholeBodyResult,
+    WholeBodySolver,
+    WholeBodyStatus,
+)
+from tamp_chairs.wholebody.kinematics import active_columns
+
+__all__ = ["QP_SOLVERS", "REFERENCE_SOLVERS", "CasadiQP", "QPOptions", "StepQP"]
+
+log = logging.getLogger(__name__)
+
+FloatArray = NDArray[np.float64]
+
+#: CasADi QP solvers (``qpsol`` plugins) that solve this QP correctly.  ``qrqp`` is left out:
+#: it returns wrong answers on it while reporting success.
+QP_SOLVERS: tuple[str, ...] = ("daqp", "qpoases", "proxqp", "osqp", "highs")
+#: general NLP solvers (``nlpsol``) accepted as a slow reference
+REFERENCE_SOLVERS: tuple[str, ...] = ("ipopt",)
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+_QUIET: dict[str, dict[str, Any]] = {
+    # daqp's default primal tolerance lets bounds be violated by ~1e-5 on these problems
+    "daqp": {"daqp": {"primal_tol": 1e-10}},
+    "qpoases": {"printLevel": "none"},
+    "proxqp": {"proxqp": {"eps_abs": 1e-9}},
+    "osqp": {"osqp": {"verbose": False, "eps_abs": 1e-9, "eps_rel": 1e-9, "max_iter": 10000}},
+    "highs": {"highs": {"output_flag": False}},
+}
+
+
+@dataclass(frozen=True)
+class QPOptions:
+    """Options of :class:`CasadiQP`.
+
+    Attributes:
+        solver: the CasADi solver (one of :data:`QP_SOLVERS`, or ``ipopt`` as a reference).
+        damping: λ of the damping term λ|Δq|² [-]; must be positive.
+        max_iterations: the iteration cap (the paper: 500).
+        pos_tolerance: success when every hand's position error is below this [m].
+        rot_tolerance: ... and its rotation error below this [rad].
+        gain: the fraction of the pose error asked for per step, in (0, 1].
+        dt: the time of one step [s]; a joint moves at most its velocity limit times ``dt``
+            per step.
+        stall_iterations: the window over which progress is judged [iterations].
+        stall_improvement: ``UNREACHABLE`` when the error fell by less than this fraction over
+            the window.
+        stop_at_tolerance: stop at success; ``False`` always runs ``max_iterations`` (the
+            benchmark's fixed-length run; stall detection is then off too).
+    """
+
+    solver: str = "daqp"
+    damping: float = 1e-4
+    max_iterations: int = 500
+    pos_tolerance: float = 1e-4
+    rot_tolerance: float = 1e-3
+    gain: float = 1.0
+    dt: float = 0.1
+    stall_iterations: int = 40
+    stall_improvement: float = 0.01
+    stop_at_tolerance: bool = True
+
+    def __post_init__(self) -> None:
+        known = QP_SOLVERS + REFERENCE_SOLVERS
+        if self.solver not in known:
+            raise ValueError(
+                f"solver: unknown {self.solver!r}; expected one of: {', '.join(known)}"
+            )
+        for name in ("damping", "pos_tolerance", "rot_tolerance", "dt"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name}: must be a positive number, got {value!r}")
+        if not 0 < self.gain <= 1:
+            raise ValueError(f"gain: must be in (0, 1], got {self.gain!r}")
+        if not 0 <= self.stall_improvement < 1:
+            raise ValueError(f"stall_improvement: must be in [0, 1), got {self.stall_improvement}")
+        for name in ("max_iterations", "stall_iterations"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ValueError(f"{name}: must be a positive integer, got {value!r}")
+
+
+class StepQP:
+    """One QP of Eq. (6–9, 11) with ``m`` task rows and ``n`` joints, built once.
+
+    Fill :attr:`J` ``(m, n)``, :attr:`v` ``(m,)``, :attr:`lb` and :attr:`ub` ``(n,)`` in place,
+    call :meth:`solve`, read :attr:`x` ``(n,)``.  The arrays are the solver's own input and
+    output buffers (``J`` is a column-major view into the parameter vector).
+    """
+
+    def __init__(self, m: int, n: int, damping: float, solver: str = "daqp") -> None:
+        self.m, self.n, self.solver = m, n, solver
+        x = ca.SX.sym("dq", n)
+        jac = ca.SX.sym("J", m, n)
+        vel = ca.SX.sym("v", m)
+        cost = ca.sumsqr(vel - ca.mtimes(jac, x)) + damping * ca.sumsqr(x)
+        problem = {"x": x, "p": ca.vertcat(ca.vec(jac), vel), "f": cost}
+        # error_on_fail: a failed solve raises, so that success costs nothing to check
+        opts: dict[str, Any] = {"print_time": False, "error_on_fail": True}
+        if solver in REFERENCE_SOLVERS:
+            opts |= {"ipopt.print_level": 0, "ipopt.sb": "yes", "ipopt.tol": 1e-12}
+            self.function = ca.nlpsol("wholebody_ref", solver, problem, opts)
+        else:
+            opts |= _QUIET.get(solver, {})
+            self.function = ca.qpsol("wholebody_qp", solver, problem, opts)
+        self.p = np.zeros(m * n + m)
+        self.J: FloatArray = self.p[: m * n].reshape(n, m).T  # column-major view: vec(J)
+        self.v: FloatArray = self.p[m * n :]
+        self.lb = np.zeros(n)
+        self.ub = np.zeros(n)
+        self.x = np.zeros(n)
+        self.error = ""
+        # casadi's stubs describe set_arg(i, buffer, size); the binding takes (i, memoryview)
+        buffer: Any
+        buffer, self._trigger = self.function.buffer()
+        self._buffer = buffer
+        f = self.function
+        buffer.set_arg(f.index_in("p"), self.p.data)
+        buffer.set_arg(f.index_in("lbx"), self.lb.data)
+        buffer.set_arg(f.index_in("ubx"), self.ub.data)
+        buffer.set_res(f.index_out("x"), self.x.data)
+
+    def solve(self) -> bool:
+        """Solve with the current buffers; whether the solver reports success (on failure
+        the reason is in :attr:`error`)."""
+        try:
+            self._trigger()
+        except RuntimeError as exc:
+            self.error = str(exc).splitlines()[0]
+            return False
+        return True
+
+
+@register("wholebody")
+class CasadiQP(WholeBodySolver):
+    """The paper's whole-body QP (Eq. 6–11) iterated to hand pose targets, solved by CasADi.
+
+    Args:
+        robot: the robot model.
+        options: a :class:`QPOptions`, a mapping of its fields, or ``None`` for the defaults.
+
+    Attributes:
+        last_iteration_times: wall time [s] of each iteration (Jacobian, bounds and QP solve)
+            of the last solve (diagnostics for the benchmark).
+    """
+
+    name: ClassVar[str] = "casadi_qp"
+
+    def __init__(
+        self, robot: AeroRobot, options: QPOptions | Mapping[str, Any] | None = None
+    ) -> None:
+        super().__init__(robot, options)
+        if isinstance(options, QPOptions):
+            self.options = options
+        else:
+            self.options = options_from_mapping(QPOptions, options, "wholebody")
+        self._qps: dict[tuple[int, int], StepQP] = {}
+        self.last_iteration_times: FloatArray = np.zeros(0)
+
+    def qp(self, m: int, n: int) -> StepQP:
+        """The QP of shape ``(m, n)``, built on first use and kept."""
+        key = (m, n)
+        if key not in self._qps:
+            t = time.perf_counter()
+            self._qps[key] = StepQP(m, n, self.options.damping, self.options.solver)
+            log.debug(
+                "built %s QP %dx%d in %.1f ms",
+                self.options.solver,
+                m,
+                n,
+                1e3 * (time.perf_counter() - t),
+            )
+        return self._qps[key]
+
+    def _check(
+        self, q0: FloatArray, targets: Mapping[str, pin.SE3], groups: Sequence[str]
+    ) -> tuple[FloatArray, tuple[str, ...]]:
+        q = np.array(q0, dtype=float).reshape(-1)
+        if q.shape != (self.robot.nq,):
+            raise ConfigError(f"q0 must have {self.robot.nq} entries, got {np.shape(q0)}")
+        if not targets:
+            raise ConfigError("no hand targets given")
+        for side in targets:
+            if side not in SIDES:
+                raise ConfigError(f"unknown hand {side!r}; expected one of: {', '.join(SIDES)}")
+        self.robot.group_indices(groups)
+        return q, tuple(s for s in SIDES if s in targets)
+
+    def solve(
+        self,
+        q0: FloatArray,
+        targets: Mapping[str, pin.SE3],
+        groups: Sequence[str] = ARMS,
+    ) -> WholeBodyResult:
+        """Iterate the QP from ``q0`` until the grasp frames reach ``targets`` (see
+        :meth:`WholeBodySolver.solve`)."""
+        t_start = time.perf_counter()
+        q, sides = self._check(q0, targets, groups)
+        robot, opts = self.robot, self.options
+        model, data = robot.model, robot.data
+        if not (np.all(np.isfinite(q)) and robot.within_limits(q)):
+            return self._result(
+                WholeBodyStatus.INVALID_START,
+                q[None, :],
+                q,
+                targets,
+                sides,
+                0,
+                t_start,
+                "q0 is outside the joint limits or not finite",
+            )
+        cols = active_columns(robot, sides, groups)
+        waypoints = np.empty((opts.max_iterations + 1, robot.nq))
+        waypoints[0] = q
+        if cols.size == 0:
+            return self._finish(waypoints[:1], targets, sides, 0, t_start, stalled=True)
+        m, n = 6 * len(sides), int(cols.size)
+        qp = self.qp(m, n)
+        step = robot.velocity[cols] * opts.dt
+        lo, hi = robot.lower[cols], robot.upper[cols]
+        frames = [robot.hand_frame(s) for s in sides]
+        goals = [(targets[s].translation.copy(), targets[s].rotation.copy()) for s in sides]
+        qa = q[cols].copy()
+        gain, tol_p, tol_r = opts.gain, opts.pos_tolerance, opts.rot_tolerance
+        stop = opts.stop_at_tolerance
+        window, keep = opts.stall_iterations, 1.0 - opts.stall_improvement
+        history = np.empty(opts.max_iterations + 1)
+        times = np.empty(opts.max_iterations)
+        J, v = qp.J, qp.v
+        status: WholeBodyStatus | None = None
+        it = 0
+        perf = time.perf_counter
+        for it in range(opts.max_iterations):
+            t_it = perf()
+            # Eq. (10): the hands' Jacobians over the active columns, and the error twist v.
+            pin.computeJointJacobians(model, data, q)
+            pin.updateFramePlacements(model, data)
+            worst_p = worst_r = 0.0
+            for i, fid in enumerate(frames):
+                oMf = data.oMf[fid]
+                p_goal, r_goal = goals[i]
+                e_p = p_goal - oMf.translation
+                e_r = pin.log3(r_goal @ oMf.rotation.T)
+                r0 = 6 * i
+                v[r0 : r0 + 3] = e_p
+                v[r0 + 3 : r0 + 6] = e_r
+                J[r0 : r0 + 6] = pin.getFrameJacobian(model, data, fid, _LWA)[:, cols]
+                worst_p = max(worst_p, math.sqrt(e_p @ e_p))
+                worst_r = max(worst_r, math.sqrt(e_r @ e_r))
+            if stop:
+                if worst_p <= tol_p and worst_r <= tol_r:
+                    status = WholeBodyStatus.SUCCESS
+                    break
+                history[it] = worst_p + worst_r * 0.1  # [m]: 1 rad weighs as 0.1 m
+                if it >= window and history[it] > keep * history[it - window]:
+                    status = WholeBodyStatus.UNREACHABLE
+                    break
+            if gain != 1.0:
+                v *= gain
+            # Eq. (11) and the per-step velocity limits, as bounds on Δq.
+            np.maximum(lo - qa, -step, out=qp.lb)
+            np.minimum(hi - qa, step, out=qp.ub)
+            if not qp.solve():
+                status = WholeBodyStatus.SOLVER_FAILED
+                break
+            # the bounds hold up to the solver's tolerance; clip to make them exact
+            qa += np.clip(qp.x, qp.lb, qp.ub)
+            np.clip(qa, lo, hi, out=qa)
+            q[cols] = qa
+            waypoints[it + 1] = q
+            times[it] = perf() - t_it
+        else:
+            it = opts.max_iterations
+        self.last_iteration_times = times[:it].copy()
+        if status is None:
+            return self._finish(waypoints[: it + 1], targets, sides, it, t_start)
+        if status is WholeBodyStatus.SOLVER_FAILED:
+            return self._result(
+                status,
+                waypoints[: it + 1],
+                q,
+                targets,
+                sides,
+                it,
+                t_start,
+                f"{opts.solver} failed at iteration {it} ({qp.error})",
+            )
+        return self._finish(
+            waypoints[: it + 1],
+            targets,
+            sides,
+            it,
+            t_start,
+            stalled=status is WholeBodyStatus.UNREACHABLE,
+        )
+
+    def _finish(
+        self,
+        waypoints: FloatArray,
+        targets: Mapping[str, pin.SE3],
+        sides: tuple[str, ...],
+        iterations: int,
+        t_start: float,
+        stalled: bool = False,
+    ) -> WholeBodyResult:
+        q = waypoints[-1]
+        errors = self._errors(q, targets, sides)
+        ok = all(
+            p <= self.options.pos_tolerance and r <= self.options.rot_tolerance
+            for p, r in errors.values()
+        )
+        if ok:
+            status, message = WholeBodyStatus.SUCCESS, "reached"
+        elif stalled:
+            status, message = WholeBodyStatus.UNREACHABLE, "the error stopped going down"
+        else:
+            status = WholeBodyStatus.MAX_ITERATIONS
+            message = f"not reached in {iterations} iterations"
+        return self._result(
+            status, waypoints, q, targets, sides, iterations, t_start, message, errors
+        )
+
+    def _errors(
+        self, q: FloatArray, targets: Mapping[str, pin.SE3], sides: tuple[str, ...]
+    ) -> dict[str, tuple[float, float]]:
+        poses = self.robot.hand_poses(q)
+        out: dict[str, tuple[float, float]] = {}
+        for s in sides:
+            delta = poses[s].actInv(targets[s])
+            out[s] = (
+                float(np.linalg.norm(targets[s].translation - poses[s].translation)),
+                float(np.linalg.norm(pin.log3(delta.rotation))),
+            )
+        return out
+
+    def _result(
+        self,
+        status: WholeBodyStatus,
+        waypoints: FloatArray,
+        q: FloatArray,
+        targets: Mapping[str, pin.SE3],
+        sides: tuple[str, ...],
+        iterations: int,
+        t_start: float,
+        message: str,
+        errors: dict[str, tuple[float, float]] | None = None,
+    ) -> WholeBodyResult:
+        errs = self._errors(q, targets, sides) if errors is None else errors
+        pos = max(p for p, _ in errs.values())
+        rot = max(r for _, r in errs.values())
+        result = WholeBodyResult(
+            status=status,
+            waypoints=np.array(waypoints, copy=True),
+            pos_err_m=pos,
+            rot_err_rad=rot,
+            iterations=iterations,
+            time_s=time.perf_counter() - t_start,
+            errors=errs,
+            message=f"{message}: position error {pos * 1e3:.3f} mm, "
+            f"rotation error {math.degrees(rot):.3f} deg",
+        )
+        log.debug("casadi_qp %s after %d iterations: %s", status.value, iterations, result.message)
+        return result

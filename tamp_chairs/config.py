@@ -257,7 +257,10 @@ def options_from_node(cls: type[T], node: YNode | None) -> T:
         if key not in fields:
             raise value.fail(f"unknown option; expected one of: {', '.join(sorted(fields))}")
         kinds = _hint_kind(hints[key])
-        if bool in kinds:
+        nested = [k for k in kinds if dataclasses.is_dataclass(k)]
+        if nested:
+            kwargs[key] = options_from_node(nested[0], value)
+        elif bool in kinds:
             kwargs[key] = value.as_bool()
         elif float in kinds:
             kwargs[key] = value.as_float()
@@ -285,13 +288,18 @@ def options_from_mapping(cls: type[T], data: Mapping[str, Any] | None, where: st
     if not dataclasses.is_dataclass(cls):
         raise TypeError(f"{cls!r} is not a dataclass")
     names = {f.name for f in dataclasses.fields(cls) if f.init}
-    for key in data:
+    hints = typing.get_type_hints(cls)
+    kwargs = dict(data)
+    for key, value in data.items():
         if key not in names:
             raise ConfigError(
                 f"unknown option {key!r}; expected one of: {', '.join(sorted(names))}",
                 key=where or None,
             )
+        nested = [k for k in _hint_kind(hints[key]) if dataclasses.is_dataclass(k)]
+        if nested and isinstance(value, Mapping):
+            kwargs[key] = options_from_mapping(nested[0], value, _key_join(where, key))
     try:
-        return cls(**dict(data))
+        return cls(**kwargs)
     except (ValueError, TypeError) as exc:
         raise ConfigError(str(exc), key=where or None) from None

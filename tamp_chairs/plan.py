@@ -8,6 +8,7 @@ The trajectory is stored column-wise: time ``t`` [s], base pose ``base`` (x [m],
 
 from __future__ import annotations
 
+import itertools
 import json
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -185,7 +186,12 @@ class PlanBuilder:
         sample: float = 0.05,
     ) -> None:
         self.plan = plan
-        self.speed, self.speed_held, self.turn_rate, self.sample = speed, speed_held, turn_rate, sample
+        self.speed, self.speed_held, self.turn_rate, self.sample = (
+            speed,
+            speed_held,
+            turn_rate,
+            sample,
+        )
         self.pose = start
         self.held: str | None = None
         self.held_in_base: Pose2 | None = None
@@ -221,7 +227,7 @@ class PlanBuilder:
         speed = self.speed if self.held is None else self.speed_held
         dense = interpolate_path(list(path), 0.0, self.sample)
         t = self.time
-        for a, b in zip(dense, dense[1:], strict=False):
+        for a, b in itertools.pairwise(dense):
             dt = max(a.distance(b) / speed, a.yaw_error(b) / self.turn_rate, 1e-3)
             t += dt
             self._append(t, b)

@@ -30,12 +30,23 @@ from tamp_chairs.geometry import Body, CollisionWorld, Pose2
 
 __all__ = ["load_domain", "slot_pose"]
 
-_TOP_KEYS = ("name", "seed", "room", "furniture", "tables", "layout", "chairs", "assignment", "robot")
+_TOP_KEYS = (
+    "name",
+    "seed",
+    "room",
+    "furniture",
+    "tables",
+    "layout",
+    "chairs",
+    "assignment",
+    "robot",
+)
 _OVERLAP = 1e-3  # penetration [m] that counts as an overlap (touching tables are fine)
 
 
-def slot_pose(table: Pose2, spec: TableSpec, chair: ChairSpec, side: str, offset: float,
-              insertion: float) -> Pose2:
+def slot_pose(
+    table: Pose2, spec: TableSpec, chair: ChairSpec, side: str, offset: float, insertion: float
+) -> Pose2:
     """The stowed chair pose of a slot: on ``side`` (``front`` = table +x) at ``offset`` [m]
     along the table's y, facing the table, its front ``insertion`` [m] under the top."""
     s = 1.0 if side == "front" else -1.0
@@ -115,8 +126,11 @@ def load_domain(path: str | Path, *, seed: int | None = None) -> Domain:
                 side = s.req("side").as_str(("front", "back"))
                 off = s.get("offset")
                 slots.append(
-                    (sid.as_str() if sid is not None else None, side,
-                     off.as_float() if off is not None else 0.0)
+                    (
+                        sid.as_str() if sid is not None else None,
+                        side,
+                        off.as_float() if off is not None else 0.0,
+                    )
                 )
                 s.check_keys(("id", "side", "offset"))
             tnode.check_keys(("id", "pose", "slots"))
@@ -133,12 +147,16 @@ def load_domain(path: str | Path, *, seed: int | None = None) -> Domain:
             raise tnode.fail(f"duplicate table id {table_id!r}")
         seen_ids.add(table_id)
         slot_objs = []
-        for k, (sid, side, off) in enumerate(slots):
+        for k, (slot_id, side, offset) in enumerate(slots):
             n_side = sum(1 for _, s2, _ in slots if s2 == side)
             default = f"{table_id}.{side}" if n_side == 1 else f"{table_id}.{side}{k}"
             slot_objs.append(
-                Slot(sid or default, table_id, side,
-                     slot_pose(pt.pose, table_spec, chair_spec, side, off, insertion))
+                Slot(
+                    slot_id or default,
+                    table_id,
+                    side,
+                    slot_pose(pt.pose, table_spec, chair_spec, side, offset, insertion),
+                )
             )
         tables.append(Table(table_id, pt.pose, tuple(slot_objs)))
     node_of_table = {t.id: n for (n, _, _, _), t in zip(placed, tables, strict=True)}
@@ -161,11 +179,11 @@ def load_domain(path: str | Path, *, seed: int | None = None) -> Domain:
     else:
         chairs = _listed_chairs(cnode, room, chair_spec, world, robot)
 
-    slots = {s.id: s for t in tables for s in t.slots}
-    if len(chairs) > len(slots):
-        raise cnode.fail(f"{len(chairs)} chairs but only {len(slots)} slots")
+    all_slots = {s.id: s for t in tables for s in t.slots}
+    if len(chairs) > len(all_slots):
+        raise cnode.fail(f"{len(chairs)} chairs but only {len(all_slots)} slots")
     anode = top.get("assignment")
-    assignment = _assignment(anode, chairs, slots)
+    assignment = _assignment(anode, chairs, all_slots)
 
     return Domain(
         name=dom_name,
@@ -220,7 +238,8 @@ def _layout(
         else:
             kwargs[key] = v.as_str(("outside", "inside"))
     node.check_keys(("type", "origin", "seats_per_side", *params))
-    generated = LAYOUTS[kind](spec, origin=(origin_xy[0], origin_xy[1]), **kwargs)
+    generator: Any = LAYOUTS[kind]
+    generated = generator(spec, origin=(origin_xy[0], origin_xy[1]), **kwargs)
     out = []
     for k, pt in enumerate(generated):
         offsets = [(i + 0.5) * spec.width / n_seats - spec.width / 2 for i in range(n_seats)]
@@ -334,7 +353,12 @@ def _random_chairs(
     rng = np.random.default_rng(seed)
     try:
         return place_chairs_randomly(
-            world, spec, count, (x0, y0, x1, y1), clearance, rng,
+            world,
+            spec,
+            count,
+            (x0, y0, x1, y1),
+            clearance,
+            rng,
             keep_out=[(robot.body(), robot.start)],
         )
     except ValueError as exc:

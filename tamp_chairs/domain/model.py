@@ -115,9 +115,7 @@ class TableSpec:
             top_thickness=self.top_thickness,
             leg_size=self.leg_size,
         )
-        if self.leg_inset < 0 or 2 * (self.leg_inset + self.leg_size) > min(
-            self.depth, self.width
-        ):
+        if self.leg_inset < 0 or 2 * (self.leg_inset + self.leg_size) > min(self.depth, self.width):
             raise ValueError("table legs do not fit under the top")
         if not self.top_thickness < self.height:
             raise ValueError("table.top_thickness must be less than table.height")

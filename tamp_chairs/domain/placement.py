@@ -67,9 +67,7 @@ def auto_assignment(chairs: Sequence[Chair], slots: Mapping[str, Slot]) -> dict[
     ``big - distance``.  Every chair gets a slot when there are at least as many slots.
     """
     graph = nx.Graph()
-    dists = {
-        (c.id, s.id): c.pose.distance(s.pose) for c in chairs for s in slots.values()
-    }
+    dists = {(c.id, s.id): c.pose.distance(s.pose) for c in chairs for s in slots.values()}
     big = 1.0 + max(dists.values(), default=0.0)
     for (cid, sid), d in dists.items():
         graph.add_edge(("c", cid), ("s", sid), weight=big - d)

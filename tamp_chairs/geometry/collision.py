@@ -8,6 +8,7 @@ a table top, a robot does not).
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -54,7 +55,7 @@ def interpolate_path(poses: Sequence[Pose2], radius: float, resolution: float) -
     if not resolution > 0:
         raise ValueError(f"resolution must be positive, got {resolution}")
     out: list[Pose2] = list(poses[:1])
-    for a, b in zip(poses, poses[1:], strict=False):
+    for a, b in itertools.pairwise(poses):
         travel = a.distance(b) + radius * a.yaw_error(b)
         n = max(1, math.ceil(travel / resolution))
         out.extend(a.interpolate(b, k / n) for k in range(1, n + 1))
@@ -171,7 +172,7 @@ class CollisionWorld:
         radius = body.radius
         if poses and self.in_collision(body, poses[0]):
             return PathCollision(0, poses[0], self.collisions(body, poses[0]))
-        for i, (a, b) in enumerate(zip(poses, poses[1:], strict=False)):
+        for i, (a, b) in enumerate(itertools.pairwise(poses)):
             for p in interpolate_path([a, b], radius, resolution)[1:]:
                 if self.in_collision(body, p):
                     return PathCollision(i, p, self.collisions(body, p))

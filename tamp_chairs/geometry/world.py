@@ -64,8 +64,10 @@ class World:
         c = body.placed_outline(pose).corners()
         x0, y0, x1, y1 = self.bounds
         return bool(
-            (c[:, 0] >= x0).all() and (c[:, 0] <= x1).all()
-            and (c[:, 1] >= y0).all() and (c[:, 1] <= y1).all()
+            (c[:, 0] >= x0).all()
+            and (c[:, 0] <= x1).all()
+            and (c[:, 1] >= y0).all()
+            and (c[:, 1] <= y1).all()
         )
 
     def outlines(self) -> Iterable[tuple[str, Box2]]:

@@ -28,11 +28,32 @@ __all__ = ["OMPL_PLANNERS", "OmplOptions", "OmplPlanner"]
 
 #: Planner names accepted by ``OmplOptions.planner`` (OMPL geometric planners).
 OMPL_PLANNERS = (
-    "RRTConnect", "RRT", "RRTstar", "InformedRRTstar", "SORRTstar", "BITstar", "AORRTC",
-    "PRM", "PRMstar", "KPIECE1", "BKPIECE1", "LBKPIECE1", "FMT", "BFMT",
+    "RRTConnect",
+    "RRT",
+    "RRTstar",
+    "InformedRRTstar",
+    "SORRTstar",
+    "BITstar",
+    "AORRTC",
+    "PRM",
+    "PRMstar",
+    "KPIECE1",
+    "BKPIECE1",
+    "LBKPIECE1",
+    "FMT",
+    "BFMT",
 )
-_OPTIMISING = {"RRTstar", "InformedRRTstar", "SORRTstar", "BITstar", "AORRTC", "PRMstar",
-               "FMT", "BFMT", "PRM"}
+_OPTIMISING = {
+    "RRTstar",
+    "InformedRRTstar",
+    "SORRTstar",
+    "BITstar",
+    "AORRTC",
+    "PRMstar",
+    "FMT",
+    "BFMT",
+    "PRM",
+}
 
 _seeded: list[int] = []
 
@@ -100,7 +121,7 @@ class OmplPlanner(BasePlanner):
 
     def solve(self, problem: MotionProblem, budget: Budget) -> MotionResult:
         """Plan with OMPL within ``min(time_s, budget)``; never raises on planning failure."""
-        ob, og, ou = _ompl()
+        ob, og, _ou = _ompl()
         o = self.options
         seed_ompl(o.seed)
         t0 = time.perf_counter()
@@ -119,11 +140,17 @@ class OmplPlanner(BasePlanner):
             return world.bounds_contain(body, p) and not coll.in_collision(body, p)
 
         if not valid_pose(problem.start):
-            return done(Status.INVALID_START, [problem.start],
-                        "start collides with " + ", ".join(coll.collisions(body, problem.start)))
+            return done(
+                Status.INVALID_START,
+                [problem.start],
+                "start collides with " + ", ".join(coll.collisions(body, problem.start)),
+            )
         if not valid_pose(problem.goal):
-            return done(Status.INVALID_GOAL, [problem.start],
-                        "goal collides with " + ", ".join(coll.collisions(body, problem.goal)))
+            return done(
+                Status.INVALID_GOAL,
+                [problem.start],
+                "goal collides with " + ", ".join(coll.collisions(body, problem.goal)),
+            )
 
         space = ob.SE2StateSpace()
         bounds = ob.RealVectorBounds(2)
@@ -135,9 +162,7 @@ class OmplPlanner(BasePlanner):
         space.setBounds(bounds)
         space.setSubspaceWeight(1, max(body.radius, 1e-3))
         setup = og.SimpleSetup(space)
-        setup.setStateValidityChecker(
-            lambda s: valid_pose(Pose2(s.getX(), s.getY(), s.getYaw()))
-        )
+        setup.setStateValidityChecker(lambda s: valid_pose(Pose2(s.getX(), s.getY(), s.getYaw())))
         si = setup.getSpaceInformation()
         si.setStateValidityCheckingResolution(
             min(0.5, o.resolution / max(space.getMaximumExtent(), 1e-9))
@@ -165,8 +190,10 @@ class OmplPlanner(BasePlanner):
         stats.iterations = 1
         name = status.asString() if hasattr(status, "asString") else str(status)
         if not setup.haveExactSolutionPath():
-            kind = Status.TIMEOUT if "timeout" in name.lower() or "approx" in name.lower() else (
-                Status.INFEASIBLE
+            kind = (
+                Status.TIMEOUT
+                if "timeout" in name.lower() or "approx" in name.lower()
+                else (Status.INFEASIBLE)
             )
             return done(kind, [problem.start], f"OMPL {o.planner} found no path in {limit:.1f} s")
         if o.simplify:

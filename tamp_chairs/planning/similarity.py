@@ -70,7 +70,8 @@ def similarity_values(points: FloatArray, centre: FloatArray, elements: FloatArr
     v = v[norm > 1e-9] / norm[norm > 1e-9, None]
     if len(v) == 0:
         return np.zeros(len(points))
-    return np.maximum(0.0, (points @ v.T).max(axis=1))
+    out: FloatArray = np.maximum(0.0, (points @ v.T).max(axis=1))
+    return out
 
 
 def select_direction(
@@ -135,8 +136,16 @@ class SimilarityOptions:
     def __post_init__(self) -> None:
         if self.observation_points < 3:
             raise ValueError("observation_points must be at least 3")
-        for name in ("alpha", "beta", "influence_radius", "chair_influence_radius",
-                     "max_yaw_step", "resolution", "stall_progress", "threshold_step"):
+        for name in (
+            "alpha",
+            "beta",
+            "influence_radius",
+            "chair_influence_radius",
+            "max_yaw_step",
+            "resolution",
+            "stall_progress",
+            "threshold_step",
+        ):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
         if not 0.0 < self.similarity_threshold <= self.threshold_max <= 1.0:
@@ -207,13 +216,16 @@ class SimilarityPlanner(BasePlanner):
                 since_best += 1
                 if since_best > o.stall_window:
                     return done(
-                        Status.DEADLOCK, path,
-                        f"stalled {dist:.2f} m from the goal (no progress in {o.stall_window} steps)",
+                        Status.DEADLOCK,
+                        path,
+                        f"stalled {dist:.2f} m from the goal "
+                        f"(no progress in {o.stall_window} steps)",
                     )
             nxt = self._step(problem, pose, ctrl, target, dist, g, elements, stats)
             if nxt is None:
                 return done(
-                    Status.DEADLOCK, path,
+                    Status.DEADLOCK,
+                    path,
                     f"no admissible direction up to threshold {o.threshold_max:g}, "
                     f"{dist:.2f} m from the goal",
                 )
@@ -262,14 +274,18 @@ class SimilarityPlanner(BasePlanner):
             for turn in (True, False):
                 cand_ctrl = _displace(ctrl, target, g[i], step_len, dist, o, turn)
                 cand = cand_ctrl if held is None else held.base_for(cand_ctrl)
-                if not o.check_steps or coll.first_collision(body, [pose, cand], o.resolution) is None:
+                if (
+                    not o.check_steps
+                    or coll.first_collision(body, [pose, cand], o.resolution) is None
+                ):
                     return cand
             blocked[i] = True
 
 
 def _within(points: FloatArray, centre: FloatArray, radius: float) -> FloatArray:
     d2 = np.sum((points - centre) ** 2, axis=1)
-    return points[d2 <= radius * radius]
+    out: FloatArray = points[d2 <= radius * radius]
+    return out
 
 
 def _displace(

@@ -48,9 +48,7 @@ class CandidateOffsets:
 
 def grasp_candidates(chair: Pose2, offsets: CandidateOffsets) -> list[Candidate]:
     """p1, p2, p3 around a chair at ``chair``."""
-    return [
-        Candidate(_LABELS[m], m, "grasp", chair @ offsets.base_in_chair(m)) for m in GraspMode
-    ]
+    return [Candidate(_LABELS[m], m, "grasp", chair @ offsets.base_in_chair(m)) for m in GraspMode]
 
 
 def stow_candidates(slot: Pose2, offsets: CandidateOffsets) -> list[Candidate]:

@@ -19,10 +19,10 @@ from tamp_chairs.domain import Domain
 from tamp_chairs.geometry import Pose2
 from tamp_chairs.motion import MotionLayer
 from tamp_chairs.plan import Plan, PlanBuilder
-from tamp_chairs.planning import Budget, HeldChair
+from tamp_chairs.planning import Budget, HeldChair, MotionResult
 from tamp_chairs.posture import Candidate, GraspMode
 from tamp_chairs.registry import register
-from tamp_chairs.sequencer.base import ChairOutcome, SequenceResult, Sequencer
+from tamp_chairs.sequencer.base import ChairOutcome, Sequencer, SequenceResult
 
 __all__ = ["GreedyOptions", "GreedySequencer"]
 
@@ -57,6 +57,10 @@ class _Refinement:
     steps: list[_Step]
     grasp: Candidate
     stow: Candidate
+
+    @property
+    def fallbacks(self) -> int:
+        return sum(len(s.info.get("fallbacks_at", [])) for s in self.steps)
 
 
 @register("sequencer")
@@ -108,6 +112,7 @@ class GreedySequencer(Sequencer):
                     "arranged",
                     motion.chair_poses[cid],
                     modes=[ref.grasp.mode.value],
+                    fallbacks=ref.fallbacks,
                     candidates={"grasp": ref.grasp.label, "stow": ref.stow.label},
                 )
             if not todo or not progress:
@@ -146,7 +151,12 @@ class GreedySequencer(Sequencer):
                 reasons.append(f"grasp {cand.label}: {rest}")
                 continue
             steps, stow = rest
-            first = _Step("approach", cand.mode, list(approach.path), {"candidate": cand.label})
+            first = _Step(
+                "approach",
+                cand.mode,
+                list(approach.path),
+                {"candidate": cand.label, **_fallback_info(approach)},
+            )
             return _Refinement([first, *steps], cand, stow)
         return "; ".join(reasons)
 
@@ -174,7 +184,14 @@ class GreedySequencer(Sequencer):
                         f"transport to {stow.label}: {transport.status.value} ({transport.message})"
                     )
                     continue
-                steps = [_Step("transport", grasp.mode, list(transport.path), {"candidate": stow.label})]
+                steps = [
+                    _Step(
+                        "transport",
+                        grasp.mode,
+                        list(transport.path),
+                        {"candidate": stow.label, **_fallback_info(transport)},
+                    )
+                ]
                 if turn != 0.0:
                     turned = motion.straight(body, motion.turn_path(held, chair_goal, pre))
                     if not turned:
@@ -198,6 +215,18 @@ class GreedySequencer(Sequencer):
         for step in ref.steps:
             builder.move(step.kind, cid, mode.value, step.path, **step.info)
             if step.kind == "approach":
-                builder.dwell("grasp", cid, mode.value, self.options.dwell_s, held=cid,
-                              held_in_base=held.in_base)
+                builder.dwell(
+                    "grasp",
+                    cid,
+                    mode.value,
+                    self.options.dwell_s,
+                    held=cid,
+                    held_in_base=held.in_base,
+                )
         builder.dwell("release", cid, mode.value, self.options.dwell_s, held=None)
+
+
+def _fallback_info(result: MotionResult) -> dict[str, Any]:
+    """Where the planner fell back to global planning, for the plan's action info."""
+    at = result.stats.extra.get("fallback_at")
+    return {"fallbacks_at": [at]} if at is not None else {}

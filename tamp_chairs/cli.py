@@ -1,0 +1,135 @@
+"""The command line: parse, resolve names through the registry, call the API, print.
+
+Exit status: 0 when every chair is arranged, 1 when some chair is not, 2 on bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from tamp_chairs import registry
+from tamp_chairs.errors import InputError, PlanError, TampChairsError
+
+__all__ = ["main"]
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="tamp-chairs",
+        description="Plan how a dual-arm mobile manipulator arranges office chairs in table slots.",
+    )
+    p.add_argument("-v", "--verbose", action="store_true", help="log progress")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    s = sub.add_parser(
+        "solve", help="plan a room, check the plan, write plan.json, report.json, topview.png"
+    )
+    s.add_argument("domain", help="domain YAML file")
+    s.add_argument("--planner", help="base planner plugin (default: hybrid)")
+    s.add_argument("--config", help="solve config YAML (plugins and their options)")
+    s.add_argument("--seed", type=int, help="seed for random chair placement (overrides the file)")
+    s.add_argument("--out", help="output folder (default: runs/<domain>-seed<N>/)")
+    s.add_argument("--no-verify", action="store_true", help="skip physics verification")
+    s.add_argument("--no-html", action="store_true", help="do not write plan.html")
+    s.add_argument("--view", action="store_true", help="open the live viewer")
+    s.add_argument(
+        "--plugin",
+        action="append",
+        default=[],
+        metavar="MODULE",
+        help="import a module (or .py file) that registers plugins; repeatable",
+    )
+
+    v = sub.add_parser("validate", help="check a domain file and print a summary")
+    v.add_argument("domain")
+    v.add_argument("--seed", type=int)
+
+    pl = sub.add_parser("plugins", help="list every plugin with its role, name and origin")
+    pl.add_argument("--plugin", action="append", default=[], metavar="MODULE")
+    return p
+
+
+def _load_plugins(modules: Sequence[str]) -> None:
+    for m in modules:
+        registry.load_module(m)
+
+
+def _cmd_solve(args: argparse.Namespace) -> int:
+    from tamp_chairs.domain import load_domain
+    from tamp_chairs.solve import SolveConfig, load_config, solve
+
+    _load_plugins(args.plugin)
+    config = load_config(args.config) if args.config else SolveConfig()
+    if args.planner:
+        registry.get("planner", args.planner)  # unknown name -> exit 2 before any work
+    domain = load_domain(args.domain, seed=args.seed)
+    out = Path(args.out) if args.out else Path("runs") / f"{domain.name}-seed{domain.seed}"
+    result = solve(
+        domain, config=config, planner=args.planner, out_dir=out, verify=not args.no_verify
+    )
+    rep = result.report
+    modes = ", ".join(f"{k} {v}" for k, v in sorted(rep["grasp_modes"].items())) or "none"
+    fallbacks = sum(c["fallbacks"] for c in rep["chairs"])
+    print(
+        f"{rep['domain']} seed {rep['seed']}: {rep['chairs_arranged']}/{rep['chairs_total']} "
+        f"chairs arranged with {rep['planner']} (grasps: {modes}; OMPL fallbacks: {fallbacks}) "
+        f"in {rep['timings']['total']:.1f} s; plan {rep['plan_duration_s']:.0f} s long -> {out}"
+    )
+    if not args.no_verify:
+        print(
+            "note: physics verification (SAPIEN) is not available yet; paths were checked "
+            "with coal only"
+        )
+    for c in rep["chairs"]:
+        if c["status"] != "arranged":
+            print(f"  {c['id']} -> {c['slot']}: failed: {c.get('reason', '')}")
+    return 0 if result.success else 1
+
+
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from tamp_chairs.domain import load_domain
+
+    d = load_domain(args.domain, seed=args.seed)
+    n_slots = len(d.slots)
+    print(
+        f"{args.domain}: ok: {d.name}, room {d.room.width:g} x {d.room.depth:g} m, "
+        f"{len(d.tables)} tables, {n_slots} slots, {len(d.chairs)} chairs (seed {d.seed})"
+    )
+    return 0
+
+
+def _cmd_plugins(args: argparse.Namespace) -> int:
+    _load_plugins(args.plugin)
+    rows = [(p.role, p.name, p.origin, p.source) for p in registry.list_plugins()]
+    widths = [
+        max(len(r[i]) for r in [("role", "name", "origin", "source"), *rows]) for i in range(4)
+    ]
+    for r in [("role", "name", "origin", "source"), *rows]:
+        print("  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip())
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI with ``argv`` (default: ``sys.argv[1:]``); returns the exit status."""
+    args = _parser().parse_args(argv)
+    logging.basicConfig(
+        level=logging.INFO if args.verbose else logging.WARNING,
+        format="%(levelname)s %(name)s: %(message)s",
+    )
+    commands = {"solve": _cmd_solve, "validate": _cmd_validate, "plugins": _cmd_plugins}
+    try:
+        return commands[args.command](args)
+    except (InputError, PlanError) as exc:
+        print(f"tamp-chairs: error: {exc}", file=sys.stderr)
+        return 2
+    except TampChairsError as exc:
+        print(f"tamp-chairs: error: {exc}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

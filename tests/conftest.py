@@ -1,0 +1,31 @@
+"""Shared fixtures: paths and a tiny room written on the fly."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+DOMAINS = ROOT / "domains"
+
+TINY = """\
+name: tiny
+room: {width: 6.0, depth: 5.0}
+tables:
+  - id: T0
+    pose: [3.0, 1.0, 90]
+    slots: [{side: front}]
+chairs:
+  - {id: c0, pose: [1.5, 3.8, 30]}
+assignment: auto
+robot: {start: [5.0, 4.2, 180]}
+"""
+
+
+@pytest.fixture
+def tiny_domain(tmp_path: Path) -> Path:
+    """A 6 x 5 m room with one table, one slot and one chair."""
+    p = tmp_path / "tiny.yaml"
+    p.write_text(TINY)
+    return p

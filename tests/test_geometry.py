@@ -1,0 +1,81 @@
+"""Pose2 laws, contour sampling and coal collision queries."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from hypothesis import given
+from hypothesis import strategies as st
+
+from tamp_chairs.domain import ChairSpec, TableSpec
+from tamp_chairs.geometry import Body, Box2, CollisionWorld, Pose2, sample_contour, wrap_angle
+
+coord = st.floats(-10, 10, allow_nan=False)
+angle = st.floats(-10, 10, allow_nan=False)
+poses = st.builds(Pose2, coord, coord, angle)
+
+
+def close(a: Pose2, b: Pose2, tol: float = 1e-9) -> bool:
+    return a.is_close(b, tol_m=tol, tol_rad=tol)
+
+
+@given(poses, poses, poses)
+def test_composition_is_associative(a: Pose2, b: Pose2, c: Pose2) -> None:
+    assert close((a @ b) @ c, a @ (b @ c), 1e-7)
+
+
+@given(poses)
+def test_inverse_composes_to_identity(a: Pose2) -> None:
+    assert close(a @ a.inverse(), Pose2(), 1e-9)
+    assert close(a.inverse() @ a, Pose2(), 1e-9)
+    assert close(a.inverse().inverse(), a, 1e-9)
+
+
+@given(poses, poses)
+def test_transform_agrees_with_composition(a: Pose2, b: Pose2) -> None:
+    assert np.allclose(a.transform(b.position[None, :])[0], (a @ b).position, atol=1e-9)
+    assert close(b.relative_to(a), a.inverse() @ b, 1e-9)
+
+
+@given(angle)
+def test_yaw_is_wrapped(y: float) -> None:
+    p = Pose2(0, 0, y)
+    assert -math.pi <= p.yaw < math.pi
+    assert math.isclose(math.cos(p.yaw), math.cos(y), abs_tol=1e-9)
+    assert abs(wrap_angle(y)) <= math.pi
+
+
+def test_contour_points_are_on_the_outline_and_evenly_spaced() -> None:
+    box = Box2(Pose2(1.0, 2.0, 0.3), 1.2, 0.7)
+    pts = sample_contour(box, 0.05)
+    local = box.pose.inverse().transform(pts)
+    on_edge = np.isclose(np.abs(local[:, 0]), 0.6) | np.isclose(np.abs(local[:, 1]), 0.35)
+    assert on_edge.all()
+    gaps = np.linalg.norm(np.diff(np.vstack([pts, pts[:1]]), axis=0), axis=1)
+    assert gaps.max() <= 0.05 + 1e-9
+    assert len(pts) == 2 * (24 + 14)
+
+
+def test_a_5cm_post_on_the_path_is_never_missed() -> None:
+    world = CollisionWorld()
+    world.add("post", Body.box("post", 0.05, 0.05, 1.0), Pose2(2.0, 0.0, 0.0))
+    robot = Body.box("robot", 0.7, 0.45, 1.3)
+    for y in np.linspace(-0.24, 0.24, 7):
+        hit = world.first_collision(robot, [Pose2(0, y, 0), Pose2(4, y, 0)], resolution=0.02)
+        assert hit is not None and hit.obstacles == ("post",)
+    assert world.first_collision(robot, [Pose2(0, 0.3, 0), Pose2(4, 0.3, 0)]) is None
+
+
+def test_a_chair_seat_slides_under_the_table_top_but_the_robot_does_not() -> None:
+    world = CollisionWorld()
+    table = TableSpec().body("T")
+    world.add("T", table, Pose2())
+    chair = ChairSpec().body()
+    # chair facing the table, its front 0.25 m under the top, between the legs
+    assert not world.in_collision(chair, Pose2(0.35, 0.0, math.pi))
+    # the backrest cannot go under the top
+    assert world.collisions(chair, Pose2(0.10, 0.0, math.pi)) == ("T",)
+    robot = Body.box("robot", 0.7, 0.45, 1.3)
+    assert world.in_collision(robot, Pose2(0.65, 0.0, 0.0))
+    assert world.clearance(robot, Pose2(1.0, 0.0, 0.0)) > 0.29

@@ -1,0 +1,60 @@
+"""The plugin registry: decorator, duplicates, unknown names, module plugins."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from tamp_chairs import registry
+from tamp_chairs.cli import main
+from tamp_chairs.errors import PluginError, PluginNotFound
+from tamp_chairs.planning import BasePlanner, Budget, MotionProblem, MotionResult
+
+
+def test_builtins_are_registered() -> None:
+    assert {"similarity", "ompl", "hybrid"} <= set(registry.known("planner"))
+    assert "paper" in registry.known("posture_scorer")
+    assert "greedy" in registry.known("sequencer")
+
+
+def test_unknown_name_lists_the_known_ones() -> None:
+    with pytest.raises(PluginNotFound, match="known: hybrid, ompl, similarity"):
+        registry.get("planner", "nope")
+
+
+def test_wrong_base_class_and_duplicates_are_rejected() -> None:
+    with pytest.raises(PluginError, match="not a subclass"):
+        registry.register("planner")(type("X", (), {"name": "x"}))
+
+    class Dup(BasePlanner):
+        name = "similarity"
+
+        def solve(self, problem: MotionProblem, budget: Budget) -> MotionResult:
+            raise NotImplementedError
+
+    with pytest.raises(PluginError, match="already registered"):
+        registry.register("planner")(Dup)
+
+
+def test_module_plugin_via_cli(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    mod = tmp_path / "my_plugin.py"
+    mod.write_text(
+        "from tamp_chairs.registry import register\n"
+        "from tamp_chairs.planning import SimilarityPlanner\n"
+        "@register('planner')\n"
+        "class Careful(SimilarityPlanner):\n"
+        "    name = 'careful_test'\n"
+    )
+    try:
+        assert main(["plugins", "--plugin", str(mod)]) == 0
+        out = capsys.readouterr().out
+        assert "careful_test" in out and "module" in out
+    finally:
+        registry.unregister("planner", "careful_test")
+
+
+def test_unknown_planner_on_the_cli_exits_2(capsys: pytest.CaptureFixture[str]) -> None:
+    school = str(Path(__file__).resolve().parents[1] / "domains" / "school.yaml")
+    assert main(["solve", school, "--planner", "nope", "--no-verify"]) == 2
+    assert "unknown planner 'nope'" in capsys.readouterr().err

@@ -20,7 +20,9 @@ def main() -> None:
     ap.add_argument("--planner", default="hybrid")
     ap.add_argument("--seeds", type=int, default=5)
     args = ap.parse_args()
-    print("| layout | seed | arranged | max pos err [m] | max yaw err [deg] | fallbacks | time [s] |")
+    print(
+        "| layout | seed | arranged | max pos err [m] | max yaw err [deg] | fallbacks | time [s] |"
+    )
     print("|---|---|---|---|---|---|---|")
     for layout in ("school", "face_to_face", "u_shape"):
         for seed in range(args.seeds):

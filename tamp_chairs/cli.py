@@ -50,6 +50,13 @@ def _parser() -> argparse.ArgumentParser:
 
     pl = sub.add_parser("plugins", help="list every plugin with its role, name and origin")
     pl.add_argument("--plugin", action="append", default=[], metavar="MODULE")
+
+    b = sub.add_parser("bench", help="run a benchmark (wholebody: the 500-iteration QP run)")
+    b.add_argument("name", nargs="?", default="wholebody", choices=["wholebody"])
+    b.add_argument("--json", action="store_true", help="last line: a JSON object of the figures")
+
+    r = sub.add_parser("robot", help="the robot model: write its URDF")
+    r.add_argument("--urdf", required=True, metavar="OUT", help="where to write the URDF")
     return p
 
 
@@ -113,6 +120,21 @@ def _cmd_plugins(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from tamp_chairs.wholebody import bench
+
+    bench.run(json_out=args.json)
+    return 0
+
+
+def _cmd_robot(args: argparse.Namespace) -> int:
+    from tamp_chairs.robot import write_urdf
+
+    path = write_urdf(args.urdf)
+    print(f"wrote {path}")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI with ``argv`` (default: ``sys.argv[1:]``); returns the exit status."""
     args = _parser().parse_args(argv)
@@ -120,7 +142,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         level=logging.INFO if args.verbose else logging.WARNING,
         format="%(levelname)s %(name)s: %(message)s",
     )
-    commands = {"solve": _cmd_solve, "validate": _cmd_validate, "plugins": _cmd_plugins}
+    commands = {
+        "solve": _cmd_solve,
+        "validate": _cmd_validate,
+        "plugins": _cmd_plugins,
+        "bench": _cmd_bench,
+        "robot": _cmd_robot,
+    }
     try:
         return commands[args.command](args)
     except (InputError, PlanError) as exc:

@@ -1,8 +1,10 @@
 """The motion layer: refines one symbolic step at a time into collision-checked base paths.
 
 It owns the current world (chairs move as they are stowed), the robot body, the base planner
-plugin and the posture scorer plugin.  Every path a planner returns is checked again with coal
-at ``resolution`` before it is accepted, so a planner bug cannot slip a collision into a plan.
+plugin, the posture scorer plugin and, when given, the whole-body solver plugin that computes the
+joint motions of grasping and of the final push with arms and waist.  Every path a planner
+returns is checked again with coal at ``resolution`` before it is accepted, so a planner bug
+cannot slip a collision into a plan.
 """
 
 from __future__ import annotations
@@ -10,7 +12,8 @@ from __future__ import annotations
 import math
 import time
 from collections import defaultdict
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 from tamp_chairs.domain import Domain, build_world
 from tamp_chairs.geometry import Body, Pose2, World
@@ -33,7 +36,26 @@ from tamp_chairs.posture import (
     stow_candidates,
 )
 
+if TYPE_CHECKING:
+    from tamp_chairs.wholebody import WholeBodyResult, WholeBodySolver
+
 __all__ = ["MotionLayer", "MotionOptions"]
+
+
+def _robot_offsets(wholebody: WholeBodySolver | None) -> CandidateOffsets:
+    """Candidate offsets from the robot model's grasp config (the Aero's by default)."""
+    if wholebody is not None:
+        robot = wholebody.robot
+    else:
+        from tamp_chairs.robot import default_robot
+
+        robot = default_robot()
+
+    def offset(mode: str) -> tuple[float, float, float]:
+        p = robot.base_in_chair(mode)
+        return (p.x, p.y, p.yaw)
+
+    return CandidateOffsets(two_arm=offset("two_arm"), right=offset("right"), left=offset("left"))
 
 
 @dataclass(frozen=True)
@@ -44,7 +66,9 @@ class MotionOptions:
         resolution: largest motion of any body point between two collision checks when a path
             is validated [m] (half the 5 cm of the smallest obstacle that must not be missed).
         motion_time_s: wall-time budget of one planner call [s].
-        offsets: candidate base poses relative to chair and slot.
+        offsets: candidate base poses relative to chair and slot (default: the robot model's).
+        arm_push: the last part of a stow that the arms and waist push, the base standing
+            still [m] (0 without a whole-body solver).
         turn_step: heading increment of the in-place chair turn before a one-arm stow [rad].
         element_spacing: spacing of obstacle elements on contours [m].
         arranged_tolerance: (position [m], heading [rad]) within which a chair counts as in its
@@ -53,7 +77,8 @@ class MotionOptions:
 
     resolution: float = 0.02
     motion_time_s: float = 10.0
-    offsets: CandidateOffsets = field(default_factory=CandidateOffsets)
+    offsets: CandidateOffsets | None = None
+    arm_push: float = 0.10
     turn_step: float = math.radians(5.0)
     element_spacing: float = 0.05
     arranged_tolerance: tuple[float, float] = (0.05, math.radians(5.0))
@@ -64,6 +89,8 @@ class MotionOptions:
                 f"resolution must be in (0, 0.025] m so that a 5 cm obstacle cannot be missed, "
                 f"got {self.resolution}"
             )
+        if not 0 <= self.arm_push <= 0.2:
+            raise ValueError(f"arm_push must be in [0, 0.2] m, got {self.arm_push}")
         if not self.motion_time_s > 0 or not self.turn_step > 0 or not self.element_spacing > 0:
             raise ValueError("motion_time_s, turn_step and element_spacing must be positive")
 
@@ -77,6 +104,7 @@ class MotionLayer:
         planner: the base-planner plugin instance.
         scorer: the posture-scorer plugin instance.
         options: :class:`MotionOptions`.
+        wholebody: the whole-body solver plugin instance (``None``: base motion only).
     """
 
     def __init__(
@@ -86,9 +114,14 @@ class MotionLayer:
         planner: BasePlanner,
         scorer: PostureScorer,
         options: MotionOptions | None = None,
+        wholebody: WholeBodySolver | None = None,
     ) -> None:
         self.domain = domain
         self.options = options or MotionOptions()
+        self.wholebody = wholebody
+        self.offsets = self.options.offsets or _robot_offsets(wholebody)
+        self.arm_push = self.options.arm_push if wholebody is not None else 0.0
+        self._qp_cache: dict[tuple[str, str], WholeBodyResult] = {}
         self.robot = robot
         self.planner = planner
         self.scorer = scorer
@@ -111,11 +144,11 @@ class MotionLayer:
 
     def held(self, chair: str, mode: GraspMode) -> HeldChair:
         """``chair`` held in ``mode``."""
-        return HeldChair(chair, self.chair_body, self.options.offsets.chair_in_base(mode))
+        return HeldChair(chair, self.chair_body, self.offsets.chair_in_base(mode))
 
     def carried_body(self, mode: GraspMode) -> Body:
         """The robot with a chair held in ``mode``, as one body."""
-        return self.robot.merged(self.chair_body, self.options.offsets.chair_in_base(mode))
+        return self.robot.merged(self.chair_body, self.offsets.chair_in_base(mode))
 
     def in_slot(self, chair: str) -> bool:
         """Whether ``chair`` is already in its slot within ``arranged_tolerance``."""
@@ -128,7 +161,7 @@ class MotionLayer:
     def grasp_selection(self, chair: str, robot_pose: Pose2) -> Selection:
         """Grasp candidates p1..p3 around ``chair``, colliding ones excluded, ranked."""
         t0 = time.perf_counter()
-        cands = grasp_candidates(self.chair_poses[chair], self.options.offsets)
+        cands = grasp_candidates(self.chair_poses[chair], self.offsets)
         bodies = dict.fromkeys(GraspMode, self.robot)
         sel = select_candidates(
             cands, self.world, bodies, self.scorer, robot_pose.position, exclude_obstacles=[chair]
@@ -140,7 +173,7 @@ class MotionLayer:
         """Stow candidates p1..p3 at ``chair``'s slot (the chair must be lifted), ranked."""
         t0 = time.perf_counter()
         slot = self.domain.slot_of(chair).pose
-        cands = stow_candidates(slot, self.options.offsets)
+        cands = stow_candidates(slot, self.offsets)
         bodies = {m: self.carried_body(m) for m in GraspMode}
         sel = select_candidates(cands, self.world, bodies, self.scorer, robot_pose.position)
         self.timings["posture"] += time.perf_counter() - t0
@@ -189,7 +222,60 @@ class MotionLayer:
         n = max(1, math.ceil(chair_from.distance(chair_to) / 0.05))
         return [held.base_for(chair_from.interpolate(chair_to, k / n)) for k in range(n + 1)]
 
+    # -- joints --------------------------------------------------------------------------------
+    def reset_joints(self) -> list[float] | None:
+        """The robot's reset configuration, or ``None`` without a whole-body solver."""
+        if self.wholebody is None:
+            return None
+        return [float(v) for v in self.wholebody.robot.reset_configuration()]
+
+    def grasp_joints(self, mode: GraspMode) -> WholeBodyResult | None:
+        """Arms-only QP from the reset posture to the hand targets of ``mode`` on the backrest
+        (the base at its candidate offset); cached per mode; ``None`` without a solver."""
+        if self.wholebody is None:
+            return None
+        key = ("grasp", mode.value)
+        if key not in self._qp_cache:
+            from tamp_chairs.wholebody import ARMS
+
+            t0 = time.perf_counter()
+            robot = self.wholebody.robot
+            targets = robot.grasp_targets(
+                mode.value, self.offsets.base_in_chair(mode), self._chair_geometry()
+            )
+            self._qp_cache[key] = self.wholebody.solve(robot.reset_configuration(), targets, ARMS)
+            self.timings["wholebody"] += time.perf_counter() - t0
+        return self._qp_cache[key]
+
+    def stow_joints(self, mode: GraspMode) -> WholeBodyResult | None:
+        """QP over arms, waist and lift from the grasp posture to the hands ``arm_push`` [m]
+        further forward (the last part of the stow); cached per mode."""
+        grasp = self.grasp_joints(mode)
+        if grasp is None or not grasp or self.wholebody is None:
+            return None
+        key = ("stow", mode.value)
+        if key not in self._qp_cache:
+            from tamp_chairs.wholebody import ARMS_WAIST_LIFT
+
+            t0 = time.perf_counter()
+            robot = self.wholebody.robot
+            targets = robot.grasp_targets(
+                mode.value,
+                self.offsets.base_in_chair(mode),
+                self._chair_geometry(),
+                advance=self.arm_push,
+            )
+            self._qp_cache[key] = self.wholebody.solve(grasp.q, targets, ARMS_WAIST_LIFT)
+            self.timings["wholebody"] += time.perf_counter() - t0
+        return self._qp_cache[key]
+
+    def _chair_geometry(self) -> Any:
+        from tamp_chairs.robot import ChairGeometry
+
+        c = self.domain.chair_spec
+        return ChairGeometry(c.width, c.depth, c.height, c.seat_height, c.backrest_thickness)
+
     def pre_slot(self, chair: str) -> Pose2:
         """The chair pose ``push_distance`` in front of its slot, facing the table."""
         slot = self.domain.slot_of(chair).pose
-        return slot @ Pose2(-self.options.offsets.push_distance, 0.0, 0.0)
+        return slot @ Pose2(-self.offsets.push_distance, 0.0, 0.0)

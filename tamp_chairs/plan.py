@@ -184,6 +184,8 @@ class PlanBuilder:
         speed_held: float = 0.20,
         turn_rate: float = 0.6,
         sample: float = 0.05,
+        joint_names: Sequence[str] | None = None,
+        joints: Sequence[float] | None = None,
     ) -> None:
         self.plan = plan
         self.speed, self.speed_held, self.turn_rate, self.sample = (
@@ -195,6 +197,11 @@ class PlanBuilder:
         self.pose = start
         self.held: str | None = None
         self.held_in_base: Pose2 | None = None
+        self.joints: list[float] | None = None if joints is None else list(joints)
+        self._open: Action | None = None
+        if joint_names is not None:
+            plan.trajectory.joint_names = list(joint_names)
+            plan.trajectory.joints = []
         if not plan.trajectory.t:
             self._append(0.0, start)
 
@@ -208,52 +215,64 @@ class PlanBuilder:
         """Time of the last sample [s]."""
         return self.plan.trajectory.t[-1]
 
-    def _append(self, t: float, pose: Pose2) -> None:
+    def _append(self, t: float, pose: Pose2, held_pose: Pose2 | None = None) -> None:
         tr = self.plan.trajectory
         tr.t.append(t)
         tr.base.append(pose.as_list())
         tr.held.append(self.held)
-        if self.held is not None and self.held_in_base is not None:
-            tr.held_pose.append((pose @ self.held_in_base).as_list())
-        else:
-            tr.held_pose.append(None)
+        if held_pose is None and self.held is not None and self.held_in_base is not None:
+            held_pose = pose @ self.held_in_base
+        tr.held_pose.append(None if self.held is None or held_pose is None else held_pose.as_list())
+        if tr.joints is not None and self.joints is not None:
+            tr.joints.append(list(self.joints))
         self.pose = pose
 
-    def move(
-        self, kind: str, chair: str, mode: str | None, path: Sequence[Pose2], **info: Any
-    ) -> Action:
-        """Append the base ``path`` (its first pose is the current pose) as action ``kind``."""
-        start = self.index
+    # -- actions -------------------------------------------------------------------------------
+    def begin(self, kind: str, chair: str, mode: str | None, **info: Any) -> None:
+        """Start action ``kind``; the samples appended until :meth:`end` belong to it."""
+        if kind not in ACTION_TYPES:
+            raise ValueError(f"unknown action type {kind!r}; known: {', '.join(ACTION_TYPES)}")
+        self._open = Action(kind, chair, mode, self.index, self.index, dict(info))
+
+    def end(self) -> Action:
+        """Close the current action and add it to the plan."""
+        action, self._open = self._open, None
+        if action is None:
+            raise RuntimeError("end() without begin()")
+        action.end = self.index
+        self.plan.actions.append(action)
+        return action
+
+    # -- samples -------------------------------------------------------------------------------
+    def hold(self, chair: str | None, in_base: Pose2 | None = None) -> None:
+        """From the next sample on, ``chair`` is held at ``in_base`` (``None``: hands free)."""
+        self.held, self.held_in_base = chair, in_base
+
+    def move(self, path: Sequence[Pose2]) -> None:
+        """Drive the base along ``path`` (its first pose is the current pose), timed by the
+        speed limits."""
         speed = self.speed if self.held is None else self.speed_held
         dense = interpolate_path(list(path), 0.0, self.sample)
         t = self.time
         for a, b in itertools.pairwise(dense):
-            dt = max(a.distance(b) / speed, a.yaw_error(b) / self.turn_rate, 1e-3)
-            t += dt
+            t += max(a.distance(b) / speed, a.yaw_error(b) / self.turn_rate, 1e-3)
             self._append(t, b)
-        return self._action(kind, chair, mode, start, info)
 
-    def dwell(
-        self,
-        kind: str,
-        chair: str,
-        mode: str | None,
-        duration: float,
-        *,
-        held: str | None,
-        held_in_base: Pose2 | None = None,
-        **info: Any,
-    ) -> Action:
-        """Stay put for ``duration`` [s] (grasp, release), then hold ``held`` at
-        ``held_in_base``."""
-        start = self.index
-        self.held, self.held_in_base = held, held_in_base
+    def wait(self, duration: float) -> None:
+        """Stay put for ``duration`` [s]."""
         self._append(self.time + duration, self.pose)
-        return self._action(kind, chair, mode, start, info)
 
-    def _action(self, kind: str, chair: str, mode: str | None, start: int, info: Any) -> Action:
-        if kind not in ACTION_TYPES:
-            raise ValueError(f"unknown action type {kind!r}; known: {', '.join(ACTION_TYPES)}")
-        action = Action(kind, chair, mode, start, self.index, dict(info))
-        self.plan.actions.append(action)
-        return action
+    def move_joints(
+        self,
+        waypoints: Sequence[Sequence[float]],
+        dt: float,
+        chair_path: Sequence[Pose2] | None = None,
+    ) -> None:
+        """Move the joints through ``waypoints`` (the first is the current configuration), one
+        every ``dt`` [s], the base standing still.  With ``chair_path`` (one pose per waypoint)
+        the held chair follows it (the arms push it) and stays held at its last pose."""
+        for k, q in enumerate(waypoints[1:], start=1):
+            self.joints = [float(v) for v in q]
+            self._append(self.time + dt, self.pose, None if chair_path is None else chair_path[k])
+        if chair_path is not None and self.held is not None:
+            self.held_in_base = chair_path[-1].relative_to(self.pose)

@@ -32,6 +32,7 @@ class SolveConfig:
 
     Attributes:
         planner, scorer, sequencer: plugin names.
+        wholebody: whole-body solver plugin name (``None``: plan base motion only).
         planner_options, scorer_options, sequencer_options: their options as mappings.
         motion: options of the motion layer.
         time_limit_s: wall-time budget of the whole plan [s].
@@ -43,6 +44,8 @@ class SolveConfig:
     scorer_options: Mapping[str, Any] = field(default_factory=dict)
     sequencer: str = "greedy"
     sequencer_options: Mapping[str, Any] = field(default_factory=dict)
+    wholebody: str | None = "casadi_qp"
+    wholebody_options: Mapping[str, Any] = field(default_factory=dict)
     motion: MotionOptions = field(default_factory=MotionOptions)
     time_limit_s: float = 900.0
 
@@ -60,18 +63,29 @@ def load_config(path: str | Path) -> SolveConfig:
     top = read_yaml(path, ConfigError)
     kwargs: dict[str, Any] = {}
     for key, value in top.items():
-        if key in ("planner", "scorer", "sequencer"):
+        if key in ("planner", "scorer", "sequencer", "wholebody"):
             kwargs[key] = value.as_str()
         elif key == "time_limit_s":
             kwargs[key] = value.as_float(positive=True)
         elif key == "motion":
             kwargs[key] = options_from_node(MotionOptions, value)
-        elif key not in ("planner_options", "scorer_options", "sequencer_options"):
+        elif key not in (
+            "planner_options",
+            "scorer_options",
+            "sequencer_options",
+            "wholebody_options",
+        ):
             raise value.fail(
                 "unknown key; expected one of: motion, planner, planner_options, scorer, "
-                "scorer_options, sequencer, sequencer_options, time_limit_s"
+                "scorer_options, sequencer, sequencer_options, time_limit_s, wholebody, "
+                "wholebody_options"
             )
-    roles = {"planner": "planner", "scorer": "posture_scorer", "sequencer": "sequencer"}
+    roles = {
+        "planner": "planner",
+        "scorer": "posture_scorer",
+        "sequencer": "sequencer",
+        "wholebody": "wholebody",
+    }
     defaults = SolveConfig()
     for short, role in roles.items():
         node = top.get(f"{short}_options")
@@ -159,7 +173,17 @@ def solve(
     planner_obj = _instance("planner", cfg.planner, cfg.planner_options)
     scorer_obj = _instance("posture_scorer", cfg.scorer, cfg.scorer_options)
     sequencer_obj = _instance("sequencer", cfg.sequencer, cfg.sequencer_options)
-    motion = MotionLayer(dom, dom.robot.body(), planner_obj, scorer_obj, cfg.motion)
+    wholebody = None
+    if cfg.wholebody is not None:
+        from tamp_chairs.robot import default_robot
+
+        wb_cls = registry.get("wholebody", cfg.wholebody)
+        wb_options = getattr(wb_cls, "Options", None)
+        wb_opts = None
+        if wb_options is not None:
+            wb_opts = options_from_mapping(wb_options, cfg.wholebody_options, "wholebody_options")
+        wholebody = wb_cls(default_robot(), wb_opts)
+    motion = MotionLayer(dom, dom.robot.body(), planner_obj, scorer_obj, cfg.motion, wholebody)
     t0 = time.perf_counter()
     result = sequencer_obj.plan(dom, motion, Budget(cfg.time_limit_s))
     t_plan = time.perf_counter() - t0

@@ -136,24 +136,16 @@ class TableSpec:
 
 @dataclass(frozen=True)
 class RobotSpec:
-    """The mobile base as the planners see it before a robot model is loaded.
-
-    Attributes:
-        start: the base pose at the start of the plan.
-        length, width: base footprint [m] (the Aero: 0.70 x 0.45). height: [m].
-    """
+    """Where the robot starts: ``start`` is the base pose at time 0.  Its body comes from the
+    robot model (``configs/robots/aero.yaml``)."""
 
     start: Pose2 = field(default_factory=Pose2)
-    length: float = 0.70
-    width: float = 0.45
-    height: float = 1.30
-
-    def __post_init__(self) -> None:
-        _positive("robot", length=self.length, width=self.width, height=self.height)
 
     def body(self) -> Body:
-        """The base and body as one box (robot frame)."""
-        return Body.box("robot", self.length, self.width, self.height)
+        """The robot's planning body (the Aero model's base outline, full height)."""
+        from tamp_chairs.robot import default_robot
+
+        return default_robot().envelope_body()
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,7 @@ from tamp_chairs.robot.config import (
     read_robot_config,
 )
 from tamp_chairs.robot.grasp import ChairGeometry, mode_sides
-from tamp_chairs.robot.model import AeroRobot, load_robot, write_urdf
+from tamp_chairs.robot.model import AeroRobot, default_robot, load_robot, write_urdf
 
 __all__ = [
     "GRASP_MODES",
@@ -26,6 +26,7 @@ __all__ = [
     "JointSpec",
     "RobotConfig",
     "default_config_path",
+    "default_robot",
     "load_robot",
     "mode_sides",
     "read_robot_config",

@@ -7,6 +7,7 @@ footprint, x forward, z up) unless said otherwise.
 
 from __future__ import annotations
 
+import functools
 import logging
 from collections.abc import Sequence
 from pathlib import Path
@@ -215,6 +216,14 @@ class AeroRobot:
         outline = Box2(Pose2(float(c2[0]), float(c2[1]), 0.0), *(float(v) for v in hi2 - lo2))
         return Body(name, tuple(parts), outline)
 
+    def envelope_body(self, name: str = "robot") -> Body:
+        """The base outline of :meth:`planning_body` extruded from the floor to the top of the
+        robot [m]: the conservative body the base planners move, which cannot slip under a
+        table top (the arms stay above the base footprint while driving)."""
+        body = self.planning_body(name=name)
+        top = max(p.z_max for p in body.parts)
+        return Body(name, (Part(body.outline, 0.0, top),), body.outline)
+
     # -- grasps ----------------------------------------------------------------------------------
     def base_in_chair(self, mode: str) -> Pose2:
         """The config's base pose in the chair frame for grasp ``mode`` (two_arm = p1,
@@ -271,3 +280,9 @@ def write_urdf(path: str | Path, config: str | Path | None = None) -> Path:
     """Write the URDF of robot config ``config`` (default: the Aero) to ``path``; this is what
     ``tamp-chairs robot --urdf OUT`` calls."""
     return load_robot(config).write_urdf(path)
+
+
+@functools.lru_cache(maxsize=1)
+def default_robot() -> AeroRobot:
+    """The shipped Aero model, loaded once per process (do not mutate it)."""
+    return load_robot()

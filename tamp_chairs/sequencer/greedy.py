@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from tamp_chairs.domain import Domain
 from tamp_chairs.geometry import Pose2
@@ -23,6 +23,9 @@ from tamp_chairs.planning import Budget, HeldChair, MotionResult
 from tamp_chairs.posture import Candidate, GraspMode
 from tamp_chairs.registry import register
 from tamp_chairs.sequencer.base import ChairOutcome, Sequencer, SequenceResult
+
+if TYPE_CHECKING:
+    from tamp_chairs.wholebody import WholeBodyResult
 
 __all__ = ["GreedyOptions", "GreedySequencer"]
 
@@ -50,6 +53,8 @@ class _Step:
     mode: GraspMode
     path: list[Pose2] = field(default_factory=list)
     info: dict[str, Any] = field(default_factory=dict)
+    joints: list[list[float]] | None = None  # arm push: joint waypoints, base still
+    chair_path: list[Pose2] | None = None  # arm push: the chair pose per waypoint
 
 
 @dataclass
@@ -80,7 +85,9 @@ class GreedySequencer(Sequencer):
             initial_chairs={c.id: c.pose.as_list() for c in domain.chairs},
             domain_file=domain.source,
         )
-        builder = PlanBuilder(plan, domain.robot.start)
+        reset = motion.reset_joints()
+        names = None if motion.wholebody is None else list(motion.wholebody.robot.joint_names)
+        builder = PlanBuilder(plan, domain.robot.start, joint_names=names, joints=reset)
         outcomes: dict[str, ChairOutcome] = {}
         todo = []
         for c in domain.chairs:
@@ -133,6 +140,13 @@ class GreedySequencer(Sequencer):
             return f"no collision-free grasp candidate ({grasps.reason()})"
         reasons: list[str] = []
         for cand, _cost in grasps.ranked:
+            reach = motion.grasp_joints(cand.mode)
+            if reach is not None and not reach:
+                reasons.append(
+                    f"grasp {cand.label}: whole-body QP {reach.status.value} "
+                    f"(hand error {reach.pos_err_m * 1e3:.1f} mm, {reach.rot_err_rad:.3f} rad)"
+                )
+                continue
             approach = motion.plan(robot, cand.pose)
             if not approach:
                 reasons.append(
@@ -198,35 +212,94 @@ class GreedySequencer(Sequencer):
                         reasons.append(f"turn at {stow.label}: {turned.message}")
                         continue
                     steps.append(_Step("rotate", grasp.mode, list(turned.path)))
-                push = motion.straight(body, motion.push_path(held, pre, slot))
+                base_end = slot @ Pose2(-motion.arm_push, 0.0, 0.0)
+                push = motion.straight(body, motion.push_path(held, pre, base_end))
                 if not push:
                     reasons.append(f"push into the slot: {push.message}")
                     continue
                 steps.append(_Step("stow", grasp.mode, list(push.path), {"candidate": stow.label}))
+                if motion.arm_push > 0:
+                    arm = self._arm_push(motion, grasp.mode, base_end, slot)
+                    if isinstance(arm, str):
+                        reasons.append(arm)
+                        continue
+                    steps.append(arm)
                 motion.put(cid, slot)
                 return steps, stow
         return "; ".join(reasons)
+
+    def _arm_push(
+        self, motion: MotionLayer, mode: GraspMode, chair_from: Pose2, chair_to: Pose2
+    ) -> _Step | str:
+        """The last ``arm_push`` of a stow: arms and waist extend (QP), the chair slides from
+        ``chair_from`` to ``chair_to`` under the table top, the base stands still."""
+        qp = motion.stow_joints(mode)
+        if qp is None or not qp:
+            status = "unavailable" if qp is None else f"{qp.status.value} ({qp.message})"
+            return f"stow push with the arms: whole-body QP {status}"
+        n = len(qp.waypoints)
+        chair_path = [chair_from.interpolate(chair_to, k / max(n - 1, 1)) for k in range(n)]
+        check = motion.straight(motion.chair_body, chair_path)
+        if not check:
+            return f"stow push with the arms: {check.message}"
+        return _Step(
+            "stow",
+            mode,
+            info={"phase": "arm_push", **_qp_info(qp)},
+            joints=[list(map(float, q)) for q in qp.waypoints],
+            chair_path=chair_path,
+        )
 
     def _commit(
         self, cid: str, ref: _Refinement, motion: MotionLayer, builder: PlanBuilder
     ) -> None:
         mode = ref.grasp.mode
         held: HeldChair = motion.held(cid, mode)
+        dt = 0.1  # [s] per whole-body QP waypoint
         for step in ref.steps:
-            builder.move(step.kind, cid, mode.value, step.path, **step.info)
+            builder.begin(step.kind, cid, mode.value, **step.info)
+            if step.joints is not None:
+                builder.move_joints(step.joints, dt, step.chair_path)
+            else:
+                builder.move(step.path)
+            builder.end()
             if step.kind == "approach":
-                builder.dwell(
-                    "grasp",
-                    cid,
-                    mode.value,
-                    self.options.dwell_s,
-                    held=cid,
-                    held_in_base=held.in_base,
+                reach = motion.grasp_joints(mode)
+                builder.begin(
+                    "grasp", cid, mode.value, **({} if reach is None else _qp_info(reach))
                 )
-        builder.dwell("release", cid, mode.value, self.options.dwell_s, held=None)
+                if reach is not None:
+                    builder.move_joints([list(map(float, q)) for q in reach.waypoints], dt)
+                builder.wait(self.options.dwell_s)
+                builder.hold(cid, held.in_base)
+                builder.wait(0.0)
+                builder.end()
+        builder.begin("release", cid, mode.value)
+        builder.hold(None)
+        builder.wait(self.options.dwell_s)
+        reset = motion.reset_joints()
+        if reset is not None and builder.joints is not None:
+            q0 = builder.joints
+            steps = [
+                [a + (b - a) * k / 10 for a, b in zip(q0, reset, strict=True)] for k in range(11)
+            ]
+            builder.move_joints(steps, dt)
+        builder.end()
 
 
 def _fallback_info(result: MotionResult) -> dict[str, Any]:
     """Where the planner fell back to global planning, for the plan's action info."""
     at = result.stats.extra.get("fallback_at")
     return {"fallbacks_at": [at]} if at is not None else {}
+
+
+def _qp_info(result: WholeBodyResult) -> dict[str, Any]:
+    """Whole-body QP figures for the plan's action info."""
+    return {
+        "qp": {
+            "status": result.status.value,
+            "iterations": result.iterations,
+            "pos_err_m": float(result.pos_err_m),
+            "rot_err_rad": float(result.rot_err_rad),
+        }
+    }

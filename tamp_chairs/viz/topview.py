@@ -86,13 +86,11 @@ def draw_topview(
             if a.type != "approach":
                 for i in range(a.start, a.end + 1):
                     mode_at[i] = a.mode
-        for i in range(len(base) - 1):
-            ax.plot(
-                base[i : i + 2, 0],
-                base[i : i + 2, 1],
-                color=MODE_COLOURS.get(mode_at[i + 1]),
-                lw=1.4,
-            )
+        from matplotlib.collections import LineCollection
+
+        segments = np.stack([base[:-1, :2], base[1:, :2]], axis=1)
+        colours = [MODE_COLOURS.get(m, "k") for m in mode_at[1:]]
+        ax.add_collection(LineCollection(list(segments), colors=colours, linewidths=1.4))
         for a in plan.actions:
             if a.type == "grasp":
                 ax.plot(base[a.end, 0], base[a.end, 1], "k^", ms=4)
@@ -103,7 +101,7 @@ def draw_topview(
         for pose in plan.chair_poses().values():
             _chair(ax, domain, pose, "tab:red", 0.75)
         start = domain.robot.start
-        _poly(ax, Box2(start, domain.robot.length, domain.robot.width), fill=False, ec="k", lw=1)
+        _poly(ax, domain.robot.body().placed_outline(start), fill=False, ec="k", lw=1)
         handles += [
             Line2D([], [], color=c, lw=2, label=f"base path: {m or 'no chair'}")
             for m, c in MODE_COLOURS.items()

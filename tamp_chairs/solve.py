@@ -179,9 +179,11 @@ def solve(
 
         wb_cls = registry.get("wholebody", cfg.wholebody)
         wb_options = getattr(wb_cls, "Options", None)
-        wb_opts = None
+        wb_opts: Any = None
         if wb_options is not None:
             wb_opts = options_from_mapping(wb_options, cfg.wholebody_options, "wholebody_options")
+        elif cfg.wholebody_options:
+            raise ConfigError(f"wholebody {cfg.wholebody!r} takes no options")
         wholebody = wb_cls(default_robot(), wb_opts)
     motion = MotionLayer(dom, dom.robot.body(), planner_obj, scorer_obj, cfg.motion, wholebody)
     t0 = time.perf_counter()

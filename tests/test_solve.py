@@ -142,3 +142,65 @@ def test_a_colliding_path_fails_the_chair_with_its_reason(tmp_path: Path) -> Non
     assert not res.success and chair["status"] == "failed"
     assert "path collides with" in chair["reason"] and "T0" in chair["reason"]
     assert res.plan.actions == []
+
+
+def test_plan_carries_joint_trajectories_within_limits(tiny_domain: Path) -> None:
+    from tamp_chairs.robot import default_robot
+
+    robot = default_robot()
+    res = solve(tiny_domain)
+    traj = res.plan.trajectory
+    assert traj.joints is not None and traj.joint_names == list(robot.joint_names)
+    assert len(traj.joints) == len(traj.t)
+    import numpy as np
+
+    q = np.asarray(traj.joints)
+    assert (q >= robot.lower - 1e-9).all() and (q <= robot.upper + 1e-9).all()
+    grasp = next(a for a in res.plan.actions if a.type == "grasp")
+    assert grasp.info["qp"]["status"] == "success"
+    assert grasp.info["qp"]["pos_err_m"] < 5e-4 and grasp.info["qp"]["rot_err_rad"] < math.radians(
+        0.1
+    )
+    # the arms move during the reach, and stay fixed while the chair is carried
+    assert not np.allclose(q[grasp.start], q[grasp.end])
+    transport = next(a for a in res.plan.actions if a.type == "transport")
+    assert np.allclose(q[transport.start : transport.end + 1], q[transport.start])
+    # the last part of the stow is pushed by the arms: the base stands still, the chair moves
+    arm = [a for a in res.plan.actions if a.type == "stow" and a.info.get("phase") == "arm_push"]
+    assert len(arm) == 1
+    base = np.asarray(traj.base[arm[0].start : arm[0].end + 1])
+    assert np.allclose(base, base[0])
+    held = [p for p in traj.held_pose[arm[0].start : arm[0].end + 1] if p is not None]
+    assert math.dist(held[0][:2], held[-1][:2]) > 0.05
+
+
+def test_a_grasp_the_qp_cannot_reach_rejects_the_candidate(tiny_domain: Path) -> None:
+    cfg = SolveConfig(wholebody_options={"max_iterations": 1})
+    res = solve(tiny_domain, config=cfg)
+    chair = res.report["chairs"][0]
+    assert chair["status"] == "failed"
+    assert chair["reason"].count("whole-body QP") == 3  # p1, p2, p3 all rejected
+
+
+@pytest.mark.parametrize("name", ["school", "face_to_face", "u_shape"])
+def test_every_selected_grasp_and_stow_converges(name: str) -> None:
+    """The QP converges (< 0.5 mm, 0.1 deg) for every grasp and stow the planner selects."""
+    d = load_domain(DOMAINS / f"{name}.yaml", seed=0)
+    from tamp_chairs.motion import MotionLayer
+    from tamp_chairs.planning import SimilarityPlanner
+    from tamp_chairs.posture import GraspMode, PaperScorer
+    from tamp_chairs.robot import default_robot
+    from tamp_chairs.wholebody import CasadiQP
+
+    m = MotionLayer(
+        d, d.robot.body(), SimilarityPlanner(), PaperScorer(), None, CasadiQP(default_robot())
+    )
+    modes = set()
+    for c in d.chairs:
+        sel = m.grasp_selection(c.id, d.robot.start)
+        modes |= {cand.mode for cand, _ in sel.ranked}
+    assert modes
+    for mode in modes | {GraspMode.TWO_ARM}:
+        for result in (m.grasp_joints(mode), m.stow_joints(mode)):
+            assert result is not None and result
+            assert result.pos_err_m < 5e-4 and result.rot_err_rad < math.radians(0.1)

@@ -182,6 +182,7 @@ class CasadiQP(WholeBodySolver):
     """
 
     name: ClassVar[str] = "casadi_qp"
+    Options: ClassVar[type[QPOptions]] = QPOptions
 
     def __init__(
         self, robot: AeroRobot, options: QPOptions | Mapping[str, Any] | None = None

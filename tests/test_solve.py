@@ -182,10 +182,11 @@ def test_a_grasp_the_qp_cannot_reach_rejects_the_candidate(tiny_domain: Path) ->
     assert chair["reason"].count("whole-body QP") == 3  # p1, p2, p3 all rejected
 
 
+@pytest.mark.parametrize("seed", range(5))
 @pytest.mark.parametrize("name", ["school", "face_to_face", "u_shape"])
-def test_every_selected_grasp_and_stow_converges(name: str) -> None:
+def test_every_selected_grasp_and_stow_converges(name: str, seed: int) -> None:
     """The QP converges (< 0.5 mm, 0.1 deg) for every grasp and stow the planner selects."""
-    d = load_domain(DOMAINS / f"{name}.yaml", seed=0)
+    d = load_domain(DOMAINS / f"{name}.yaml", seed=seed)
     from tamp_chairs.motion import MotionLayer
     from tamp_chairs.planning import SimilarityPlanner
     from tamp_chairs.posture import GraspMode, PaperScorer

@@ -7,6 +7,7 @@ import enum
 import math
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
@@ -20,6 +21,7 @@ __all__ = [
     "MotionResult",
     "MotionStats",
     "Status",
+    "endpoint_failure",
 ]
 
 
@@ -155,6 +157,23 @@ class MotionResult:
 
     def __bool__(self) -> bool:
         return self.status.solved
+
+
+def endpoint_failure(
+    problem: MotionProblem, valid: Callable[[Pose2], bool]
+) -> tuple[Status, str] | None:
+    """``INVALID_START`` or ``INVALID_GOAL`` with the obstacles hit when the start or the goal of
+    ``problem`` is not ``valid``; ``None`` when both are."""
+    body = problem.moving_body()
+    ends = (
+        (problem.start, Status.INVALID_START, "start"),
+        (problem.goal, Status.INVALID_GOAL, "goal"),
+    )
+    for pose, status, what in ends:
+        if not valid(pose):
+            hits = ", ".join(problem.world.collision.collisions(body, pose)) or "the room bounds"
+            return status, f"{what} collides with {hits}"
+    return None
 
 
 class BasePlanner(abc.ABC):

@@ -21,6 +21,7 @@ from tamp_chairs.planning.base import (
     MotionResult,
     MotionStats,
     Status,
+    endpoint_failure,
 )
 from tamp_chairs.registry import register
 
@@ -139,18 +140,9 @@ class OmplPlanner(BasePlanner):
         def valid_pose(p: Pose2) -> bool:
             return world.bounds_contain(body, p) and not coll.in_collision(body, p)
 
-        if not valid_pose(problem.start):
-            return done(
-                Status.INVALID_START,
-                [problem.start],
-                "start collides with " + ", ".join(coll.collisions(body, problem.start)),
-            )
-        if not valid_pose(problem.goal):
-            return done(
-                Status.INVALID_GOAL,
-                [problem.start],
-                "goal collides with " + ", ".join(coll.collisions(body, problem.goal)),
-            )
+        bad = endpoint_failure(problem, valid_pose)
+        if bad is not None:
+            return done(bad[0], [problem.start], bad[1])
 
         space = ob.SE2StateSpace()
         bounds = ob.RealVectorBounds(2)

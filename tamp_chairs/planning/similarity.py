@@ -30,6 +30,7 @@ from tamp_chairs.planning.base import (
     MotionResult,
     MotionStats,
     Status,
+    endpoint_failure,
 )
 from tamp_chairs.registry import register
 
@@ -182,12 +183,9 @@ class SimilarityPlanner(BasePlanner):
             stats.collision_checks = coll.checks - checks0
             return MotionResult(status, tuple(path), stats, message)
 
-        if coll.in_collision(body, problem.start):
-            hits = ", ".join(coll.collisions(body, problem.start))
-            return done(Status.INVALID_START, [problem.start], f"start collides with {hits}")
-        if coll.in_collision(body, problem.goal):
-            hits = ", ".join(coll.collisions(body, problem.goal))
-            return done(Status.INVALID_GOAL, [problem.start], f"goal collides with {hits}")
+        bad = endpoint_failure(problem, lambda p: not coll.in_collision(body, p))
+        if bad is not None:
+            return done(bad[0], [problem.start], bad[1])
 
         g = observation_points(o.observation_points)
         elements = problem.world.elements().points

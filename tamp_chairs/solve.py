@@ -42,7 +42,7 @@ class SolveConfig:
     planner_options: Mapping[str, Any] = field(default_factory=dict)
     scorer: str = "paper"
     scorer_options: Mapping[str, Any] = field(default_factory=dict)
-    sequencer: str = "greedy"
+    sequencer: str = "graph"
     sequencer_options: Mapping[str, Any] = field(default_factory=dict)
     wholebody: str | None = "casadi_qp"
     wholebody_options: Mapping[str, Any] = field(default_factory=dict)

@@ -19,8 +19,10 @@ def test_builtins_are_registered() -> None:
 
 
 def test_unknown_name_lists_the_known_ones() -> None:
-    with pytest.raises(PluginNotFound, match="known: hybrid, ompl, similarity"):
+    with pytest.raises(PluginNotFound) as err:
         registry.get("planner", "nope")
+    assert "unknown planner 'nope'; known: hybrid, ompl" in str(err.value)
+    assert "similarity" in str(err.value)
 
 
 def test_wrong_base_class_and_duplicates_are_rejected() -> None:

@@ -119,6 +119,8 @@ class Budget:
 
     def remaining_s(self) -> float:
         """Seconds left [s] (``inf`` when unlimited)."""
+        if self._cancel.is_set():
+            return 0.0
         own = self._deadline - time.monotonic()
         return min([own, *(p.remaining_s() for p in self._parents)])
 

@@ -178,7 +178,12 @@ class OmplPlanner(BasePlanner):
         limit = min(o.time_s, budget.remaining_s())
         if not limit > 0:
             return done(Status.TIMEOUT, [problem.start], "no time left in the budget")
-        status = setup.solve(limit)
+        # stop at the time limit, or as soon as the budget expires (cancel included)
+        ptc = ob.plannerOrTerminationCondition(
+            ob.timedPlannerTerminationCondition(limit),
+            ob.PlannerTerminationCondition(budget.expired),
+        )
+        status = setup.solve(ptc)
         stats.iterations = 1
         name = status.asString() if hasattr(status, "asString") else str(status)
         if not setup.haveExactSolutionPath():

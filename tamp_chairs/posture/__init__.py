@@ -2,6 +2,7 @@
 
 from tamp_chairs.posture.base import Candidate, GraspMode, PostureScorer, ScoringContext
 from tamp_chairs.posture.candidates import CandidateOffsets, grasp_candidates, stow_candidates
+from tamp_chairs.posture.clearance import ClearanceScorer, ClearanceScorerOptions
 from tamp_chairs.posture.paper import PaperScorer, PaperScorerOptions, paper_score
 from tamp_chairs.posture.selection import (
     RegraspDecision,
@@ -13,6 +14,8 @@ from tamp_chairs.posture.selection import (
 __all__ = [
     "Candidate",
     "CandidateOffsets",
+    "ClearanceScorer",
+    "ClearanceScorerOptions",
     "GraspMode",
     "PaperScorer",
     "PaperScorerOptions",

@@ -1,6 +1,32 @@
-"""Sequencers: which chair next, which grasp mode; built-ins register on import."""
+"""Sequencers: which chair next, which grasp mode, when to re-grasp; built-ins register on
+import."""
 
 from tamp_chairs.sequencer.base import ChairOutcome, Sequencer, SequenceResult
-from tamp_chairs.sequencer.greedy import GreedyOptions, GreedySequencer
+from tamp_chairs.sequencer.graph import GraphOptions, GraphSequencer, dependency_graph
+from tamp_chairs.sequencer.greedy import ChairByChair, GreedyOptions, GreedySequencer
+from tamp_chairs.sequencer.refine import ChairRefiner, Refinement, RefineOptions
+from tamp_chairs.sequencer.symbolic import (
+    SymbolicAction,
+    SymbolicError,
+    SymbolicState,
+    mode_sequences,
+)
 
-__all__ = ["ChairOutcome", "GreedyOptions", "GreedySequencer", "SequenceResult", "Sequencer"]
+__all__ = [
+    "ChairByChair",
+    "ChairOutcome",
+    "ChairRefiner",
+    "GraphOptions",
+    "GraphSequencer",
+    "GreedyOptions",
+    "GreedySequencer",
+    "RefineOptions",
+    "Refinement",
+    "SequenceResult",
+    "Sequencer",
+    "SymbolicAction",
+    "SymbolicError",
+    "SymbolicState",
+    "dependency_graph",
+    "mode_sequences",
+]

@@ -1,0 +1,146 @@
+"""An artificial potential field base planner, packaged as a tamp-chairs plugin.
+
+The base descends U(p) = 1/2 k_att |p - g|^2 + sum_k 1/2 k_rep (1/rho_k - 1/rho_0)^2 over the
+obstacle elements within rho_0 of the base (rho_k their distances [m]), a fixed step at a time,
+facing its motion; near the goal it moves straight to the exact goal pose.  Steps that collide
+are turned aside (up to 86 degrees), then rejected; no progress ends with DEADLOCK (local
+minima are the classic weakness of potential fields).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from tamp_chairs.geometry import Pose2, wrap_angle
+from tamp_chairs.planning import (
+    BasePlanner,
+    Budget,
+    MotionProblem,
+    MotionResult,
+    MotionStats,
+    Status,
+)
+
+__all__ = ["PotentialFieldOptions", "PotentialFieldPlanner"]
+
+
+@dataclass(frozen=True)
+class PotentialFieldOptions:
+    """Gains and limits of the potential field.
+
+    Attributes:
+        k_att: attraction gain [1/m^2]. k_rep: repulsion gain. rho_0: repulsion range [m].
+        step: base step [m]. max_yaw_step: heading change per step [rad].
+        final_approach_radius: straight move to the goal within it [m].
+        resolution: collision-check resolution of a step [m].
+        stall_window, stall_progress: DEADLOCK when the goal distance has not shrunk by
+            ``stall_progress`` [m] in ``stall_window`` steps. max_iterations: step cap.
+    """
+
+    k_att: float = 1.0
+    k_rep: float = 0.01
+    rho_0: float = 0.8
+    step: float = 0.05
+    max_yaw_step: float = 0.15
+    final_approach_radius: float = 0.6
+    resolution: float = 0.02
+    stall_window: int = 80
+    stall_progress: float = 0.10
+    max_iterations: int = 4000
+
+    def __post_init__(self) -> None:
+        for name in ("k_att", "rho_0", "step", "max_yaw_step", "resolution", "stall_progress"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be positive")
+        if self.k_rep < 0 or self.stall_window < 1 or self.max_iterations < 1:
+            raise ValueError("k_rep >= 0, stall_window >= 1 and max_iterations >= 1 needed")
+
+
+class PotentialFieldPlanner(BasePlanner):
+    """Gradient descent on an attractive + repulsive potential (plugin name ``potential``)."""
+
+    name = "potential"
+    Options = PotentialFieldOptions
+    options: PotentialFieldOptions
+
+    def solve(self, problem: MotionProblem, budget: Budget) -> MotionResult:
+        """Descend the potential from ``problem.start`` toward ``problem.goal``."""
+        o = self.options
+        t0 = time.perf_counter()
+        stats = MotionStats()
+        coll = problem.world.collision
+        body = problem.moving_body()
+        held = problem.held
+
+        def done(status: Status, path: list[Pose2], msg: str = "") -> MotionResult:
+            stats.time_s = time.perf_counter() - t0
+            return MotionResult(status, tuple(path), stats, msg)
+
+        for pose, status in (
+            (problem.start, Status.INVALID_START),
+            (problem.goal, Status.INVALID_GOAL),
+        ):
+            if coll.in_collision(body, pose):
+                return done(
+                    status,
+                    [problem.start],
+                    "collides with " + ", ".join(coll.collisions(body, pose)),
+                )
+        elements = problem.world.elements().points
+        pose, path = problem.start, [problem.start]
+        best, since = math.inf, 0
+        for it in range(o.max_iterations):
+            stats.iterations = it
+            if budget.expired(it):
+                return done(Status.TIMEOUT, path, "budget expired")
+            ctrl = pose if held is None else held.pose(pose)
+            target = problem.goal if held is None else held.pose(problem.goal)
+            dist = ctrl.distance(target)
+            if (
+                dist <= o.final_approach_radius
+                and coll.first_collision(body, [pose, problem.goal], o.resolution) is None
+            ):
+                return done(Status.EXACT, [*path, problem.goal])
+            if dist < best - o.stall_progress:
+                best, since = dist, 0
+            else:
+                since += 1
+                if since > o.stall_window:
+                    return done(Status.DEADLOCK, path, f"local minimum {dist:.2f} m from the goal")
+            p = ctrl.position
+            force = o.k_att * (target.position - p)
+            v = elements - p
+            rho = np.linalg.norm(v, axis=1)
+            near = (rho < o.rho_0) & (rho > 1e-6)
+            if near.any():
+                r = rho[near]
+                mag = o.k_rep * (1.0 / r - 1.0 / o.rho_0) / r**2
+                force -= np.sum((v[near] / r[:, None]) * mag[:, None], axis=0)
+            norm = float(np.linalg.norm(force))
+            if norm < 1e-9:
+                return done(Status.DEADLOCK, path, "zero force: a local minimum")
+            nxt = None
+            base_dir = math.atan2(force[1], force[0])
+            # the force direction first, then turned ever further aside (sliding along walls)
+            for turn in (0.0, 0.5, -0.5, 1.0, -1.0, 1.5, -1.5):
+                direction = np.array([math.cos(base_dir + turn), math.sin(base_dir + turn)])
+                step = min(o.step, dist)
+                heading = math.atan2(direction[1], direction[0])
+                want = target.yaw if dist < 2 * o.final_approach_radius else heading
+                yaw = ctrl.yaw + float(
+                    np.clip(wrap_angle(want - ctrl.yaw), -o.max_yaw_step, o.max_yaw_step)
+                )
+                cand_ctrl = Pose2(p[0] + step * direction[0], p[1] + step * direction[1], yaw)
+                cand = cand_ctrl if held is None else held.base_for(cand_ctrl)
+                if coll.first_collision(body, [pose, cand], o.resolution) is None:
+                    nxt = cand
+                    break
+            if nxt is None:
+                return done(Status.DEADLOCK, path, f"blocked {dist:.2f} m from the goal")
+            pose = nxt
+            path.append(pose)
+        return done(Status.DEADLOCK, path, f"no arrival in {o.max_iterations} steps")

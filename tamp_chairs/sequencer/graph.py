@@ -1,0 +1,137 @@
+"""The dependency-graph sequencer (``graph``, the default).
+
+Chairs are ordered with a dependency graph (networkx): an edge A -> B means "A goes first".
+A chair whose body blocks another chair's grasp candidates, the corridor from that chair to its
+slot, or its slot's stow postures goes first; a slot whose stowed chair would block access to
+another slot is filled later.  Cycles are broken by dropping their weakest edge (corridor <
+slot order < slot < grasp).  Among the chairs whose predecessors are all in their slots, the one
+nearest to the robot is refined next; a chair that fails is deferred and retried after the
+others (another order), within the passes and the budget.  Re-grasps are on: a chair grasped
+with one arm is switched to two arms as soon as the clearance allows (the paper's rule).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+
+import networkx as nx
+
+from tamp_chairs.geometry import CollisionWorld, Pose2
+from tamp_chairs.motion import MotionLayer
+from tamp_chairs.plan import PlanBuilder
+from tamp_chairs.posture import GraspMode, grasp_candidates, stow_candidates
+from tamp_chairs.registry import register
+from tamp_chairs.sequencer.greedy import ChairByChair, GreedyOptions
+
+__all__ = ["GraphOptions", "GraphSequencer", "dependency_graph"]
+
+log = logging.getLogger(__name__)
+
+_PRIORITY = {"corridor": 1, "slot order": 2, "slot": 3, "grasp": 4}
+
+
+@dataclass(frozen=True)
+class GraphOptions(GreedyOptions):
+    """Options of the graph sequencer (those of :class:`GreedyOptions`, with retries and
+    re-grasps on)."""
+
+    max_passes: int = 3
+    regrasp: bool = True
+    corridor_step: float = 0.25
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not self.corridor_step > 0:
+            raise ValueError(f"corridor_step must be positive, got {self.corridor_step}")
+
+
+def dependency_graph(
+    motion: MotionLayer, chairs: list[str], corridor_step: float = 0.25
+) -> nx.DiGraph:
+    """The "goes first" graph over ``chairs`` (see the module docstring); each edge has a
+    ``kind`` and a ``why``."""
+    graph = nx.DiGraph()
+    graph.add_nodes_from(chairs)
+    pending = set(chairs)
+    world = motion.world.collision
+    offsets = motion.offsets
+
+    def edge(a: str, b: str, kind: str, why: str) -> None:
+        if a == b:
+            return
+        old = graph.get_edge_data(a, b)
+        if old is None or _PRIORITY[kind] > _PRIORITY[old["kind"]]:
+            graph.add_edge(a, b, kind=kind, why=why)
+
+    def blockers(body_hits: tuple[str, ...]) -> list[str]:
+        return [h for h in body_hits if h in pending]
+
+    for b in chairs:
+        start = motion.chair_poses[b]
+        for cand in grasp_candidates(start, offsets):
+            for a in blockers(world.collisions(motion.robot, cand.pose)):
+                edge(a, b, "grasp", f"{a} blocks grasp candidate {cand.label} of {b}")
+        slot = motion.domain.slot_of(b).pose
+        for cand in stow_candidates(slot, offsets):
+            body = motion.carried_body(cand.mode)
+            end = slot @ offsets.base_in_chair(cand.mode)
+            for pose in (cand.pose, end):
+                for a in blockers(world.collisions(body, pose)):
+                    edge(a, b, "slot", f"{a} blocks stow candidate {cand.label} of {b}")
+        pre = motion.pre_slot(b)
+        heading = math.atan2(pre.y - start.y, pre.x - start.x)
+        n = max(1, math.ceil(start.distance(pre) / corridor_step))
+        body = motion.carried_body(GraspMode.TWO_ARM)
+        held_in_base = offsets.chair_in_base(GraspMode.TWO_ARM)
+        for k in range(n + 1):
+            xy = start.position + (pre.position - start.position) * (k / n)
+            chair = Pose2(float(xy[0]), float(xy[1]), heading)
+            for a in blockers(world.collisions(body, chair @ held_in_base.inverse())):
+                edge(a, b, "corridor", f"{a} stands in the corridor of {b} to its slot")
+    # a stowed chair that would block another slot's stow postures: fill that slot first
+    for a in chairs:
+        stowed = CollisionWorld()
+        stowed.add(a, motion.chair_body, motion.domain.slot_of(a).pose)
+        for b in chairs:
+            if a == b:
+                continue
+            slot_b = motion.domain.slot_of(b).pose
+            for cand in stow_candidates(slot_b, offsets):
+                if stowed.in_collision(motion.carried_body(cand.mode), cand.pose):
+                    edge(b, a, "slot order", f"{a} in its slot would block {cand.label} of {b}")
+                    break
+    while True:
+        try:
+            cycle = nx.find_cycle(graph)
+        except nx.NetworkXNoCycle:
+            break
+        weakest = min(cycle, key=lambda e: _PRIORITY[graph.edges[e[0], e[1]]["kind"]])
+        log.debug("dropping %s -> %s to break a cycle", weakest[0], weakest[1])
+        graph.remove_edge(weakest[0], weakest[1])
+    return graph
+
+
+@register("sequencer")
+class GraphSequencer(ChairByChair):
+    """Dependency-graph order, deferral and retries, re-grasps (``graph``)."""
+
+    name = "graph"
+    Options = GraphOptions
+    options: GraphOptions
+
+    def prepare(self, todo: list[str], motion: MotionLayer) -> None:
+        """Build the dependency graph of the chairs to arrange."""
+        self.graph = dependency_graph(motion, todo, self.options.corridor_step)
+        for a, b, data in self.graph.edges(data=True):
+            log.info("order: %s before %s (%s)", a, b, data["why"])
+
+    def choose(self, remaining: list[str], motion: MotionLayer, builder: PlanBuilder) -> str:
+        """The nearest chair whose predecessors are all in their slots (else the nearest)."""
+
+        def near(c: str) -> float:
+            return motion.chair_poses[c].distance(builder.pose)
+
+        ready = [c for c in remaining if all(motion.in_slot(p) for p in self.graph.predecessors(c))]
+        return min(ready or remaining, key=near)

@@ -1,0 +1,110 @@
+"""The symbolic level: which chairs are in their slots, what the robot holds and how.
+
+Every chair's action sequence is checked against these preconditions and effects before it
+enters a plan, so a refinement cannot, say, stow a chair it does not hold or re-grasp into the
+mode it already has.  The grasp-mode switches form a small graph (networkx) whose paths are the
+mode sequences a chair may be carried with.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, replace
+
+import networkx as nx
+
+from tamp_chairs.errors import TampChairsError
+from tamp_chairs.posture import GraspMode
+
+__all__ = ["SymbolicAction", "SymbolicError", "SymbolicState", "mode_sequences"]
+
+
+class SymbolicError(TampChairsError):
+    """An action whose precondition does not hold in the state it is applied to."""
+
+
+@dataclass(frozen=True)
+class SymbolicAction:
+    """A symbolic action: ``kind`` (approach, grasp, transport, regrasp, rotate, stow, release),
+    its ``chair``, the grasp ``mode`` it ends in and, for a re-grasp, the ``from_mode``."""
+
+    kind: str
+    chair: str
+    mode: GraspMode | None = None
+    from_mode: GraspMode | None = None
+
+
+@dataclass(frozen=True)
+class SymbolicState:
+    """Chairs ``in_slot`` and the ``held`` chair with its grasp mode (``None``: hands free)."""
+
+    in_slot: frozenset[str] = frozenset()
+    held: tuple[str, GraspMode] | None = None
+
+    def apply(self, a: SymbolicAction) -> SymbolicState:
+        """The state after ``a``.
+
+        Raises:
+            SymbolicError: the precondition of ``a`` does not hold.
+        """
+
+        def need(ok: bool, why: str) -> None:
+            if not ok:
+                raise SymbolicError(f"{a.kind}({a.chair}): {why} in {self}")
+
+        holding = self.held is not None and self.held[0] == a.chair
+        if a.kind == "approach":
+            need(self.held is None, "the hands are not free")
+            need(a.chair not in self.in_slot, "the chair is already in its slot")
+            return self
+        if a.kind == "grasp":
+            need(self.held is None and a.mode is not None, "the hands are not free")
+            need(a.chair not in self.in_slot, "the chair is already in its slot")
+            assert a.mode is not None
+            return replace(self, held=(a.chair, a.mode))
+        need(holding, "the chair is not held")
+        assert self.held is not None
+        mode = self.held[1]
+        if a.kind == "transport":
+            return self
+        if a.kind == "regrasp":
+            need(
+                a.from_mode is mode and a.mode is not None and a.mode is not mode,
+                "a re-grasp must change the held mode",
+            )
+            assert a.mode is not None
+            return replace(self, held=(a.chair, a.mode))
+        if a.kind == "rotate":
+            need(mode.one_arm, "only a one-arm stow turns the chair first")
+            return self
+        if a.kind == "stow":
+            need(a.mode is mode, "stowing in a mode the chair is not held in")
+            return replace(self, in_slot=self.in_slot | {a.chair})
+        if a.kind == "release":
+            return replace(self, held=None)
+        raise SymbolicError(f"unknown action {a.kind!r}")
+
+    def run(self, actions: Iterable[SymbolicAction]) -> SymbolicState:
+        """The state after all ``actions`` in order."""
+        state = self
+        for a in actions:
+            state = state.apply(a)
+        return state
+
+
+def mode_sequences(start: GraspMode, max_regrasps: int = 1) -> list[list[GraspMode]]:
+    """Grasp-mode sequences a chair grasped in ``start`` may be carried with, preferred first:
+    with a re-grasp to two arms first (the paper's preference), then ``start`` throughout, then
+    any other switch.  A path in the mode-switch graph (every mode to every other mode)."""
+    graph = nx.complete_graph(list(GraspMode), create_using=nx.DiGraph)
+    seqs: list[list[GraspMode]] = [[start]]
+    for target in GraspMode:
+        if target is start:
+            continue
+        seqs.extend(list(p) for p in nx.all_simple_paths(graph, start, target, cutoff=max_regrasps))
+
+    def rank(seq: Sequence[GraspMode]) -> tuple[int, int]:
+        ends_two = seq[-1] is GraspMode.TWO_ARM
+        return (0 if ends_two and len(seq) > 1 else 1 if len(seq) == 1 else 2, len(seq))
+
+    return sorted(seqs, key=rank)

@@ -1,0 +1,107 @@
+"""The symbolic level, the dependency graph, re-grasps and chair order."""
+
+from __future__ import annotations
+
+import pytest
+
+from tamp_chairs.domain import load_domain
+from tamp_chairs.motion import MotionLayer
+from tamp_chairs.planning import SimilarityPlanner
+from tamp_chairs.posture import GraspMode, PaperScorer
+from tamp_chairs.sequencer import (
+    SymbolicAction,
+    SymbolicError,
+    SymbolicState,
+    dependency_graph,
+    mode_sequences,
+)
+from tamp_chairs.solve import SolveConfig, solve
+
+from .conftest import DOMAINS
+
+A = SymbolicAction
+R, T = GraspMode.RIGHT, GraspMode.TWO_ARM
+
+
+def test_symbolic_sequence_with_a_regrasp() -> None:
+    seq = [
+        A("approach", "c"),
+        A("grasp", "c", R),
+        A("transport", "c"),
+        A("regrasp", "c", T, R),
+        A("transport", "c"),
+        A("stow", "c", T),
+        A("release", "c"),
+    ]
+    end = SymbolicState().run(seq)
+    assert end.in_slot == {"c"} and end.held is None
+
+
+@pytest.mark.parametrize(
+    "seq",
+    [
+        [A("transport", "c")],  # not held
+        [A("grasp", "c", R), A("grasp", "d", R)],  # hands not free
+        [A("grasp", "c", R), A("regrasp", "c", R, R)],  # a re-grasp must change the mode
+        [A("grasp", "c", T), A("rotate", "c")],  # only a one-arm stow turns
+        [A("grasp", "c", T), A("stow", "c", R)],  # stow in another mode
+    ],
+)
+def test_symbolic_preconditions(seq: list[SymbolicAction]) -> None:
+    with pytest.raises(SymbolicError):
+        SymbolicState().run(seq)
+
+
+def test_mode_sequences_prefer_switching_to_two_arms() -> None:
+    assert mode_sequences(R)[0] == [R, T]
+    assert mode_sequences(R)[1] == [R]
+    assert mode_sequences(T)[0] == [T]
+
+
+def test_dependency_graph_moves_the_blocking_chair_first() -> None:
+    d = load_domain(DOMAINS / "order_matters.yaml")
+    m = MotionLayer(d, d.robot.body(), SimilarityPlanner(), PaperScorer())
+    g = dependency_graph(m, ["c0", "c1"])
+    assert g.has_edge("c1", "c0") and not g.has_edge("c0", "c1")
+    assert "blocks" in g.edges["c1", "c0"]["why"]
+
+
+def test_order_matters_naive_order_fails_the_graph_sequencer_succeeds() -> None:
+    path = DOMAINS / "order_matters.yaml"
+    naive = solve(path, config=SolveConfig(sequencer="greedy"))
+    assert not naive.success
+    failed = [c for c in naive.report["chairs"] if c["status"] == "failed"]
+    assert [c["id"] for c in failed] == ["c0"] and "collides with c1" in failed[0]["reason"]
+    smart = solve(path)  # the default sequencer is "graph"
+    assert smart.success
+    order = [a.chair for a in smart.plan.actions if a.type == "approach"]
+    assert order == ["c1", "c0"]
+
+
+def test_narrow_start_regrasps_to_two_arms() -> None:
+    res = solve(DOMAINS / "narrow_start.yaml")
+    assert res.success
+    kinds = [a.type for a in res.plan.actions]
+    assert "regrasp" in kinds
+    grasp = next(a for a in res.plan.actions if a.type == "grasp")
+    regrasp = next(a for a in res.plan.actions if a.type == "regrasp")
+    assert grasp.mode in ("left", "right")
+    assert regrasp.mode == "two_arm" and regrasp.info["from"] == grasp.mode
+    stow = next(a for a in res.plan.actions if a.type == "stow")
+    assert stow.mode == "two_arm"
+    chair = res.report["chairs"][0]
+    assert chair["regrasps"] == 1 and chair["modes"] == [grasp.mode, "two_arm"]
+    # the held chair never moves relative to the hands except through the re-grasp
+    held = [h for h in res.plan.trajectory.held[regrasp.start : regrasp.end + 1]]
+    assert None in held  # released during the re-grasp
+
+
+@pytest.mark.slow
+def test_dense_room_similarity_deadlocks_where_hybrid_succeeds() -> None:
+    path = DOMAINS / "dense.yaml"
+    local = solve(path, planner="similarity")
+    failed = [c for c in local.report["chairs"] if c["status"] == "failed"]
+    assert failed and any("deadlock" in c["reason"] for c in failed)
+    hybrid = solve(path, planner="hybrid")
+    assert hybrid.success
+    assert sum(c["fallbacks"] for c in hybrid.report["chairs"]) > 0

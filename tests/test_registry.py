@@ -60,3 +60,30 @@ def test_unknown_planner_on_the_cli_exits_2(capsys: pytest.CaptureFixture[str]) 
     school = str(Path(__file__).resolve().parents[1] / "domains" / "school.yaml")
     assert main(["solve", school, "--planner", "nope", "--no-verify"]) == 2
     assert "unknown planner 'nope'" in capsys.readouterr().err
+
+
+def test_entry_point_plugins_are_discovered(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The example package under plugins/, found through its entry point (no install needed)."""
+    from importlib import metadata
+
+    root = Path(__file__).resolve().parents[1]
+    monkeypatch.syspath_prepend(str(root / "plugins" / "potential_field"))
+    ep = metadata.EntryPoint(
+        "potential_ep_test", "tamp_chairs_potential:PotentialFieldPlanner", "tamp_chairs.planners"
+    )
+    real = metadata.entry_points
+
+    def fake(**kw: str) -> list[metadata.EntryPoint]:
+        return [ep] if kw.get("group") == "tamp_chairs.planners" else list(real(**kw))
+
+    monkeypatch.setattr(registry.metadata, "entry_points", fake)
+    monkeypatch.setattr(registry, "_discovered", set())
+    saved = dict(registry._REGISTRY["planner"])
+    try:
+        registry._REGISTRY["planner"].pop("potential", None)
+        cls = registry.get("planner", "potential")
+        info = next(p for p in registry.list_plugins() if p.name == "potential")
+        assert info.origin == "entry point" and cls.__name__ == "PotentialFieldPlanner"
+    finally:
+        registry._REGISTRY["planner"].clear()
+        registry._REGISTRY["planner"].update(saved)

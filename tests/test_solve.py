@@ -205,3 +205,21 @@ def test_every_selected_grasp_and_stow_converges(name: str, seed: int) -> None:
         for result in (m.grasp_joints(mode), m.stow_joints(mode)):
             assert result is not None and result
             assert result.pos_err_m < 5e-4 and result.rot_err_rad < math.radians(0.1)
+
+
+def test_the_readme_examples_are_valid(tmp_path: Path) -> None:
+    """The solve config and the annotated domain of the README load."""
+    import re
+
+    from tamp_chairs.solve import load_config
+
+    readme = (DOMAINS.parent / "README.md").read_text()
+    blocks = re.findall(r"```yaml\n(.*?)```", readme, flags=re.S)
+    config = next(b for b in blocks if b.startswith("planner:"))
+    (tmp_path / "config.yaml").write_text(config)
+    cfg = load_config(tmp_path / "config.yaml")
+    assert cfg.planner == "hybrid" and cfg.sequencer == "graph"
+    domain = next(b for b in blocks if b.startswith("name: school"))
+    (tmp_path / "room.yaml").write_text(domain)
+    d = load_domain(tmp_path / "room.yaml")
+    assert len(d.chairs) == 8 and len(d.tables) == 9

@@ -1,0 +1,90 @@
+"""Benchmark and results of the physics verification.
+
+    python scripts/bench_verify.py                 # school room, seed 0: simulated s per wall s
+    python scripts/bench_verify.py --all           # school, face_to_face, u_shape x seeds 0-4
+    python scripts/bench_verify.py --all --seeds 0 1 --out runs/verify_table.json
+
+Each trial solves with ``solve(domain, seed=s)`` and the default config (no verification),
+then verifies the plan in SAPIEN and prints one row per trial.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import time
+from pathlib import Path
+
+from tamp_chairs.solve import solve
+from tamp_chairs.verify import VerifyOptions, verify_plan
+
+ROOT = Path(__file__).resolve().parents[1]
+LAYOUTS = ("school", "face_to_face", "u_shape")
+
+
+def trial(layout: str, seed: int, options: VerifyOptions) -> dict[str, object]:
+    """Solve and verify one (layout, seed); the row of the results table."""
+    t0 = time.perf_counter()
+    result = solve(ROOT / "domains" / f"{layout}.yaml", seed=seed, topview=False)
+    plan_s = time.perf_counter() - t0
+    from tamp_chairs.domain import load_domain
+
+    domain = load_domain(ROOT / "domains" / f"{layout}.yaml", seed=seed)
+    v = verify_plan(domain, result.plan, options)
+    chairs = v.chairs.values()
+    return {
+        "layout": layout,
+        "seed": seed,
+        "planned": f"{result.report['chairs_arranged']}/{result.report['chairs_total']}",
+        "verified": v.success,
+        "chairs_ok": sum(c.success for c in chairs),
+        "chairs": len(v.chairs),
+        "collisions": len(v.robot_collisions)
+        + sum(len([x for x in c.collisions if "robot" not in x.bodies]) for c in chairs),
+        "max_pos_err_m": round(max(c.position_error_m for c in chairs), 4),
+        "max_yaw_err_deg": round(max(c.yaw_error_rad for c in chairs) * 57.29578, 2),
+        "tipped": sum(c.tipped for c in chairs),
+        "sim_s": round(v.sim_time_s, 1),
+        "wall_s": round(v.wall_time_s, 2),
+        "rtf": round(v.real_time_factor, 1),
+        "plan_wall_s": round(plan_s, 1),
+        "failures": v.failures(),
+        "robot_collisions": [c.to_json() for c in v.robot_collisions],
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--all", action="store_true", help="every layout x seeds")
+    ap.add_argument("--seeds", type=int, nargs="*", default=[0, 1, 2, 3, 4])
+    ap.add_argument("--layouts", nargs="*", default=list(LAYOUTS))
+    ap.add_argument("--out", type=Path, help="write the rows as JSON")
+    args = ap.parse_args()
+    logging.basicConfig(level=logging.WARNING)
+    options = VerifyOptions()
+    trials = [(lay, s) for lay in args.layouts for s in args.seeds] if args.all else [("school", 0)]
+    rows = []
+    print(
+        f"{'layout':13} {'seed':>4} {'planned':>7} {'verified':>8} {'ok':>5} {'coll':>4} "
+        f"{'pos_err':>7} {'yaw_deg':>7} {'sim_s':>6} {'wall_s':>6} {'sim s/wall s':>12}"
+    )
+    for layout, seed in trials:
+        row = trial(layout, seed, options)
+        rows.append(row)
+        print(
+            f"{layout:13} {seed:>4} {row['planned']:>7} {row['verified']!s:>8} "
+            f"{row['chairs_ok']}/{row['chairs']:<3} {row['collisions']:>4} "
+            f"{row['max_pos_err_m']:>7} {row['max_yaw_err_deg']:>7} {row['sim_s']:>6} "
+            f"{row['wall_s']:>6} {row['rtf']:>12}",
+            flush=True,
+        )
+        for cid, why in dict(row["failures"]).items():  # type: ignore[call-overload]
+            print(f"    {cid}: {why}")
+    if args.out is not None:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(json.dumps(rows, indent=1) + "\n", encoding="utf-8")
+
+
+if __name__ == "__main__":
+    main()

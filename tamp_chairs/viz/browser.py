@@ -55,10 +55,7 @@ _FLAGS = (
 )
 # network off: no name resolves, every connection (loopback included, unless allowed) goes to a
 # closed local port
-_OFFLINE = (
-    "--host-resolver-rules=MAP * ~NOTFOUND",
-    "--proxy-server=127.0.0.1:9",
-)
+_OFFLINE = ("--proxy-server=127.0.0.1:9",)
 
 
 class BrowserError(RuntimeError):
@@ -106,17 +103,17 @@ class HeadlessChromium:
             os.dup2(read_end, 3)
             os.dup2(write_end, 4)
 
-        bypass = (
-            "--proxy-bypass-list=<loopback>"
-            if allow_loopback
-            else "--proxy-bypass-list=<-loopback>"
-        )
+        if allow_loopback:
+            offline = ["--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1"]
+            offline.append("--proxy-bypass-list=127.0.0.1")
+        else:
+            offline = ["--host-resolver-rules=MAP * ~NOTFOUND", "--proxy-bypass-list=<-loopback>"]
         self.offline = not allow_loopback
         args = [
             binary,
             *_FLAGS,
             *_OFFLINE,
-            bypass,
+            *offline,
             f"--user-data-dir={self._profile}",
             "--remote-debugging-pipe",
         ]

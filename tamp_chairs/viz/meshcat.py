@@ -15,8 +15,9 @@ the 460 s school plan at a few MB.
 
 ``plan.html`` (:func:`write_html`) also carries a small overlay: the plan's name, a legend and
 the current action, and it reads the page's fragment: ``plan.html#t=120`` opens paused at
-120 s; ``#t=120&play`` plays from there.  When the scene is loaded (and seeked) the page sets
-``document.body.dataset.tampReady = "1"``.
+120 s; ``#t=120&play`` plays from there (changing the fragment later seeks again).  When the
+scene is loaded (and seeked) the page sets ``document.body.dataset.tampReady = "1"``, and after
+each seek ``document.body.dataset.tampTime`` to the time shown [s].
 
 meshcat is imported here only, never by ``import tamp_chairs``.  Every meshcat server this
 module starts is ended before the function that started it returns (or when a
@@ -35,6 +36,7 @@ import os
 import signal
 import subprocess
 import time
+import warnings
 import webbrowser
 from collections.abc import Iterator
 from pathlib import Path
@@ -518,7 +520,9 @@ def _visualizer() -> Iterator[Any]:
     """A ``meshcat.Visualizer`` with its own server process on 127.0.0.1; the process is ended
     (and waited for) when the context exits, whatever happened inside."""
     try:
-        import meshcat
+        with warnings.catch_warnings():  # its server module imports a deprecated pyzmq module
+            warnings.simplefilter("ignore", DeprecationWarning)
+            import meshcat
     except ImportError as exc:  # pragma: no cover - meshcat is a dependency
         raise ImportError(f"the meshcat viewer needs the meshcat package: {exc}") from exc
     out = io.StringIO()
@@ -575,9 +579,6 @@ _OVERLAY = """
   viewer.handle_command_bytearray = function (bytes) {{
     try {{ handle(bytes); }} finally {{ handled += 1; }}
   }};
-  const params = new URLSearchParams(location.hash.slice(1));
-  const seekTo = params.has("t") ? parseFloat(params.get("t")) : null;
-  const playAfter = params.has("play");
   const now = document.getElementById("tamp-now");
   function label(t) {{
     let text = "";
@@ -585,9 +586,24 @@ _OVERLAY = """
     return "t = " + t.toFixed(1) + " s  " + text;
   }}
   function tick() {{
-    const anim = viewer.animator;
-    now.textContent = label(anim.time || 0);
+    now.textContent = label(viewer.animator.time || 0);
     requestAnimationFrame(tick);
+  }}
+  function afterTwoFrames(f) {{ requestAnimationFrame(() => requestAnimationFrame(f)); }}
+  // #t=SECONDS: pause there; #t=SECONDS&play: play from there (also when the fragment changes)
+  function seekFromHash() {{
+    const params = new URLSearchParams(location.hash.slice(1));
+    if (!params.has("t")) return;
+    const t = parseFloat(params.get("t"));
+    if (!isFinite(t)) return;
+    const anim = viewer.animator;
+    const clamped = Math.max(0, Math.min(anim.duration, t));
+    anim.pause();
+    anim.seek(clamped);
+    anim.display_progress(clamped);
+    if (params.has("play")) anim.play();
+    now.textContent = label(clamped);
+    afterTwoFrames(() => {{ document.body.dataset.tampTime = String(clamped); }});
   }}
   function ready() {{
     const anim = (typeof viewer !== "undefined") ? viewer.animator : null;
@@ -595,16 +611,9 @@ _OVERLAY = """
       setTimeout(ready, 20);
       return;
     }}
-    if (seekTo !== null && isFinite(seekTo)) {{
-      anim.pause();
-      anim.seek(seekTo);
-      anim.display_progress(Math.max(0, Math.min(anim.duration, seekTo)));
-      if (playAfter) anim.play();
-    }}
-    now.textContent = label(anim.time || 0);
-    requestAnimationFrame(() => requestAnimationFrame(() => {{
-      document.body.dataset.tampReady = "1";
-    }}));
+    seekFromHash();
+    window.addEventListener("hashchange", seekFromHash);
+    afterTwoFrames(() => {{ document.body.dataset.tampReady = "1"; }});
     tick();
   }}
   ready();

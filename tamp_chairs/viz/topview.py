@@ -12,9 +12,11 @@ from tamp_chairs.domain import Domain
 from tamp_chairs.geometry import Box2, Pose2
 from tamp_chairs.plan import Plan
 
-__all__ = ["MODE_COLOURS", "draw_topview"]
+__all__ = ["MODE_COLOURS", "MODE_LABELS", "draw_topview"]
 
 MODE_COLOURS = {None: "0.55", "two_arm": "tab:blue", "right": "tab:orange", "left": "tab:green"}
+"""Grasp mode (``None``: no chair held) -> colour of the base path (the 3D view's hands too)."""
+MODE_LABELS = {None: "no chair", "two_arm": "both arms", "right": "right hand", "left": "left hand"}
 
 
 def _poly(ax: Any, box: Box2, **kw: Any) -> None:
@@ -80,36 +82,75 @@ def draw_topview(
         Line2D([], [], color="purple", ls="--", label="slot"),
     ]
     if plan is not None and len(plan.trajectory):
-        base = np.asarray(plan.trajectory.base)
-        mode_at: list[str | None] = [None] * len(base)
-        for a in plan.actions:
-            if a.type != "approach":
-                for i in range(a.start, a.end + 1):
-                    mode_at[i] = a.mode
         from matplotlib.collections import LineCollection
 
+        from tamp_chairs.viz.frames import active_modes
+
+        base = np.asarray(plan.trajectory.base)
+        mode_at = active_modes(plan)
         segments = np.stack([base[:-1, :2], base[1:, :2]], axis=1)
         colours = [MODE_COLOURS.get(m, "k") for m in mode_at[1:]]
-        ax.add_collection(LineCollection(list(segments), colors=colours, linewidths=1.4))
+        # free driving underneath, carrying on top
+        order = np.argsort([m is not None for m in mode_at[1:]], kind="stable")
+        ax.add_collection(
+            LineCollection(
+                list(segments[order]), colors=[colours[i] for i in order], linewidths=1.4
+            )
+        )
+        grasps: list[Any] = []
+        regrasps: list[Any] = []
+        fallbacks: list[Any] = []
         for a in plan.actions:
             if a.type == "grasp":
-                ax.plot(base[a.end, 0], base[a.end, 1], "k^", ms=4)
+                grasps.append(base[a.end, :2])
             if a.type == "regrasp":
-                ax.plot(base[a.end, 0], base[a.end, 1], "m*", ms=9)
-            for p in a.info.get("fallbacks_at", []):
-                ax.plot(p[0], p[1], "rx", ms=7)
-        for pose in plan.chair_poses().values():
-            _chair(ax, domain, pose, "tab:red", 0.75)
+                regrasps.append(base[a.end, :2])
+            fallbacks.extend(p[:2] for p in a.info.get("fallbacks_at", []))
+        for pts, style in ((grasps, "k^"), (regrasps, "m*"), (fallbacks, "rx")):
+            if pts:
+                xy = np.asarray(pts, dtype=float)
+                ms = {"k^": 4, "m*": 10, "rx": 7}[style]
+                ax.plot(xy[:, 0], xy[:, 1], style, ms=ms, mew=1.5, zorder=5)
+        end_poses = plan.chair_poses()
+        for chair in domain.chairs:
+            end = end_poses.get(chair.id)
+            if end is None:
+                continue
+            _chair(ax, domain, end, "tab:red", 0.75)
+            if chair.pose.distance(end) > 0.05:  # where each chair went
+                ax.annotate(
+                    "",
+                    xy=(end.x, end.y),
+                    xytext=(chair.pose.x, chair.pose.y),
+                    arrowprops={"arrowstyle": "->", "color": "0.35", "lw": 0.7, "ls": ":"},
+                )
+        body = domain.robot.body()
         start = domain.robot.start
-        _poly(ax, domain.robot.body().placed_outline(start), fill=False, ec="k", lw=1)
+        _poly(ax, body.placed_outline(start), fill=False, ec="k", lw=1.2)
+        final = Pose2.from_array(base[-1])
+        _poly(ax, body.placed_outline(final), fill=False, ec="k", lw=1.2, ls="--")
+        used = {m for m in mode_at}
         handles += [
-            Line2D([], [], color=c, lw=2, label=f"base path: {m or 'no chair'}")
+            Line2D([], [], color=c, lw=2, label=f"base path: {MODE_LABELS[m]}")
             for m, c in MODE_COLOURS.items()
+            if m in used or m is None
         ]
         handles += [
-            Line2D([], [], color="k", marker="^", ls="", label="grasp"),
-            Line2D([], [], color="m", marker="*", ls="", label="re-grasp"),
-            Line2D([], [], color="r", marker="x", ls="", label="OMPL fallback"),
+            Line2D([], [], color="0.35", ls=":", label="chair moved (start to end)"),
+            Line2D([], [], color="k", marker="^", ls="", label=f"grasp ({len(grasps)})"),
+            Line2D([], [], color="m", marker="*", ls="", ms=9, label=f"re-grasp ({len(regrasps)})"),
+            Line2D([], [], color="r", marker="x", ls="", label=f"OMPL fallback ({len(fallbacks)})"),
+            Line2D([], [], color="k", marker="s", mfc="none", ls="", label="robot start"),
+            Line2D(
+                [],
+                [],
+                color="k",
+                marker="s",
+                mfc="none",
+                ls="",
+                mec="k",
+                label="robot end (dashed)",
+            ),
         ]
     # scale bar: 1 m
     ax.plot([0.2, 1.2], [-0.35 - t, -0.35 - t], "k-", lw=3, clip_on=False)

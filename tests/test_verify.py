@@ -150,3 +150,24 @@ def test_pushed_chair_rolls_on_its_wheels() -> None:
     assert sum(turned) / len(turned) == pytest.approx(rolled, rel=0.15), (turned, rolled)
     assert min(turned) > 0.5 * rolled, (turned, rolled)
     assert chair.tilt() < math.radians(2)
+
+
+def test_chair_starting_inside_a_table_is_caught(tmp_path: Path) -> None:
+    path = tmp_path / "corrupt.yaml"
+    path.write_text(THROUGH_TABLE)
+    domain = load_domain(path)
+    plan = _straight_plan(path)
+    n = 5  # the robot barely moves: 0.2 m, far from the table
+    tr = plan.trajectory
+    tr.t, tr.base, tr.held, tr.held_pose = tr.t[:n], tr.base[:n], tr.held[:n], tr.held_pose[:n]
+    tr.joints = None if tr.joints is None else tr.joints[:n]
+    plan.initial_chairs["c0"] = [3.0, 2.0, 0.0]  # overlaps a leg and the top of T0
+    v = verify_plan(domain, plan)
+    c0 = v.chairs["c0"]
+    assert c0.start_collides and "T0" in c0.start_contacts
+    assert not c0.success and "start pose collides with T0" in c0.reason
+
+
+def test_shipped_config_matches_the_defaults() -> None:
+    root = Path(__file__).resolve().parents[1]
+    assert load_verify_options(root / "configs" / "verify.yaml") == VerifyOptions()

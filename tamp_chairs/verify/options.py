@@ -50,7 +50,7 @@ class VerifyOptions:
     """
 
     physics_hz: float = 120.0
-    solver_iterations: int = 8
+    solver_iterations: int = 4
     settle_s: float = 1.0
     chair_base_mass: float = 4.0
     seat_mass: float = 3.0

@@ -36,7 +36,7 @@ def school_html(tmp_path_factory: pytest.TempPathFactory) -> tuple[Plan, Path]:
     from tamp_chairs.viz import write_html
 
     out = tmp_path_factory.mktemp("school")
-    result = solve(DOMAINS / "school.yaml", out_dir=out)
+    result = solve(DOMAINS / "school.yaml", out_dir=out, topview=False)
     assert result.success
     plan = Plan.load(out / "plan.json")
     domain = load_domain(DOMAINS / "school.yaml", seed=plan.seed)

@@ -212,9 +212,10 @@ class ExperimentConfig:
                 raise ConfigError(f"duplicate {what} names: {', '.join(dup)}", file=self.source)
 
     def trials(self) -> list[Trial]:
-        """Every trial, layout-major then planner then seed."""
+        """Every trial, seed-major (then layout, then planner), so that a partial run (killed,
+        or still going) has about as many trials in every layout x planner cell."""
         out = []
-        for layout, planner, seed in itertools.product(self.layouts, self.planners, self.seeds):
+        for seed, layout, planner in itertools.product(self.seeds, self.layouts, self.planners):
             limit = float(planner.solve.get("time_limit_s", self.time_limit_s))
             out.append(
                 Trial(

@@ -20,11 +20,14 @@ import contextlib
 import logging
 import multiprocessing
 import os
+import signal
 import sys
+import threading
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
+from types import FrameType
 from typing import Any, ClassVar
 
 from tamp_chairs.errors import BackendMissing, ConfigError
@@ -66,9 +69,37 @@ class Executor(abc.ABC):
 
 
 def _init_worker() -> None:
-    """Keep workers' logging to errors (the parent owns the terminal and the progress bar)."""
+    """Keep workers' logging to errors (the parent owns the terminal and the progress bar), and
+    end the worker as soon as its parent dies (even by SIGKILL), not after its trial."""
     logging.basicConfig(level=logging.ERROR, format="%(levelname)s %(name)s: %(message)s")
     logging.getLogger().setLevel(logging.ERROR)
+    parent = multiprocessing.parent_process()
+    if parent is not None:
+
+        def _watch() -> None:
+            parent.join()
+            os._exit(3)
+
+        threading.Thread(target=_watch, name="parent-watch", daemon=True).start()
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt() -> Iterator[None]:
+    """Turn SIGTERM into KeyboardInterrupt while trials run, so that a terminated run kills its
+    workers on the way out (a no-op off the main thread)."""
+
+    def _raise(signum: int, frame: FrameType | None) -> None:
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    try:
+        previous = signal.signal(signal.SIGTERM, _raise)
+    except ValueError:
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def _mp_context() -> multiprocessing.context.BaseContext:
@@ -102,8 +133,9 @@ class LocalExecutor(Executor):
         """See :meth:`Executor.run`."""
         pending: collections.deque[Spec] = collections.deque(trials)
         suspects: set[str] = set()
-        while pending:
-            self._pool_run(pending, suspects, on_record)
+        with _sigterm_as_interrupt():
+            while pending:
+                self._pool_run(pending, suspects, on_record)
 
     def _pool_run(
         self, pending: collections.deque[Spec], suspects: set[str], on_record: OnRecord

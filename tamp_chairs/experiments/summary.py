@@ -77,7 +77,9 @@ class SummaryRow:
         successes, success_rate, ci_low, ci_high: every chair arranged; the 95 % Wilson interval.
         chairs_rate: arranged chairs over all chairs of the completed trials.
         collisions: mean collisions per verified trial (``None`` when none was verified).
-        time_median_s, time_p90_s: planning time [s]. path_mean_m: base path length [m].
+        time_median_s, time_p90_s: planning time [s] (wall). cpu_median_s: CPU time of a
+        whole trial [s] (less disturbed than wall time on a shared machine).
+        path_mean_m: base path length [m].
         one_arm_mean, regrasps_mean, fallbacks_mean: per trial.
         qp_iterations_mean: per whole-body QP call. qp_pos_err_max_m [m], qp_rot_err_max_rad
         [rad]: the largest final QP errors. chairs_mean: chairs per room. threshold: the
@@ -96,6 +98,7 @@ class SummaryRow:
     collisions: float | None
     time_median_s: float
     time_p90_s: float
+    cpu_median_s: float
     path_mean_m: float
     one_arm_mean: float
     regrasps_mean: float
@@ -155,6 +158,7 @@ def summarise(
                 collisions=_mean(float(r["collisions"]) for r in verified) if verified else None,
                 time_median_s=percentile(times, 50),
                 time_p90_s=percentile(times, 90),
+                cpu_median_s=percentile([float(r["cpu_s"]) for r in ok if r.get("cpu_s")], 50),
                 path_mean_m=_mean(float(r["base_path_length_m"]) for r in ok),
                 one_arm_mean=_mean(float(r["one_arm_grasps"]) for r in ok),
                 regrasps_mean=_mean(float(r["regrasps"]) for r in ok),
@@ -181,9 +185,9 @@ def markdown_table(rows: Sequence[SummaryRow]) -> str:
     """The summary as one Markdown table."""
     head = (
         "| layout | planner | success [95% CI] | chairs | errors | collisions | "
-        "plan time median / p90 [s] | base path [m] | one-arm | re-grasps | fallbacks | "
+        "plan time median / p90 [s] | CPU [s] | base path [m] | one-arm | re-grasps | fallbacks | "
         "QP it./call | QP max err [mm, mrad] |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
     )
     lines = []
     for r in rows:
@@ -192,6 +196,7 @@ def markdown_table(rows: Sequence[SummaryRow]) -> str:
             f"[{r.ci_low:.0%}, {r.ci_high:.0%}] | {_fmt(r.chairs_rate * 100, '.0f')}% | "
             f"{r.errors} | {_fmt(r.collisions, '.1f')} | "
             f"{_fmt(r.time_median_s, '.1f')} / {_fmt(r.time_p90_s, '.1f')} | "
+            f"{_fmt(r.cpu_median_s, '.1f')} | "
             f"{_fmt(r.path_mean_m, '.1f')} | {_fmt(r.one_arm_mean, '.1f')} | "
             f"{_fmt(r.regrasps_mean, '.1f')} | {_fmt(r.fallbacks_mean, '.1f')} | "
             f"{_fmt(r.qp_iterations_mean, '.1f')} | "
@@ -216,7 +221,8 @@ def write_markdown(
     parts.append(
         "\nSuccess: every chair arranged (and verified, where verification is on); crashed or "
         "timed-out trials count as failures. Means over completed trials; collisions per "
-        "verified trial (– when not verified); QP iterations per whole-body QP call.\n"
+        "verified trial (– when not verified); CPU: median CPU time of a trial; QP iterations per "
+        "whole-body QP call.\n"
     )
     if errors:
         parts.append("\n## Trials that did not complete\n")

@@ -169,7 +169,8 @@ def metrics(report: Mapping[str, Any], actions: list[Any]) -> dict[str, Any]:
         not verified), planning_time_s [s], base_path_length_m [m], one_arm_grasps,
         two_arm_grasps, regrasps, fallbacks, qp_calls, qp_iterations (total), qp_iterations_max,
         qp_pos_err_max_m [m], qp_rot_err_max_rad [rad], and the largest final chair errors
-        position_error_max_m [m] and yaw_error_max_rad [rad].
+        position_error_max_m [m] and yaw_error_max_rad [rad]; the report's ``timings`` per
+        phase [s]; ``failed_chairs`` (id -> reason).
     """
     chairs = list(report.get("chairs", []))
     modes = dict(report.get("grasp_modes", {}))
@@ -203,6 +204,7 @@ def metrics(report: Mapping[str, Any], actions: list[Any]) -> dict[str, Any]:
         "qp_rot_err_max_rad": max((float(q["rot_err_rad"]) for q in qps), default=None),
         "position_error_max_m": max((float(c["position_error_m"]) for c in chairs), default=None),
         "yaw_error_max_rad": max((float(c["yaw_error_rad"]) for c in chairs), default=None),
+        "timings": {str(k): float(v) for k, v in dict(report.get("timings", {})).items()},
         "failed_chairs": {
             c["id"]: c.get("reason", "") for c in chairs if c["status"] != "arranged"
         },
@@ -232,10 +234,12 @@ def run_trial(spec: Mapping[str, Any]) -> dict[str, Any]:
     Returns:
         The record: the spec's identity fields, ``status`` (``ok``, ``error`` or
         ``timeout``), the figures of :func:`metrics` (``None`` on error), ``error``,
-        ``error_type``, ``traceback``, ``wall_s`` [s], ``started`` (UNIX time [s]),
+        ``error_type``, ``traceback``, ``wall_s`` [s], ``cpu_s`` (this process's CPU time [s],
+        the figure that contention on a shared machine disturbs least), ``started`` (UNIX time [s]),
         ``worker`` (pid) and the :func:`environment`.
     """
     t0 = time.perf_counter()
+    cpu0 = time.process_time()
     started = time.time()
     record: dict[str, Any] = {
         "record_version": RECORD_VERSION,
@@ -283,6 +287,7 @@ def run_trial(spec: Mapping[str, Any]) -> dict[str, Any]:
         )
         log.debug("trial %s failed", spec.get("trial_id"), exc_info=True)
     record["wall_s"] = time.perf_counter() - t0
+    record["cpu_s"] = time.process_time() - cpu0
     record["started"] = started
     record["worker"] = os.getpid()
     record.update(environment())

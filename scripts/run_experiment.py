@@ -2,6 +2,7 @@
 
 Usage: python scripts/run_experiment.py CONFIG.yaml [--executor local|ray] [--workers N]
                                         [--address ADDR] [--out DIR] [--resume] [--no-progress]
+                                        [--summary-only]
 """
 
 from __future__ import annotations
@@ -12,7 +13,13 @@ import sys
 from pathlib import Path
 
 from tamp_chairs.errors import InputError
-from tamp_chairs.experiments import load_experiment, markdown_table, run_experiment
+from tamp_chairs.experiments import (
+    load_experiment,
+    markdown_table,
+    read_results,
+    run_experiment,
+    write_summary,
+)
 
 
 def main() -> int:
@@ -24,6 +31,11 @@ def main() -> int:
     ap.add_argument("--out")
     ap.add_argument("--resume", action="store_true")
     ap.add_argument("--no-progress", action="store_true")
+    ap.add_argument(
+        "--summary-only",
+        action="store_true",
+        help="run nothing: rewrite summary.md, summary.csv and the plots from results.jsonl",
+    )
     ap.add_argument("-v", "--verbose", action="store_true")
     args = ap.parse_args()
     logging.basicConfig(
@@ -33,6 +45,15 @@ def main() -> int:
     try:
         config = load_experiment(args.config)
         out = Path(args.out) if args.out else Path("runs") / f"experiment-{config.name}"
+        if args.summary_only:
+            ids = {t.trial_id for t in config.trials()}
+            records = [r for r in read_results(out / "results.jsonl") if r["trial_id"] in ids]
+            rows, files = write_summary(config, records, out)
+            print(markdown_table(rows))
+            print(
+                f"{len(records)} of {len(ids)} trials recorded; wrote {', '.join(map(str, files))}"
+            )
+            return 0
         result = run_experiment(
             config,
             out,

@@ -271,3 +271,50 @@ def test_summary_counts_errors_as_failures() -> None:
     assert (row.trials, row.successes, row.errors) == (4, 3, 1)
     assert row.success_rate == 0.75 and row.time_median_s == 2.0
     assert row.qp_iterations_mean == 10.0 and row.collisions is None
+
+
+HANGING_PLUGIN = '''
+import signal, time
+from tamp_chairs.planning.base import BasePlanner
+from tamp_chairs.registry import register
+
+@register("planner")
+class Hang(BasePlanner):
+    """A planner stuck where the watchdog cannot reach it (SIGALRM blocked)."""
+    name = "test_hang"
+    def solve(self, problem, budget):
+        signal.pthread_sigmask(signal.SIG_BLOCK, [signal.SIGALRM])
+        time.sleep(60)
+'''
+
+
+def test_stuck_worker_is_killed_and_the_others_rerun(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A trial past its hard limit is killed and recorded as a timeout; the trial that shared
+    the broken pool is run again and recorded normally."""
+    import tamp_chairs.experiments.executors as ex
+
+    # the parent's deadline [s]: 3 s for the hanging trial (limit 10 s), generous for the other
+    monkeypatch.setattr(ex, "hard_limit", lambda limit: 3.0 if limit == 10 else 120.0)
+    plugin = tmp_path / "hang_plugin.py"
+    plugin.write_text(HANGING_PLUGIN)
+    (tmp_path / "tiny.yaml").write_text(TINY)
+    exp = ExperimentConfig(
+        name="t",
+        layouts=(LayoutSpec("tiny", str(tmp_path / "tiny.yaml")),),
+        seeds=(0,),
+        planners=(
+            PlannerSpec("hang", {"planner": "test_hang", "time_limit_s": 10}),
+            PlannerSpec("sim", {"planner": "similarity"}),
+        ),
+        time_limit_s=30,
+        plugins=(str(plugin),),
+    )
+    t0 = time.perf_counter()
+    res = run_experiment(exp, tmp_path / "out", workers=2, progress=False)
+    assert time.perf_counter() - t0 < 30
+    by = {r["planner_name"]: r for r in res.records}
+    assert by["hang"]["status"] == "timeout" and "killed" in by["hang"]["error"]
+    assert by["sim"]["status"] == "ok" and by["sim"]["success"] is True
+    assert len(read_results(tmp_path / "out" / "results.jsonl")) == 2

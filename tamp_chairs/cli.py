@@ -55,6 +55,15 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("name", nargs="?", default="wholebody", choices=["wholebody"])
     b.add_argument("--json", action="store_true", help="last line: a JSON object of the figures")
 
+    vf = sub.add_parser("verify", help="re-check a saved plan in SAPIEN physics")
+    vf.add_argument("plan", help="a plan.json written by solve")
+    vf.add_argument("--config", help="verification options YAML (VerifyOptions fields)")
+
+    vw = sub.add_parser("view", help="replay a saved plan in the live meshcat viewer")
+    vw.add_argument("plan", help="a plan.json written by solve")
+    vw.add_argument("--duration", type=float, help="close the viewer after this long [s]")
+    vw.add_argument("--open", action="store_true", help="open the viewer in a web browser")
+
     r = sub.add_parser("robot", help="the robot model: write its URDF")
     r.add_argument("--urdf", required=True, metavar="OUT", help="where to write the URDF")
     return p
@@ -76,7 +85,12 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     domain = load_domain(args.domain, seed=args.seed)
     out = Path(args.out) if args.out else Path("runs") / f"{domain.name}-seed{domain.seed}"
     result = solve(
-        domain, config=config, planner=args.planner, out_dir=out, verify=not args.no_verify
+        domain,
+        config=config,
+        planner=args.planner,
+        out_dir=out,
+        verify=not args.no_verify,
+        html=not args.no_html,
     )
     rep = result.report
     modes = ", ".join(f"{k} {v}" for k, v in sorted(rep["grasp_modes"].items())) or "none"
@@ -86,15 +100,49 @@ def _cmd_solve(args: argparse.Namespace) -> int:
         f"chairs arranged with {rep['planner']} (grasps: {modes}; OMPL fallbacks: {fallbacks}) "
         f"in {rep['timings']['total']:.1f} s; plan {rep['plan_duration_s']:.0f} s long -> {out}"
     )
-    if not args.no_verify:
+    if rep.get("verified"):
+        v = rep["verification"]
         print(
-            "note: physics verification (SAPIEN) is not available yet; paths were checked "
-            "with coal only"
+            f"physics (SAPIEN): {'verified' if v['success'] else 'FAILED'}, "
+            f"{v['sim_time_s']:.0f} s simulated in {v['wall_time_s']:.1f} s "
+            f"({v['real_time_factor']:.0f}x real time)"
         )
     for c in rep["chairs"]:
         if c["status"] != "arranged":
             print(f"  {c['id']} -> {c['slot']}: failed: {c.get('reason', '')}")
+        elif c.get("verification") and not c["verification"]["success"]:
+            print(f"  {c['id']} -> {c['slot']}: physics: {c['verification'].get('reason', '')}")
+    if args.view:
+        from tamp_chairs.viz.meshcat import view
+
+        print("live viewer on 127.0.0.1 (Ctrl-C closes it)")
+        view(domain, result.plan, open_browser=True)
     return 0 if result.success else 1
+
+
+def _cmd_verify(args: argparse.Namespace) -> int:
+    from tamp_chairs.verify import load_verify_options, verify_file
+
+    options = load_verify_options(args.config) if args.config else None
+    _, _, v = verify_file(args.plan, options)
+    ok = sum(1 for c in v.chairs.values() if c.success)
+    print(
+        f"{args.plan}: {'verified' if v.success else 'FAILED'}: {ok}/{len(v.chairs)} chairs ok, "
+        f"{len(v.robot_collisions)} robot collisions; {v.sim_time_s:.0f} s simulated in "
+        f"{v.wall_time_s:.1f} s ({v.real_time_factor:.0f}x real time)"
+    )
+    for cid, why in v.failures().items():
+        print(f"  {cid}: {why}")
+    return 0 if v.success else 1
+
+
+def _cmd_view(args: argparse.Namespace) -> int:
+    from tamp_chairs.viz.meshcat import view_file
+
+    print("live viewer on 127.0.0.1 (Ctrl-C closes it)")
+    url = view_file(args.plan, open_browser=args.open, duration=args.duration)
+    print(f"viewer closed ({url})")
+    return 0
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
@@ -147,6 +195,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         "validate": _cmd_validate,
         "plugins": _cmd_plugins,
         "bench": _cmd_bench,
+        "verify": _cmd_verify,
+        "view": _cmd_view,
         "robot": _cmd_robot,
     }
     try:

@@ -15,8 +15,10 @@ from collections import defaultdict
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from tamp_chairs.domain import Domain, build_world
-from tamp_chairs.geometry import Body, Pose2, World
+from tamp_chairs.geometry import Body, Box2, Part, Pose2, World
 from tamp_chairs.planning import (
     BasePlanner,
     Budget,
@@ -40,6 +42,24 @@ if TYPE_CHECKING:
     from tamp_chairs.wholebody import WholeBodyResult, WholeBodySolver
 
 __all__ = ["MotionLayer", "MotionOptions"]
+
+
+def _grown(body: Body, margin: float) -> Body:
+    """``body`` with every box grown by ``margin`` [m] on each side in plan view."""
+    if margin == 0:
+        return body
+    parts = tuple(
+        Part(
+            Box2(p.box.pose, p.box.length + 2 * margin, p.box.width + 2 * margin), p.z_min, p.z_max
+        )
+        for p in body.parts
+    )
+    return Body(body.name, parts, body.outline)
+
+
+def _with_parts(body: Body, parts: tuple[Part, ...]) -> Body:
+    """``body`` with more boxes; the plan-view outline (for the 2D methods) is kept."""
+    return Body(body.name, body.parts + parts, body.outline)
 
 
 def _robot_offsets(wholebody: WholeBodySolver | None) -> CandidateOffsets:
@@ -73,6 +93,9 @@ class MotionOptions:
         element_spacing: spacing of obstacle elements on contours [m].
         arranged_tolerance: (position [m], heading [rad]) within which a chair counts as in its
             slot already.
+        chair_margin: the held chair's boxes are grown by this much on every side in plan view
+            for planning and checking [m], so that a chair that lags or swivels a little on its
+            casters still clears the obstacles (the base itself is driven exactly).
     """
 
     resolution: float = 0.02
@@ -82,6 +105,7 @@ class MotionOptions:
     turn_step: float = math.radians(5.0)
     element_spacing: float = 0.05
     arranged_tolerance: tuple[float, float] = (0.05, math.radians(5.0))
+    chair_margin: float = 0.05
 
     def __post_init__(self) -> None:
         if not 0 < self.resolution <= 0.025:
@@ -89,6 +113,8 @@ class MotionOptions:
                 f"resolution must be in (0, 0.025] m so that a 5 cm obstacle cannot be missed, "
                 f"got {self.resolution}"
             )
+        if not 0 <= self.chair_margin <= 0.2:
+            raise ValueError(f"chair_margin must be in [0, 0.2] m, got {self.chair_margin}")
         if not 0 <= self.arm_push <= 0.2:
             raise ValueError(f"arm_push must be in [0, 0.2] m, got {self.arm_push}")
         if not self.motion_time_s > 0 or not self.turn_step > 0 or not self.element_spacing > 0:
@@ -122,11 +148,14 @@ class MotionLayer:
         self.offsets = self.options.offsets or _robot_offsets(wholebody)
         self.arm_push = self.options.arm_push if wholebody is not None else 0.0
         self._qp_cache: dict[tuple[str, str], WholeBodyResult] = {}
+        self._arm_cache: dict[Any, tuple[Part, ...]] = {}
         self.robot = robot
         self.planner = planner
         self.scorer = scorer
         self.world: World = build_world(domain, element_spacing=self.options.element_spacing)
         self.chair_body = domain.chair_spec.body()
+        if wholebody is not None:  # the arms at the reset posture move with the base
+            self.robot = _with_parts(robot, self._arm_parts(None))
         self.chair_poses: dict[str, Pose2] = {c.id: c.pose for c in domain.chairs}
         self.timings: dict[str, float] = defaultdict(float)
         self.planner_calls = 0
@@ -143,12 +172,42 @@ class MotionLayer:
         self.chair_poses[chair] = pose
 
     def held(self, chair: str, mode: GraspMode) -> HeldChair:
-        """``chair`` held in ``mode``."""
-        return HeldChair(chair, self.chair_body, self.offsets.chair_in_base(mode))
+        """``chair`` held in ``mode``; with a whole-body solver the held body includes the arms
+        at their grasp posture (they are rigid with the chair while it is carried)."""
+        in_base = self.offsets.chair_in_base(mode)
+        body = _grown(self.chair_body, self.options.chair_margin)
+        grasp = self.grasp_joints(mode)
+        if grasp is not None and grasp:
+            to_chair = in_base.inverse()
+            arms = tuple(
+                Part(p.box.placed(to_chair), p.z_min, p.z_max) for p in self._arm_parts(grasp.q)
+            )
+            body = _with_parts(body, arms)
+        return HeldChair(chair, body, in_base)
 
     def carried_body(self, mode: GraspMode) -> Body:
-        """The robot with a chair held in ``mode``, as one body."""
-        return self.robot.merged(self.chair_body, self.offsets.chair_in_base(mode))
+        """The robot with a chair held in ``mode`` (and its arms), as one body."""
+        held = self.held("", mode)
+        return self.robot.merged(held.body, held.in_base)
+
+    def _arm_parts(self, q: Any) -> tuple[Part, ...]:
+        """The arm boxes at configuration ``q`` (default: reset) as parts in the base frame."""
+        if self.wholebody is None:
+            return ()
+        robot = self.wholebody.robot
+        key = None if q is None else tuple(np.round(np.asarray(q, float), 9))
+        if key not in self._arm_cache:
+            # one bounding box per arm (fewer, slightly larger boxes: 6x fewer coal queries)
+            parts = []
+            for side in ("l_", "r_"):
+                names = [n for n in robot.arm_box_names() if n.startswith(side)]
+                if names:
+                    arm = robot.planning_body(q, boxes=names)
+                    lo = min(p.z_min for p in arm.parts)
+                    hi = max(p.z_max for p in arm.parts)
+                    parts.append(Part(arm.outline, lo, hi))
+            self._arm_cache[key] = tuple(parts)
+        return self._arm_cache[key]
 
     def in_slot(self, chair: str) -> bool:
         """Whether ``chair`` is already in its slot within ``arranged_tolerance``."""

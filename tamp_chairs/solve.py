@@ -21,7 +21,14 @@ from tamp_chairs.plan import Plan
 from tamp_chairs.planning import Budget
 from tamp_chairs.sequencer import SequenceResult
 
-__all__ = ["SolveConfig", "SolveResult", "build_report", "load_config", "solve"]
+__all__ = [
+    "SolveConfig",
+    "SolveResult",
+    "attach_verification",
+    "build_report",
+    "load_config",
+    "solve",
+]
 
 log = logging.getLogger(__name__)
 
@@ -35,6 +42,7 @@ class SolveConfig:
         wholebody: whole-body solver plugin name (``None``: plan base motion only).
         planner_options, scorer_options, sequencer_options: their options as mappings.
         motion: options of the motion layer.
+        verify_options: options of the physics verification (:class:`VerifyOptions` fields).
         time_limit_s: wall-time budget of the whole plan [s].
     """
 
@@ -47,6 +55,7 @@ class SolveConfig:
     wholebody: str | None = "casadi_qp"
     wholebody_options: Mapping[str, Any] = field(default_factory=dict)
     motion: MotionOptions = field(default_factory=MotionOptions)
+    verify_options: Mapping[str, Any] = field(default_factory=dict)
     time_limit_s: float = 900.0
 
     def __post_init__(self) -> None:
@@ -69,6 +78,11 @@ def load_config(path: str | Path) -> SolveConfig:
             kwargs[key] = value.as_float(positive=True)
         elif key == "motion":
             kwargs[key] = options_from_node(MotionOptions, value)
+        elif key == "verify_options":
+            from tamp_chairs.verify import VerifyOptions
+
+            options_from_node(VerifyOptions, value)
+            kwargs[key] = _plain(value)
         elif key not in (
             "planner_options",
             "scorer_options",
@@ -77,8 +91,8 @@ def load_config(path: str | Path) -> SolveConfig:
         ):
             raise value.fail(
                 "unknown key; expected one of: motion, planner, planner_options, scorer, "
-                "scorer_options, sequencer, sequencer_options, time_limit_s, wholebody, "
-                "wholebody_options"
+                "scorer_options, sequencer, sequencer_options, time_limit_s, verify_options, "
+                "wholebody, wholebody_options"
             )
     roles = {
         "planner": "planner",
@@ -145,6 +159,7 @@ def solve(
     out_dir: str | Path | None = None,
     verify: bool = False,
     topview: bool = True,
+    html: bool = False,
 ) -> SolveResult:
     """Plan the whole room and write ``plan.json``, ``report.json`` and ``topview.png``.
 
@@ -154,8 +169,10 @@ def solve(
         planner: overrides ``config.planner``.
         seed: overrides the domain file's seed (random chair placement).
         out_dir: where to write the outputs; nothing is written when ``None``.
-        verify: physics verification (not available yet: the plan is checked with coal only).
+        verify: play the plan back in SAPIEN and judge every chair by the physics; the report's
+            ``success`` then needs both the plan and its verification.
         topview: write ``topview.png``.
+        html: write ``plan.html``, the self-contained meshcat animation.
     """
     t_start = time.perf_counter()
     cfg = config or SolveConfig()
@@ -191,9 +208,15 @@ def solve(
     t_plan = time.perf_counter() - t0
     timings = {"load": t_load, "plan": t_plan, **dict(motion.timings)}
     report = build_report(dom, result, cfg, timings)
+    report["verified"] = verify
     if verify:
-        log.warning("physics verification is not available yet; the plan was checked with coal")
-    report["verified"] = False
+        from tamp_chairs.verify import VerifyOptions, verify_plan
+
+        t0 = time.perf_counter()
+        v_opts = options_from_mapping(VerifyOptions, cfg.verify_options, "verify_options")
+        verification = verify_plan(dom, result.plan, v_opts)
+        report["timings"]["verify"] = round(time.perf_counter() - t0, 4)
+        attach_verification(report, verification.to_json())
     out = None
     if out_dir is not None:
         out = Path(out_dir)
@@ -205,10 +228,27 @@ def solve(
             t0 = time.perf_counter()
             draw_topview(dom, result.plan, out / "topview.png", report=report)
             report["timings"]["topview"] = time.perf_counter() - t0
+        if html:
+            from tamp_chairs.viz.meshcat import write_html
+
+            t0 = time.perf_counter()
+            write_html(dom, result.plan, out / "plan.html")
+            report["timings"]["html"] = time.perf_counter() - t0
     report["timings"]["total"] = time.perf_counter() - t_start
     if out is not None:
         (out / "report.json").write_text(json.dumps(report, indent=1) + "\n", encoding="utf-8")
     return SolveResult(result.plan, report, out)
+
+
+def attach_verification(report: dict[str, Any], verification: dict[str, Any]) -> None:
+    """Put a verification (``Verification.to_json()``) into ``report``: each chair's
+    ``verification`` object, the summary, and ``success`` = planned and verified."""
+    for chair in report["chairs"]:
+        chair["verification"] = verification["chairs"].get(chair["id"])
+    summary = {k: v for k, v in verification.items() if k != "chairs"}
+    report["verification"] = summary
+    report["verified"] = True
+    report["success"] = bool(report["success"] and verification["success"])
 
 
 def build_report(

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import functools
 import logging
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -186,7 +186,12 @@ class AeroRobot:
         """The nominal base footprint (length along x, width along y) [m] (0.70 x 0.45)."""
         return self.config.footprint
 
-    def planning_body(self, q: FloatArray | None = None, name: str = "robot") -> Body:
+    def planning_body(
+        self,
+        q: FloatArray | None = None,
+        name: str = "robot",
+        boxes: Collection[str] | None = None,
+    ) -> Body:
         """The robot as a planning :class:`~tamp_chairs.geometry.Body` in the base frame.
 
         Each of the config's ``planning_boxes`` at posture ``q`` (default: the reset posture)
@@ -195,7 +200,7 @@ class AeroRobot:
         parts (the 0.72 x 0.45 base box, 0.018 m ahead of the base origin, for the Aero).
         """
         q = self.reset_configuration() if q is None else q
-        wanted = set(self.config.planning_boxes)
+        wanted = set(self.config.planning_boxes if boxes is None else boxes)
         half = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
         parts: list[Part] = []
         for box, pose in self.box_poses(q):
@@ -210,11 +215,20 @@ class AeroRobot:
                 float(hi[1] - lo[1]),
             )
             parts.append(Part(rect, max(0.0, float(lo[2])), float(hi[2])))
+        if not parts:
+            raise ValueError(f"no collision box among {sorted(wanted)}")
         pts = np.vstack([p.box.corners() for p in parts])
         lo2, hi2 = pts.min(axis=0), pts.max(axis=0)
         c2 = (lo2 + hi2) / 2
         outline = Box2(Pose2(float(c2[0]), float(c2[1]), 0.0), *(float(v) for v in hi2 - lo2))
         return Body(name, tuple(parts), outline)
+
+    def arm_box_names(self) -> tuple[str, ...]:
+        """Collision boxes that are not part of the planning body: the arms (and hands)."""
+        keep = set(self.config.planning_boxes)
+        return tuple(
+            b.name for b, _ in self.box_poses(self.reset_configuration()) if b.name not in keep
+        )
 
     def envelope_body(self, name: str = "robot") -> Body:
         """The base outline of :meth:`planning_body` extruded from the floor to the top of the

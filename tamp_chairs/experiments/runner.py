@@ -215,6 +215,11 @@ def write_summary(
     files written."""
     recs = list(records)
     rows = summarise(recs, {p.name: p.threshold() for p in config.planners})
+    order = {
+        (lay.name, pl.name): i
+        for i, (lay, pl) in enumerate((lay, pl) for lay in config.layouts for pl in config.planners)
+    }
+    rows.sort(key=lambda r: order.get((r.layout, r.planner), len(order)))
     env = environment()
     git = env["git"]
     notes = [

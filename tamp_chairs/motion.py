@@ -96,6 +96,7 @@ class MotionOptions:
         chair_margin: the held chair's boxes are grown by this much on every side in plan view
             for planning and checking [m], so that a chair that lags or swivels a little on its
             casters still clears the obstacles (the base itself is driven exactly).
+        arm_margin: the same for the arm boxes, which sway a little on their drives [m].
     """
 
     resolution: float = 0.02
@@ -106,6 +107,7 @@ class MotionOptions:
     element_spacing: float = 0.05
     arranged_tolerance: tuple[float, float] = (0.05, math.radians(5.0))
     chair_margin: float = 0.05
+    arm_margin: float = 0.03
 
     def __post_init__(self) -> None:
         if not 0 < self.resolution <= 0.025:
@@ -113,8 +115,9 @@ class MotionOptions:
                 f"resolution must be in (0, 0.025] m so that a 5 cm obstacle cannot be missed, "
                 f"got {self.resolution}"
             )
-        if not 0 <= self.chair_margin <= 0.2:
-            raise ValueError(f"chair_margin must be in [0, 0.2] m, got {self.chair_margin}")
+        for name in ("chair_margin", "arm_margin"):
+            if not 0 <= getattr(self, name) <= 0.2:
+                raise ValueError(f"{name} must be in [0, 0.2] m, got {getattr(self, name)}")
         if not 0 <= self.arm_push <= 0.2:
             raise ValueError(f"arm_push must be in [0, 0.2] m, got {self.arm_push}")
         if not self.motion_time_s > 0 or not self.turn_step > 0 or not self.element_spacing > 0:
@@ -149,6 +152,8 @@ class MotionLayer:
         self.arm_push = self.options.arm_push if wholebody is not None else 0.0
         self._qp_cache: dict[tuple[str, str], WholeBodyResult] = {}
         self._arm_cache: dict[Any, tuple[Part, ...]] = {}
+        self._plan_cache: dict[Any, MotionResult] = {}
+        self._held_cache: dict[tuple[str, GraspMode], HeldChair] = {}
         self.robot = robot
         self.planner = planner
         self.scorer = scorer
@@ -174,6 +179,9 @@ class MotionLayer:
     def held(self, chair: str, mode: GraspMode) -> HeldChair:
         """``chair`` held in ``mode``; with a whole-body solver the held body includes the arms
         at their grasp posture (they are rigid with the chair while it is carried)."""
+        cached = self._held_cache.get((chair, mode))
+        if cached is not None:
+            return cached
         in_base = self.offsets.chair_in_base(mode)
         body = _grown(self.chair_body, self.options.chair_margin)
         grasp = self.grasp_joints(mode)
@@ -183,7 +191,9 @@ class MotionLayer:
                 Part(p.box.placed(to_chair), p.z_min, p.z_max) for p in self._arm_parts(grasp.q)
             )
             body = _with_parts(body, arms)
-        return HeldChair(chair, body, in_base)
+        held = HeldChair(chair, body, in_base)
+        self._held_cache[(chair, mode)] = held
+        return held
 
     def carried_body(self, mode: GraspMode) -> Body:
         """The robot with a chair held in ``mode`` (and its arms), as one body."""
@@ -195,7 +205,9 @@ class MotionLayer:
         if self.wholebody is None:
             return ()
         robot = self.wholebody.robot
-        key = None if q is None else tuple(np.round(np.asarray(q, float), 9))
+        if q is not None:
+            q = np.asarray(q, dtype=float)
+        key = None if q is None else tuple(np.round(q, 9))
         if key not in self._arm_cache:
             # one bounding box per arm (fewer, slightly larger boxes: 6x fewer coal queries)
             parts = []
@@ -205,7 +217,11 @@ class MotionLayer:
                     arm = robot.planning_body(q, boxes=names)
                     lo = min(p.z_min for p in arm.parts)
                     hi = max(p.z_max for p in arm.parts)
-                    parts.append(Part(arm.outline, lo, hi))
+                    m = self.options.arm_margin
+                    box = Box2(
+                        arm.outline.pose, arm.outline.length + 2 * m, arm.outline.width + 2 * m
+                    )
+                    parts.append(Part(box, lo, hi))
             self._arm_cache[key] = tuple(parts)
         return self._arm_cache[key]
 
@@ -240,7 +256,21 @@ class MotionLayer:
 
     # -- motion --------------------------------------------------------------------------------
     def plan(self, start: Pose2, goal: Pose2, held: HeldChair | None = None) -> MotionResult:
-        """A validated path from ``start`` to ``goal`` (carrying ``held``) with the planner."""
+        """A validated path from ``start`` to ``goal`` (carrying ``held``) with the planner.
+
+        Answers are remembered for the same start, goal, held chair and room state, so the
+        backtracking of a sequencer does not plan the same motion twice."""
+        room = tuple(sorted((n, *self.world.outline(n).pose.as_list()) for n in self.world.names()))
+        key = (
+            tuple(round(v, 9) for v in (*start.as_list(), *goal.as_list())),
+            None if held is None else (held.id, *held.in_base.as_list(), id(held.body)),
+            room,
+        )
+        if key not in self._plan_cache:
+            self._plan_cache[key] = self._plan(start, goal, held)
+        return self._plan_cache[key]
+
+    def _plan(self, start: Pose2, goal: Pose2, held: HeldChair | None) -> MotionResult:
         problem = MotionProblem(self.world, self.robot, start, goal, held)
         t0 = time.perf_counter()
         result = self.planner.solve(problem, Budget(self.options.motion_time_s))

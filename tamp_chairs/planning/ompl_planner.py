@@ -95,7 +95,7 @@ class OmplOptions:
     """
 
     planner: str = "RRTConnect"
-    time_s: float = 2.0
+    time_s: float = 5.0
     resolution: float = 0.02
     simplify: bool = True
     seed: int = 1

@@ -51,6 +51,15 @@ def _parser() -> argparse.ArgumentParser:
     pl = sub.add_parser("plugins", help="list every plugin with its role, name and origin")
     pl.add_argument("--plugin", action="append", default=[], metavar="MODULE")
 
+    e = sub.add_parser("experiment", help="run a grid of trials and summarise it")
+    e.add_argument("config", help="experiment YAML (configs/experiments/*.yaml)")
+    e.add_argument("--executor", choices=["local", "ray"], default="local")
+    e.add_argument("--workers", type=int, help="parallel trials (default: all CPUs)")
+    e.add_argument("--address", help="Ray cluster to join (--executor ray)")
+    e.add_argument("--out", help="output folder (default: runs/<experiment name>)")
+    e.add_argument("--resume", action="store_true", help="skip the trials already recorded")
+    e.add_argument("--plugin", action="append", default=[], metavar="MODULE")
+
     b = sub.add_parser("bench", help="run a benchmark (wholebody: the 500-iteration QP run)")
     b.add_argument("name", nargs="?", default="wholebody", choices=["wholebody"])
     b.add_argument("--json", action="store_true", help="last line: a JSON object of the figures")
@@ -168,6 +177,32 @@ def _cmd_plugins(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_experiment(args: argparse.Namespace) -> int:
+    from tamp_chairs.experiments import load_experiment, markdown_table, run_experiment
+
+    _load_plugins(args.plugin)
+    config = load_experiment(args.config)
+    out = Path(args.out) if args.out else Path("runs") / config.name
+    try:
+        result = run_experiment(
+            config,
+            out,
+            executor=args.executor,
+            workers=args.workers,
+            address=args.address,
+            resume=args.resume,
+        )
+    except KeyboardInterrupt:
+        print("tamp-chairs: interrupted; results so far are in " + str(out), file=sys.stderr)
+        return 130
+    print(markdown_table(result.rows))
+    print(
+        f"{result.ran} trials run, {result.skipped} skipped, {len(result.errors)} errors "
+        f"in {result.wall_s:.0f} s -> {out}"
+    )
+    return 0
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from tamp_chairs.wholebody import bench
 
@@ -195,6 +230,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "validate": _cmd_validate,
         "plugins": _cmd_plugins,
         "bench": _cmd_bench,
+        "experiment": _cmd_experiment,
         "verify": _cmd_verify,
         "view": _cmd_view,
         "robot": _cmd_robot,

@@ -150,3 +150,10 @@ def test_bad_input_is_one_line_with_file_and_key(
     assert str(path) in err
     for frag in fragments:
         assert frag in err, (frag, err)
+
+
+def test_a_robot_start_in_the_furniture_is_rejected(tmp_path: Path) -> None:
+    path = tmp_path / "room.yaml"
+    path.write_text(TINY.replace("[5.0, 4.2, 180]", "[3.0, 1.0, 0]"))
+    with pytest.raises(DomainError, match=r"robot.start: the robot's start pose collides with T0"):
+        load_domain(path)

@@ -130,7 +130,7 @@ class _Straight(BasePlanner):
 
 def test_a_colliding_path_fails_the_chair_with_its_reason(tmp_path: Path) -> None:
     text = TINY.replace("[1.5, 3.8, 30]", "[3.0, 2.35, 90]")  # chair just north of the table
-    text = text.replace("[5.0, 4.2, 180]", "[3.0, 0.3, 0]")  # robot south of the table
+    text = text.replace("[5.0, 4.2, 180]", "[3.0, 0.4, 0]")  # robot south of the table
     path = tmp_path / "blocked.yaml"
     path.write_text(text)
     registry.register("planner", override=True)(_Straight)

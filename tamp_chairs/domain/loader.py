@@ -173,6 +173,10 @@ def load_domain(path: str | Path, *, seed: int | None = None) -> Domain:
 
     # chairs
     world = _furniture_world(room, table_spec, tables)
+    hits = world.collisions(robot.body(), robot.start)
+    if hits:
+        where = rnode.req("start") if rnode is not None else top
+        raise where.fail(f"the robot's start pose collides with {', '.join(hits)}")
     cnode = top.req("chairs")
     if cnode.is_mapping():
         chairs = _random_chairs(cnode, room, chair_spec, world, robot, use_seed)

@@ -84,6 +84,7 @@ def test_layouts_are_arranged(name: str, tmp_path: Path) -> None:
                 "--seed",
                 "0",
                 "--no-verify",
+                "--no-html",
                 "--out",
                 str(tmp_path),
             ]
@@ -108,6 +109,7 @@ def test_same_seed_same_plan(tmp_path: Path) -> None:
                 "--seed",
                 "1",
                 "--no-verify",
+                "--no-html",
                 "--out",
                 str(out),
             ],

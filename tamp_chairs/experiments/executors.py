@@ -141,8 +141,11 @@ class LocalExecutor(Executor):
         self, pending: collections.deque[Spec], suspects: set[str], on_record: OnRecord
     ) -> None:
         """Run trials from ``pending`` on one pool until it is empty or the pool breaks."""
+        # one fresh process per trial: OMPL seeds its RNG once per process, so a trial's
+        # result must not depend on which trials its worker ran before
+        fresh: dict[str, Any] = {"max_tasks_per_child": 1} if sys.version_info >= (3, 11) else {}
         pool = ProcessPoolExecutor(
-            max_workers=self.workers, mp_context=_mp_context(), initializer=_init_worker
+            max_workers=self.workers, mp_context=_mp_context(), initializer=_init_worker, **fresh
         )
         inflight: dict[Future[dict[str, Any]], tuple[Spec, float]] = {}
         try:

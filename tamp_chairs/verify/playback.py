@@ -207,6 +207,7 @@ class _Player:
         self.drives: dict[str, list[Any]] = {}
         self.ignored: set[str] = set()
         self.held: str | None = None
+        self.held_contacts: dict[str, int] = {}
         self.tracks = {cid: _Track() for cid in self.sim.chairs}
         self.robot_collisions: list[Collision] = []
         self.open: dict[tuple[str, str], _Episode] = {}
@@ -319,6 +320,11 @@ class _Player:
             if w0[0] == "robot" and w1[0] in self.ignored and self._intended(w0[1], w1[1]):
                 continue
             if w1[0] == "robot" and w0[0] in self.ignored and self._intended(w1[1], w0[1]):
+                continue
+            if self.held is not None and {w0[0], w1[0]} == {"robot", self.held}:
+                # the robot touching the chair it holds (not with the grasping hand): counted
+                # and reported, not a collision with the room
+                self.held_contacts[self.held] = self.held_contacts.get(self.held, 0) + 1
                 continue
             impulse = 0.0
             sep = math.inf
@@ -450,6 +456,7 @@ class _Player:
             displacement_m=final.distance(self.starts[cid]),
             tracking_error_m=tr.tracking_m,
             tracking_error_rad=tr.tracking_rad,
+            held_contacts=self.held_contacts.get(cid, 0),
         )
         reasons = []
         if v.start_collides:

@@ -64,6 +64,9 @@ class ChairVerification:
         max_tilt_rad: the largest tilt of the base seen [rad].
         tracking_error_m, tracking_error_rad: the largest difference between the simulated
             chair and the plan's chair pose while held [m, rad].
+        held_contacts: steps in which the robot touched this chair elsewhere than the hands
+            while holding it (reported, not a collision: the issue's collisions are with
+            tables, walls and other chairs).
         reason: why it failed (empty on success).
     """
 
@@ -84,6 +87,7 @@ class ChairVerification:
     displacement_m: float = 0.0
     tracking_error_m: float = 0.0
     tracking_error_rad: float = 0.0
+    held_contacts: int = 0
     reason: str = ""
 
     def to_json(self) -> dict[str, Any]:
@@ -104,6 +108,7 @@ class ChairVerification:
             "displacement_m": _r(self.displacement_m),
             "tracking_error_m": _r(self.tracking_error_m),
             "tracking_error_rad": _r(self.tracking_error_rad),
+            "held_contacts": self.held_contacts,
             "reason": self.reason,
         }
 

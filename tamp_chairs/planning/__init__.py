@@ -8,6 +8,7 @@ from tamp_chairs.planning.base import (
     MotionResult,
     MotionStats,
     Status,
+    endpoint_failure,
 )
 from tamp_chairs.planning.hybrid import HybridOptions, HybridPlanner
 from tamp_chairs.planning.ompl_planner import OMPL_PLANNERS, OmplOptions, OmplPlanner
@@ -28,4 +29,5 @@ __all__ = [
     "SimilarityOptions",
     "SimilarityPlanner",
     "Status",
+    "endpoint_failure",
 ]

@@ -23,6 +23,7 @@ from tamp_chairs.planning import (
     MotionResult,
     MotionStats,
     Status,
+    endpoint_failure,
 )
 
 __all__ = ["PotentialFieldOptions", "PotentialFieldPlanner"]
@@ -80,16 +81,9 @@ class PotentialFieldPlanner(BasePlanner):
             stats.time_s = time.perf_counter() - t0
             return MotionResult(status, tuple(path), stats, msg)
 
-        for pose, status in (
-            (problem.start, Status.INVALID_START),
-            (problem.goal, Status.INVALID_GOAL),
-        ):
-            if coll.in_collision(body, pose):
-                return done(
-                    status,
-                    [problem.start],
-                    "collides with " + ", ".join(coll.collisions(body, pose)),
-                )
+        bad = endpoint_failure(problem, lambda p: not coll.in_collision(body, p))
+        if bad is not None:
+            return done(bad[0], [problem.start], bad[1])
         elements = problem.world.elements().points
         pose, path = problem.start, [problem.start]
         best, since = math.inf, 0

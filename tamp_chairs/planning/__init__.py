@@ -7,6 +7,7 @@ from tamp_chairs.planning.base import (
     MotionProblem,
     MotionResult,
     MotionStats,
+    PlannerRun,
     Status,
     endpoint_failure,
 )
@@ -26,6 +27,7 @@ __all__ = [
     "MotionStats",
     "OmplOptions",
     "OmplPlanner",
+    "PlannerRun",
     "SimilarityOptions",
     "SimilarityPlanner",
     "Status",

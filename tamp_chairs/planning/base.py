@@ -20,6 +20,7 @@ __all__ = [
     "MotionProblem",
     "MotionResult",
     "MotionStats",
+    "PlannerRun",
     "Status",
     "endpoint_failure",
 ]
@@ -176,6 +177,29 @@ def endpoint_failure(
             hits = ", ".join(problem.world.collision.collisions(body, pose)) or "the room bounds"
             return status, f"{what} collides with {hits}"
     return None
+
+
+class PlannerRun:
+    """One planner call's bookkeeping: times it, counts its collision checks, and ends it with a
+    :class:`MotionResult` (so every planner reports its statistics the same way)."""
+
+    def __init__(self, problem: MotionProblem) -> None:
+        self.problem = problem
+        self.stats = MotionStats()
+        self._coll = problem.world.collision
+        self._checks0 = self._coll.checks
+        self._t0 = time.perf_counter()
+
+    def end(self, status: Status, path: list[Pose2], message: str = "") -> MotionResult:
+        """The result, with the time [s] and the collision checks spent so far."""
+        self.stats.time_s = time.perf_counter() - self._t0
+        self.stats.collision_checks = self._coll.checks - self._checks0
+        return MotionResult(status, tuple(path), self.stats, message)
+
+    def check_endpoints(self, valid: Callable[[Pose2], bool]) -> MotionResult | None:
+        """An ``INVALID_START``/``INVALID_GOAL`` result if the start or goal is not ``valid``."""
+        bad = endpoint_failure(self.problem, valid)
+        return None if bad is None else self.end(bad[0], [self.problem.start], bad[1])
 
 
 class BasePlanner(abc.ABC):

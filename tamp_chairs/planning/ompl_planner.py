@@ -8,7 +8,6 @@ resolution then follows from ``resolution`` [m] and cannot step over thin obstac
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -19,9 +18,8 @@ from tamp_chairs.planning.base import (
     Budget,
     MotionProblem,
     MotionResult,
-    MotionStats,
+    PlannerRun,
     Status,
-    endpoint_failure,
 )
 from tamp_chairs.registry import register
 
@@ -125,24 +123,18 @@ class OmplPlanner(BasePlanner):
         ob, og, _ou = _ompl()
         o = self.options
         seed_ompl(o.seed)
-        t0 = time.perf_counter()
-        stats = MotionStats()
+        run = PlannerRun(problem)
+        stats = run.stats
         coll = problem.world.collision
-        checks0 = coll.checks
         body = problem.moving_body()
         world = problem.world
-
-        def done(status: Status, path: list[Pose2], message: str = "") -> MotionResult:
-            stats.time_s = time.perf_counter() - t0
-            stats.collision_checks = coll.checks - checks0
-            return MotionResult(status, tuple(path), stats, message)
 
         def valid_pose(p: Pose2) -> bool:
             return world.bounds_contain(body, p) and not coll.in_collision(body, p)
 
-        bad = endpoint_failure(problem, valid_pose)
+        bad = run.check_endpoints(valid_pose)
         if bad is not None:
-            return done(bad[0], [problem.start], bad[1])
+            return bad
 
         space = ob.SE2StateSpace()
         bounds = ob.RealVectorBounds(2)
@@ -177,7 +169,7 @@ class OmplPlanner(BasePlanner):
             setup.setOptimizationObjective(objective)
         limit = min(o.time_s, budget.remaining_s())
         if not limit > 0:
-            return done(Status.TIMEOUT, [problem.start], "no time left in the budget")
+            return run.end(Status.TIMEOUT, [problem.start], "no time left in the budget")
         # stop at the time limit, or as soon as the budget expires (cancel included)
         ptc = ob.plannerOrTerminationCondition(
             ob.timedPlannerTerminationCondition(limit),
@@ -192,7 +184,9 @@ class OmplPlanner(BasePlanner):
                 if "timeout" in name.lower() or "approx" in name.lower()
                 else (Status.INFEASIBLE)
             )
-            return done(kind, [problem.start], f"OMPL {o.planner} found no path in {limit:.1f} s")
+            return run.end(
+                kind, [problem.start], f"OMPL {o.planner} found no path in {limit:.1f} s"
+            )
         if o.simplify:
             simplifier = og.PathSimplifier(si)
             path = setup.getSolutionPath()
@@ -206,4 +200,4 @@ class OmplPlanner(BasePlanner):
             for s in (path.getState(i) for i in range(path.getStateCount()))
         ]
         poses[0], poses[-1] = problem.start, problem.goal
-        return done(Status.EXACT, poses)
+        return run.end(Status.EXACT, poses)

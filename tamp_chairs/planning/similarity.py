@@ -16,7 +16,6 @@ a straight final approach to the exact goal pose once it is within ``final_appro
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,8 +28,8 @@ from tamp_chairs.planning.base import (
     MotionProblem,
     MotionResult,
     MotionStats,
+    PlannerRun,
     Status,
-    endpoint_failure,
 )
 from tamp_chairs.registry import register
 
@@ -171,21 +170,14 @@ class SimilarityPlanner(BasePlanner):
     def solve(self, problem: MotionProblem, budget: Budget) -> MotionResult:
         """Step toward the goal with Eq. (2)-(5) until it is reached or the method deadlocks."""
         o = self.options
-        t0 = time.perf_counter()
-        stats = MotionStats()
+        run = PlannerRun(problem)
+        stats = run.stats
         coll = problem.world.collision
-        checks0 = coll.checks
         body = problem.moving_body()
         held = problem.held
-
-        def done(status: Status, path: list[Pose2], message: str = "") -> MotionResult:
-            stats.time_s = time.perf_counter() - t0
-            stats.collision_checks = coll.checks - checks0
-            return MotionResult(status, tuple(path), stats, message)
-
-        bad = endpoint_failure(problem, lambda p: not coll.in_collision(body, p))
+        bad = run.check_endpoints(lambda p: not coll.in_collision(body, p))
         if bad is not None:
-            return done(bad[0], [problem.start], bad[1])
+            return bad
 
         g = observation_points(o.observation_points)
         elements = problem.world.elements().points
@@ -197,9 +189,9 @@ class SimilarityPlanner(BasePlanner):
         for it in range(o.max_iterations):
             stats.iterations = it
             if budget.expired(it):
-                return done(Status.TIMEOUT, path, "budget expired")
+                return run.end(Status.TIMEOUT, path, "budget expired")
             if problem.at_goal(pose):
-                return done(Status.EXACT, path)
+                return run.end(Status.EXACT, path)
             ctrl = pose if held is None else held.pose(pose)
             target = goal if held is None else held.pose(goal)
             dist = ctrl.distance(target)
@@ -207,13 +199,13 @@ class SimilarityPlanner(BasePlanner):
                 coll.first_collision(body, [pose, goal], o.resolution) is None
             ):
                 path.append(goal)
-                return done(Status.EXACT, path)
+                return run.end(Status.EXACT, path)
             if dist < best - o.stall_progress:
                 best, since_best = dist, 0
             else:
                 since_best += 1
                 if since_best > o.stall_window:
-                    return done(
+                    return run.end(
                         Status.DEADLOCK,
                         path,
                         f"stalled {dist:.2f} m from the goal "
@@ -221,7 +213,7 @@ class SimilarityPlanner(BasePlanner):
                     )
             nxt = self._step(problem, pose, ctrl, target, dist, g, elements, stats)
             if nxt is None:
-                return done(
+                return run.end(
                     Status.DEADLOCK,
                     path,
                     f"no admissible direction up to threshold {o.threshold_max:g}, "
@@ -229,7 +221,7 @@ class SimilarityPlanner(BasePlanner):
                 )
             pose = nxt
             path.append(pose)
-        return done(Status.DEADLOCK, path, f"no arrival in {o.max_iterations} steps")
+        return run.end(Status.DEADLOCK, path, f"no arrival in {o.max_iterations} steps")
 
     def _step(
         self,

@@ -10,7 +10,6 @@ minima are the classic weakness of potential fields).
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,9 +20,8 @@ from tamp_chairs.planning import (
     Budget,
     MotionProblem,
     MotionResult,
-    MotionStats,
+    PlannerRun,
     Status,
-    endpoint_failure,
 )
 
 __all__ = ["PotentialFieldOptions", "PotentialFieldPlanner"]
@@ -71,26 +69,21 @@ class PotentialFieldPlanner(BasePlanner):
     def solve(self, problem: MotionProblem, budget: Budget) -> MotionResult:
         """Descend the potential from ``problem.start`` toward ``problem.goal``."""
         o = self.options
-        t0 = time.perf_counter()
-        stats = MotionStats()
+        run = PlannerRun(problem)
+        stats = run.stats
         coll = problem.world.collision
         body = problem.moving_body()
         held = problem.held
-
-        def done(status: Status, path: list[Pose2], msg: str = "") -> MotionResult:
-            stats.time_s = time.perf_counter() - t0
-            return MotionResult(status, tuple(path), stats, msg)
-
-        bad = endpoint_failure(problem, lambda p: not coll.in_collision(body, p))
+        bad = run.check_endpoints(lambda p: not coll.in_collision(body, p))
         if bad is not None:
-            return done(bad[0], [problem.start], bad[1])
+            return bad
         elements = problem.world.elements().points
         pose, path = problem.start, [problem.start]
         best, since = math.inf, 0
         for it in range(o.max_iterations):
             stats.iterations = it
             if budget.expired(it):
-                return done(Status.TIMEOUT, path, "budget expired")
+                return run.end(Status.TIMEOUT, path, "budget expired")
             ctrl = pose if held is None else held.pose(pose)
             target = problem.goal if held is None else held.pose(problem.goal)
             dist = ctrl.distance(target)
@@ -98,13 +91,15 @@ class PotentialFieldPlanner(BasePlanner):
                 dist <= o.final_approach_radius
                 and coll.first_collision(body, [pose, problem.goal], o.resolution) is None
             ):
-                return done(Status.EXACT, [*path, problem.goal])
+                return run.end(Status.EXACT, [*path, problem.goal])
             if dist < best - o.stall_progress:
                 best, since = dist, 0
             else:
                 since += 1
                 if since > o.stall_window:
-                    return done(Status.DEADLOCK, path, f"local minimum {dist:.2f} m from the goal")
+                    return run.end(
+                        Status.DEADLOCK, path, f"local minimum {dist:.2f} m from the goal"
+                    )
             p = ctrl.position
             force = o.k_att * (target.position - p)
             v = elements - p
@@ -116,7 +111,7 @@ class PotentialFieldPlanner(BasePlanner):
                 force -= np.sum((v[near] / r[:, None]) * mag[:, None], axis=0)
             norm = float(np.linalg.norm(force))
             if norm < 1e-9:
-                return done(Status.DEADLOCK, path, "zero force: a local minimum")
+                return run.end(Status.DEADLOCK, path, "zero force: a local minimum")
             nxt = None
             base_dir = math.atan2(force[1], force[0])
             # the force direction first, then turned ever further aside (sliding along walls)
@@ -134,7 +129,7 @@ class PotentialFieldPlanner(BasePlanner):
                     nxt = cand
                     break
             if nxt is None:
-                return done(Status.DEADLOCK, path, f"blocked {dist:.2f} m from the goal")
+                return run.end(Status.DEADLOCK, path, f"blocked {dist:.2f} m from the goal")
             pose = nxt
             path.append(pose)
-        return done(Status.DEADLOCK, path, f"no arrival in {o.max_iterations} steps")
+        return run.end(Status.DEADLOCK, path, f"no arrival in {o.max_iterations} steps")

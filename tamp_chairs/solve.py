@@ -108,13 +108,9 @@ def load_config(path: str | Path) -> SolveConfig:
         cls = registry.get(role, kwargs.get(short, getattr(defaults, short)))
         if cls.Options is None:
             raise node.fail(f"{role} {cls.name!r} takes no options")
-        _check_options(cls.Options, node)
+        options_from_node(cls.Options, node)  # strict check; kept as plain data
         kwargs[f"{short}_options"] = _plain(node)
     return SolveConfig(**kwargs)
-
-
-def _check_options(cls: type[Any], node: YNode) -> None:
-    options_from_node(cls, node)
 
 
 def _plain(node: YNode) -> Any:

@@ -242,15 +242,7 @@ def run_trial(spec: Mapping[str, Any]) -> dict[str, Any]:
     cpu0 = time.process_time()
     started = time.time()
     record: dict[str, Any] = {
-        "record_version": RECORD_VERSION,
-        "trial_id": spec.get("trial_id"),
-        "layout": spec.get("layout"),
-        "domain_path": spec.get("domain_path"),
-        "seed": spec.get("seed"),
-        "planner_name": spec.get("planner_name"),
-        "verify": bool(spec.get("verify", False)),
-        "time_limit_s": spec.get("time_limit_s"),
-        "solve_config": _jsonable(spec.get("solve_config")),
+        **_trial_fields(spec),
         "status": "error",
         "error": None,
         "error_type": None,
@@ -294,10 +286,8 @@ def run_trial(spec: Mapping[str, Any]) -> dict[str, Any]:
     return record
 
 
-def failure_record(
-    spec: Mapping[str, Any], status: str, error: str, wall_s: float
-) -> dict[str, Any]:
-    """The record of a trial whose worker died or was killed (written by the executor)."""
+def _trial_fields(spec: Mapping[str, Any]) -> dict[str, Any]:
+    """The part of a record that says which trial it is (the same in every record)."""
     return {
         "record_version": RECORD_VERSION,
         "trial_id": spec.get("trial_id"),
@@ -308,6 +298,15 @@ def failure_record(
         "verify": bool(spec.get("verify", False)),
         "time_limit_s": spec.get("time_limit_s"),
         "solve_config": _jsonable(spec.get("solve_config")),
+    }
+
+
+def failure_record(
+    spec: Mapping[str, Any], status: str, error: str, wall_s: float
+) -> dict[str, Any]:
+    """The record of a trial whose worker died or was killed (written by the executor)."""
+    return {
+        **_trial_fields(spec),
         "status": status,
         "error": error,
         "error_type": "WorkerLost" if status == "error" else "TimeoutError",

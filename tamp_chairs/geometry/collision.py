@@ -63,15 +63,35 @@ def interpolate_path(poses: Sequence[Pose2], radius: float, resolution: float) -
 
 
 class _Query:
-    """Reusable coal objects for one moving body (shapes built once, transforms updated)."""
+    """Reusable coal objects for one moving body: the shapes are built once, and each query
+    only writes the parts' world transforms (computed for all parts at once with numpy)."""
 
     def __init__(self, body: Body) -> None:
         self.body = body
         self.objects = _objects(body, Pose2())
+        parts = body.parts
+        self._x = np.array([p.box.pose.x for p in parts])
+        self._y = np.array([p.box.pose.y for p in parts])
+        self._yaw = np.array([p.box.pose.yaw for p in parts])
+        self._rot = np.zeros((len(parts), 3, 3))
+        self._rot[:, 2, 2] = 1.0
+        self._trans = np.zeros((len(parts), 3))
+        self._trans[:, 2] = [p.z_center for p in parts]
 
     def place(self, pose: Pose2) -> list[coal.CollisionObject]:
-        for part, obj in zip(self.body.parts, self.objects, strict=True):
-            obj.setTransform(_transform(pose, part))
+        c, s = math.cos(pose.yaw), math.sin(pose.yaw)
+        self._trans[:, 0] = pose.x + c * self._x - s * self._y
+        self._trans[:, 1] = pose.y + s * self._x + c * self._y
+        yaw = self._yaw + pose.yaw
+        cy, sy = np.cos(yaw), np.sin(yaw)
+        rot = self._rot
+        rot[:, 0, 0] = cy
+        rot[:, 0, 1] = -sy
+        rot[:, 1, 0] = sy
+        rot[:, 1, 1] = cy
+        for obj, r, t in zip(self.objects, rot, self._trans, strict=True):
+            obj.setRotation(r)
+            obj.setTranslation(t)
             obj.computeAABB()
         return self.objects
 
@@ -91,6 +111,7 @@ class CollisionWorld:
         self._objects: dict[str, list[coal.CollisionObject]] = {}
         self._bodies: dict[str, tuple[Body, Pose2]] = {}
         self._queries: dict[int, _Query] = {}
+        self._callback = coal.CollisionCallBackDefault()
         self.checks = 0  # number of pose queries answered, for statistics
 
     # -- obstacles -----------------------------------------------------------------------------
@@ -131,8 +152,9 @@ class CollisionWorld:
     def in_collision(self, body: Body, pose: Pose2) -> bool:
         """Whether ``body`` at ``pose`` penetrates or touches any obstacle."""
         self.checks += 1
+        cb = self._callback
         for obj in self._query(body).place(pose):
-            cb = coal.CollisionCallBackDefault()
+            cb.data.clear()
             self._manager.collide(obj, cb)
             if cb.data.result.isCollision():
                 return True

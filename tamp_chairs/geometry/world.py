@@ -3,6 +3,7 @@ and for the 2D obstacle elements of the local planner."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
 
 from tamp_chairs.geometry.collision import CollisionWorld
@@ -61,14 +62,17 @@ class World:
 
     def bounds_contain(self, body: Body, pose: Pose2) -> bool:
         """Whether the outline of ``body`` at ``pose`` lies within ``bounds``."""
-        c = body.placed_outline(pose).corners()
+        # the outline's centre and half-extents along x and y, without building a Box2
+        o = body.outline
+        c, s = math.cos(pose.yaw), math.sin(pose.yaw)
+        px, py, pyaw = o.pose.x, o.pose.y, o.pose.yaw
+        cx = pose.x + c * px - s * py
+        cy = pose.y + s * px + c * py
+        ca, sa = abs(math.cos(pose.yaw + pyaw)), abs(math.sin(pose.yaw + pyaw))
+        hx = 0.5 * (o.length * ca + o.width * sa)
+        hy = 0.5 * (o.length * sa + o.width * ca)
         x0, y0, x1, y1 = self.bounds
-        return bool(
-            (c[:, 0] >= x0).all()
-            and (c[:, 0] <= x1).all()
-            and (c[:, 1] >= y0).all()
-            and (c[:, 1] <= y1).all()
-        )
+        return bool(cx - hx >= x0 and cx + hx <= x1 and cy - hy >= y0 and cy + hy <= y1)
 
     def outlines(self) -> Iterable[tuple[str, Box2]]:
         """``(name, outline)`` of every obstacle."""

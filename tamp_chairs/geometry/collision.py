@@ -185,20 +185,34 @@ class CollisionWorld:
             best = min(best, float(cb.data.result.min_distance))
         return best
 
+    def _first_hit(
+        self, body: Body, poses: Sequence[Pose2], resolution: float
+    ) -> tuple[int, Pose2] | None:
+        """Segment index and pose of the first colliding sample along ``poses``."""
+        radius = body.radius
+        if poses and self.in_collision(body, poses[0]):
+            return 0, poses[0]
+        for i, (a, b) in enumerate(itertools.pairwise(poses)):
+            for p in interpolate_path([a, b], radius, resolution)[1:]:
+                if self.in_collision(body, p):
+                    return i, p
+        return None
+
     def first_collision(
         self, body: Body, poses: Sequence[Pose2], resolution: float = 0.02
     ) -> PathCollision | None:
         """The first collision of ``body`` moving along ``poses``, checked at ``resolution`` [m]
-        (no point of the body moves further between two checks), or ``None`` if the path is
-        free."""
-        radius = body.radius
-        if poses and self.in_collision(body, poses[0]):
-            return PathCollision(0, poses[0], self.collisions(body, poses[0]))
-        for i, (a, b) in enumerate(itertools.pairwise(poses)):
-            for p in interpolate_path([a, b], radius, resolution)[1:]:
-                if self.in_collision(body, p):
-                    return PathCollision(i, p, self.collisions(body, p))
-        return None
+        (no point of the body moves further between two checks), with the obstacles it hits,
+        or ``None`` if the path is free."""
+        hit = self._first_hit(body, poses, resolution)
+        if hit is None:
+            return None
+        return PathCollision(hit[0], hit[1], self.collisions(body, hit[1]))
+
+    def path_free(self, body: Body, poses: Sequence[Pose2], resolution: float = 0.02) -> bool:
+        """Whether ``body`` moves along ``poses`` without collision, checked at ``resolution``
+        [m]; the cheap form of :meth:`first_collision` (no obstacle names)."""
+        return self._first_hit(body, poses, resolution) is None
 
     def bodies(self) -> Iterable[tuple[str, Body, Pose2]]:
         """Every obstacle as ``(name, body, pose)``."""

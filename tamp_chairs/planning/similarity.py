@@ -196,7 +196,7 @@ class SimilarityPlanner(BasePlanner):
             target = goal if held is None else held.pose(goal)
             dist = ctrl.distance(target)
             if dist <= o.final_approach_radius and (
-                coll.first_collision(body, [pose, goal], o.resolution) is None
+                coll.path_free(body, [pose, goal], o.resolution)
             ):
                 path.append(goal)
                 return run.end(Status.EXACT, path)
@@ -266,7 +266,7 @@ class SimilarityPlanner(BasePlanner):
                 cand = cand_ctrl if held is None else held.base_for(cand_ctrl)
                 if (
                     not o.check_steps
-                    or coll.first_collision(body, [pose, cand], o.resolution) is None
+                    or coll.path_free(body, [pose, cand], o.resolution)
                 ):
                     return cand
             blocked[i] = True

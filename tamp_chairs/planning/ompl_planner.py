@@ -87,7 +87,9 @@ class OmplOptions:
         planner: OMPL geometric planner by name (see :data:`OMPL_PLANNERS`).
         time_s: planning time limit [s] (the budget may cut it shorter).
         resolution: largest motion of any point of the body between validity checks [m].
-        simplify: shortcut and smooth the solution path (a fixed number of passes).
+        simplify_passes: passes of vertex reduction and shortcutting over the solution path
+            (0: keep the raw path).  Each pass costs about as many validity checks as the
+            search itself; the first removes most of the detour.
         seed: OMPL's RNG seed (>= 1), set once per process before the first planner.
         range: planner step range [m], 0 for OMPL's default.
     """
@@ -95,7 +97,7 @@ class OmplOptions:
     planner: str = "RRTConnect"
     time_s: float = 5.0
     resolution: float = 0.02
-    simplify: bool = True
+    simplify_passes: int = 1
     seed: int = 1
     range: float = 0.0
 
@@ -106,6 +108,8 @@ class OmplOptions:
             )
         if self.seed < 1:
             raise ValueError(f"seed must be >= 1 (OMPL rejects 0), got {self.seed}")
+        if self.simplify_passes < 0:
+            raise ValueError(f"simplify_passes must be >= 0, got {self.simplify_passes}")
         if not self.time_s > 0 or not self.resolution > 0 or self.range < 0:
             raise ValueError("time_s and resolution must be positive, range >= 0")
 
@@ -187,10 +191,10 @@ class OmplPlanner(BasePlanner):
             return run.end(
                 kind, [problem.start], f"OMPL {o.planner} found no path in {limit:.1f} s"
             )
-        if o.simplify:
+        if o.simplify_passes:
             simplifier = og.PathSimplifier(si)
             path = setup.getSolutionPath()
-            for _ in range(3):
+            for _ in range(o.simplify_passes):
                 simplifier.reduceVertices(path)
                 simplifier.ropeShortcutPath(path)
             simplifier.collapseCloseVertices(path)

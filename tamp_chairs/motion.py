@@ -75,7 +75,12 @@ def _robot_offsets(wholebody: WholeBodySolver | None) -> CandidateOffsets:
         p = robot.base_in_chair(mode)
         return (p.x, p.y, p.yaw)
 
-    return CandidateOffsets(two_arm=offset("two_arm"), right=offset("right"), left=offset("left"))
+    extra = tuple(
+        (m.value, tuple((p.x, p.y, p.yaw) for p in robot.extra_stances(m.value))) for m in GraspMode
+    )
+    return CandidateOffsets(
+        two_arm=offset("two_arm"), right=offset("right"), left=offset("left"), extra=extra
+    )
 
 
 @dataclass(frozen=True)
@@ -97,6 +102,8 @@ class MotionOptions:
             for planning and checking [m], so that a chair that lags or swivels a little on its
             casters still clears the obstacles (the base itself is driven exactly).
         arm_margin: the same for the arm boxes, which sway a little on their drives [m].
+        extra_stances: after p1..p3, try the robot's extra grasp stances (a chair against a
+            wall or a table); off gives the paper's three candidates only.
     """
 
     resolution: float = 0.02
@@ -108,6 +115,7 @@ class MotionOptions:
     arranged_tolerance: tuple[float, float] = (0.05, math.radians(5.0))
     chair_margin: float = 0.05
     arm_margin: float = 0.03
+    extra_stances: bool = True
 
     def __post_init__(self) -> None:
         if not 0 < self.resolution <= 0.025:
@@ -150,10 +158,10 @@ class MotionLayer:
         self.wholebody = wholebody
         self.offsets = self.options.offsets or _robot_offsets(wholebody)
         self.arm_push = self.options.arm_push if wholebody is not None else 0.0
-        self._qp_cache: dict[tuple[str, str], WholeBodyResult] = {}
+        self._qp_cache: dict[tuple[str, str, int], WholeBodyResult] = {}
         self._arm_cache: dict[Any, tuple[Part, ...]] = {}
         self._plan_cache: dict[Any, MotionResult] = {}
-        self._held_cache: dict[tuple[str, GraspMode], HeldChair] = {}
+        self._held_cache: dict[tuple[str, GraspMode, int], HeldChair] = {}
         self.robot = robot
         self.planner = planner
         self.scorer = scorer
@@ -176,15 +184,15 @@ class MotionLayer:
         self.world.add(chair, self.domain.chair_spec.body(chair), pose)
         self.chair_poses[chair] = pose
 
-    def held(self, chair: str, mode: GraspMode) -> HeldChair:
-        """``chair`` held in ``mode``; with a whole-body solver the held body includes the arms
-        at their grasp posture (they are rigid with the chair while it is carried)."""
-        cached = self._held_cache.get((chair, mode))
+    def held(self, chair: str, mode: GraspMode, variant: int = 0) -> HeldChair:
+        """``chair`` held in ``mode`` from stance ``variant``; with a whole-body solver the held
+        body includes the arms at their grasp posture (rigid with the chair while carried)."""
+        cached = self._held_cache.get((chair, mode, variant))
         if cached is not None:
             return cached
-        in_base = self.offsets.chair_in_base(mode)
+        in_base = self.offsets.chair_in_base(mode, variant)
         body = _grown(self.chair_body, self.options.chair_margin)
-        grasp = self.grasp_joints(mode)
+        grasp = self.grasp_joints(mode, variant)
         if grasp is not None and grasp:
             to_chair = in_base.inverse()
             arms = tuple(
@@ -192,12 +200,13 @@ class MotionLayer:
             )
             body = _with_parts(body, arms)
         held = HeldChair(chair, body, in_base)
-        self._held_cache[(chair, mode)] = held
+        self._held_cache[(chair, mode, variant)] = held
         return held
 
-    def carried_body(self, mode: GraspMode) -> Body:
-        """The robot with a chair held in ``mode`` (and its arms), as one body."""
-        held = self.held("", mode)
+    def carried_body(self, mode: GraspMode, variant: int = 0) -> Body:
+        """The robot with a chair held in ``mode`` from stance ``variant`` (and its arms), as
+        one body."""
+        held = self.held("", mode, variant)
         return self.robot.merged(held.body, held.in_base)
 
     def _arm_parts(self, q: Any) -> tuple[Part, ...]:
@@ -234,13 +243,17 @@ class MotionLayer:
 
     # -- posture selection ---------------------------------------------------------------------
     def grasp_selection(self, chair: str, robot_pose: Pose2) -> Selection:
-        """Grasp candidates p1..p3 around ``chair``, colliding ones excluded, ranked."""
+        """Grasp candidates p1..p3 around ``chair``, colliding ones excluded, ranked; then, with
+        ``extra_stances``, the robot's extra stances, ranked among themselves."""
         t0 = time.perf_counter()
-        cands = grasp_candidates(self.chair_poses[chair], self.offsets)
         bodies = dict.fromkeys(GraspMode, self.robot)
-        sel = select_candidates(
-            cands, self.world, bodies, self.scorer, robot_pose.position, exclude_obstacles=[chair]
-        )
+        sel = Selection((), ())
+        for extra in (False, True) if self.options.extra_stances else (False,):
+            cands = grasp_candidates(self.chair_poses[chair], self.offsets, extra=extra)
+            more = select_candidates(
+                cands, self.world, bodies, self.scorer, robot_pose.position, [chair]
+            )
+            sel = Selection(sel.ranked + more.ranked, sel.excluded + more.excluded)
         self.timings["posture"] += time.perf_counter() - t0
         return sel
 
@@ -318,19 +331,20 @@ class MotionLayer:
             return None
         return [float(v) for v in self.wholebody.robot.reset_configuration()]
 
-    def grasp_joints(self, mode: GraspMode) -> WholeBodyResult | None:
+    def grasp_joints(self, mode: GraspMode, variant: int = 0) -> WholeBodyResult | None:
         """Arms-only QP from the reset posture to the hand targets of ``mode`` on the backrest
-        (the base at its candidate offset); cached per mode; ``None`` without a solver."""
+        (the base at stance ``variant``); cached per mode and stance; ``None`` without a
+        solver."""
         if self.wholebody is None:
             return None
-        key = ("grasp", mode.value)
+        key = ("grasp", mode.value, variant)
         if key not in self._qp_cache:
             from tamp_chairs.wholebody import ARMS
 
             t0 = time.perf_counter()
             robot = self.wholebody.robot
             targets = robot.grasp_targets(
-                mode.value, self.offsets.base_in_chair(mode), self._chair_geometry()
+                mode.value, self.offsets.base_in_chair(mode, variant), self._chair_geometry()
             )
             self._qp_cache[key] = self.wholebody.solve(robot.reset_configuration(), targets, ARMS)
             self.timings["wholebody"] += time.perf_counter() - t0
@@ -342,7 +356,7 @@ class MotionLayer:
         grasp = self.grasp_joints(mode)
         if grasp is None or not grasp or self.wholebody is None:
             return None
-        key = ("stow", mode.value)
+        key = ("stow", mode.value, 0)
         if key not in self._qp_cache:
             from tamp_chairs.wholebody import ARMS_WAIST_LIFT
 

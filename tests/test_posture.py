@@ -46,6 +46,12 @@ def test_candidates_sit_where_the_offsets_say() -> None:
     cands = {c.mode: c for c in grasp_candidates(chair, CandidateOffsets())}
     assert cands[GraspMode.TWO_ARM].pose.is_close(Pose2(2.0, 0.3, math.pi / 2), 1e-9, 1e-9)
     assert [c.label for c in grasp_candidates(chair, CandidateOffsets())] == ["p1", "p2", "p3"]
+    offsets = CandidateOffsets(extra=(("right", ((-0.3, 0.6, 0.0), (-0.4, 0.6, 0.5))),))
+    extra = grasp_candidates(chair, offsets, extra=True)
+    assert [(c.label, c.variant) for c in extra] == [("p2.1", 1), ("p2.2", 2)]
+    assert extra[1].pose.is_close(chair @ Pose2(-0.4, 0.6, 0.5), 1e-9, 1e-9)
+    with pytest.raises(ValueError, match="unknown|not a valid"):
+        CandidateOffsets(extra=(("rigth", ((0.0, 0.0, 0.0),)),))
 
 
 @pytest.mark.parametrize("seed", range(5))
@@ -58,7 +64,11 @@ def test_a_colliding_candidate_is_never_selected(seed: int) -> None:
             assert not m.world.collision.in_collision(m.robot, cand.pose)
         for cand, why in sel.excluded:
             assert why == "outside the room" or m.world.collision.in_collision(m.robot, cand.pose)
-        assert len(sel.ranked) + len(sel.excluded) == 3
+        extras = sum(len(m.offsets.extras(g)) for g in GraspMode)
+        assert extras > 0 and len(sel.ranked) + len(sel.excluded) == 3 + extras
+        # the paper's p1..p3 are tried before any extra stance
+        kinds = [cand.variant > 0 for cand, _ in sel.ranked]
+        assert kinds == sorted(kinds)
 
 
 def test_regrasp_rule_switches_to_two_arms_only_with_clearance() -> None:

@@ -208,3 +208,10 @@ def test_group_with_unknown_joint_is_rejected(tmp_path: Path) -> None:
     path = _write(tmp_path, "lift: [lifter_joint]", "lift: [lifter_jont]")
     with pytest.raises(ConfigError, match="lifter_jont"):
         read_robot_config(path)
+
+
+def test_extra_stance_with_unknown_mode_is_rejected(tmp_path: Path) -> None:
+    path = _write(tmp_path, "  extra_stances:\n    right:", "  extra_stances:\n    rigth:")
+    with pytest.raises(ConfigError, match="unknown grasp mode") as info:
+        read_robot_config(path)
+    assert info.value.key is not None and "extra_stances" in info.value.key

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from tamp_chairs.domain import load_domain
-from tamp_chairs.motion import MotionLayer
+from tamp_chairs.motion import MotionLayer, MotionOptions
 from tamp_chairs.planning import SimilarityPlanner
 from tamp_chairs.posture import GraspMode, PaperScorer
 from tamp_chairs.sequencer import (
@@ -94,6 +94,33 @@ def test_narrow_start_regrasps_to_two_arms() -> None:
     # the held chair never moves relative to the hands except through the re-grasp
     held = [h for h in res.plan.trajectory.held[regrasp.start : regrasp.end + 1]]
     assert None in held  # released during the re-grasp
+
+
+def test_chair_against_a_wall_is_taken_from_an_extra_stance() -> None:
+    """p1..p3 do not fit behind the chair; an extra stance beside it does, and the chair is
+    re-grasped into p1..p3 before the stow."""
+    path = DOMAINS / "against_wall.yaml"
+    paper = solve(path, config=SolveConfig(motion=MotionOptions(extra_stances=False)))
+    assert not paper.success
+    assert "no collision-free grasp candidate" in paper.report["chairs"][0]["reason"]
+    res = solve(path)
+    assert res.success
+    chair = res.report["chairs"][0]
+    assert "." in chair["candidates"]["grasp"]  # p2.k or p3.k
+    assert "." not in chair["candidates"]["stow"] and chair["regrasps"] == 1
+    grasp = next(a for a in res.plan.actions if a.type == "grasp")
+    regrasp = next(a for a in res.plan.actions if a.type == "regrasp")
+    assert regrasp.info["from_stance"] >= 1 and regrasp.info["from"] == grasp.mode
+
+
+def test_stow_from_an_extra_stance_needs_a_regrasp() -> None:
+    base = [A("approach", "c"), A("grasp", "c", R, variant=2), A("transport", "c")]
+    with pytest.raises(SymbolicError, match="extra stance"):
+        SymbolicState().run([*base, A("stow", "c", R), A("release", "c")])
+    ok = [*base, A("regrasp", "c", R, R), A("stow", "c", R), A("release", "c")]
+    assert SymbolicState().run(ok).in_slot == {"c"}
+    with pytest.raises(SymbolicError, match="change the held mode or stance"):
+        SymbolicState().run([*base, A("regrasp", "c", R, R, variant=2)])
 
 
 @pytest.mark.slow

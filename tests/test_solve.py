@@ -181,7 +181,10 @@ def test_a_grasp_the_qp_cannot_reach_rejects_the_candidate(tiny_domain: Path) ->
     res = solve(tiny_domain, config=cfg)
     chair = res.report["chairs"][0]
     assert chair["status"] == "failed"
-    assert chair["reason"].count("whole-body QP") == 3  # p1, p2, p3 all rejected
+    items = chair["reason"].split("; ")
+    assert all("whole-body QP" in item for item in items)  # every candidate rejected by the QP
+    labels = {item.split(":")[0].removeprefix("grasp ") for item in items}
+    assert {"p1", "p2", "p3"} <= labels and any("." in label for label in labels)
 
 
 @pytest.mark.parametrize("seed", range(5))

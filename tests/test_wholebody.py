@@ -175,6 +175,26 @@ def test_grasps_converge_from_reset_with_arms_only(
 
 
 @pytest.mark.parametrize("mode", ["right", "left"])
+def test_every_extra_stance_is_reached_and_clears_the_chair(
+    robot: AeroRobot, solver: CasadiQP, mode: str
+) -> None:
+    """The extra grasp stances of the config: the arms-only QP reaches the same hand targets
+    from each, and the base stands clear of the chair."""
+    from tamp_chairs.domain import ChairSpec
+    from tamp_chairs.geometry import CollisionWorld, Pose2
+
+    stances = robot.extra_stances(mode)
+    assert stances
+    world = CollisionWorld()
+    world.add("chair", ChairSpec().body("chair"), Pose2())
+    for stance in stances:
+        assert not world.in_collision(robot.envelope_body(), stance), stance
+        res = solver.solve(robot.reset_configuration(), robot.grasp_targets(mode, stance), ARMS)
+        assert res, (stance, res.message)
+        assert res.pos_err_m < POS_GOAL and res.rot_err_rad < ROT_GOAL
+
+
+@pytest.mark.parametrize("mode", ["right", "left"])
 @pytest.mark.parametrize("distance", [0.0, 0.05, 0.10])
 def test_stow_push_converges_with_arm_waist_and_lift(
     robot: AeroRobot, solver: CasadiQP, mode: str, distance: float

@@ -126,6 +126,14 @@ grasp:
     two_arm: [-0.70, 0.0, 0.0]   # p1: behind the backrest, both hands on it
     right: [-0.45, 0.50, 0.0]    # p2: beside-behind on the chair's left, right hand
     left: [-0.45, -0.50, 0.0]    # p3: mirrored, left hand
+  # more one-arm stances (x [m], y [m], yaw [rad]) with the same hand targets, tried after p2/p3
+  # where those collide or cannot be reached (a chair with its back to a wall or a table):
+  # further forward along the chair's side, or turned away from it.  Every one was checked to
+  # be reachable by the arms-only QP from the reset posture and clear of the chair; the script
+  # scripts/grasp_stances.py lists the reachable ones of a grid.
+  extra_stances:
+    right: [[-0.30, 0.60, 0.0], [-0.40, 0.60, 0.5236], [-0.60, 0.40, 0.5236], [-0.60, 0.30, 1.0472], [-0.70, 0.30, 1.0472]]
+    left: [[-0.30, -0.60, 0.0], [-0.40, -0.60, -0.5236], [-0.60, -0.40, -0.5236], [-0.60, -0.30, -1.0472], [-0.70, -0.30, -1.0472]]
   # two-arm: both hands on the backrest's top edge, mid-slab, at y = +-half_span
   two_arm_half_span: 0.17
   two_arm_below_top: 0.05

@@ -264,10 +264,7 @@ class SimilarityPlanner(BasePlanner):
             for turn in (True, False):
                 cand_ctrl = _displace(ctrl, target, g[i], step_len, dist, o, turn)
                 cand = cand_ctrl if held is None else held.base_for(cand_ctrl)
-                if (
-                    not o.check_steps
-                    or coll.path_free(body, [pose, cand], o.resolution)
-                ):
+                if not o.check_steps or coll.path_free(body, [pose, cand], o.resolution):
                     return cand
             blocked[i] = True
 

@@ -31,13 +31,15 @@ class GraspMode(enum.Enum):
 @dataclass(frozen=True)
 class Candidate:
     """A candidate base pose ``p_m``: its ``label`` (p1, p2, p3), the grasp ``mode`` it implies,
-    its ``kind`` (``grasp`` relative to a chair, ``stow`` relative to a slot) and the base
-    ``pose`` in the world."""
+    its ``kind`` (``grasp`` relative to a chair, ``stow`` relative to a slot), the base
+    ``pose`` in the world and the stance ``variant`` of the mode (0: the nominal p1..p3; k: the
+    robot's k-th extra stance, see :class:`CandidateOffsets`)."""
 
     label: str
     mode: GraspMode
     kind: str
     pose: Pose2
+    variant: int = 0
 
 
 @dataclass(frozen=True)

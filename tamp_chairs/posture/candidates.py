@@ -20,35 +20,59 @@ class CandidateOffsets:
     p1 (two arms) stands behind the backrest; p2 (right arm) stands behind and to the chair's
     left so that its right hand is on the backrest; p3 (left arm) mirrors p2.  The same offsets
     hold while the chair is carried.  ``push_distance`` [m] is how far from its slot the chair
-    starts the final push into the table.
+    starts the final push into the table.  ``extra`` holds, per mode name, further stances with
+    the same hand targets (variant 1, 2, ... of the mode; variant 0 is the nominal one).
     """
 
     two_arm: tuple[float, float, float] = (-0.70, 0.0, 0.0)
     right: tuple[float, float, float] = (-0.45, 0.50, 0.0)
     left: tuple[float, float, float] = (-0.45, -0.50, 0.0)
     push_distance: float = 0.40
+    extra: tuple[tuple[str, tuple[tuple[float, float, float], ...]], ...] = ()
 
     def __post_init__(self) -> None:
-        for name in ("two_arm", "right", "left"):
-            v = getattr(self, name)
+        stances = [(n, getattr(self, n)) for n in ("two_arm", "right", "left")]
+        for mode, extra in self.extra:
+            GraspMode(mode)  # raises on an unknown mode
+            stances += [(f"extra {mode}", v) for v in extra]
+        for name, v in stances:
             if len(v) != 3 or not all(math.isfinite(float(a)) for a in v):
                 raise ValueError(f"{name} must be three finite numbers (x, y, yaw), got {v}")
         if not self.push_distance > 0:
             raise ValueError(f"push_distance must be positive, got {self.push_distance}")
 
-    def base_in_chair(self, mode: GraspMode) -> Pose2:
-        """The base pose in the chair frame for ``mode``."""
-        x, y, yaw = getattr(self, mode.value)
+    def base_in_chair(self, mode: GraspMode, variant: int = 0) -> Pose2:
+        """The base pose in the chair frame for ``mode`` (``variant`` 0: the nominal stance,
+        k: the k-th extra one)."""
+        if variant == 0:
+            x, y, yaw = getattr(self, mode.value)
+        else:
+            x, y, yaw = self.extras(mode)[variant - 1]
         return Pose2(float(x), float(y), float(yaw))
 
-    def chair_in_base(self, mode: GraspMode) -> Pose2:
-        """The held chair's pose in the base frame for ``mode``."""
-        return self.base_in_chair(mode).inverse()
+    def chair_in_base(self, mode: GraspMode, variant: int = 0) -> Pose2:
+        """The held chair's pose in the base frame for ``mode`` and ``variant``."""
+        return self.base_in_chair(mode, variant).inverse()
+
+    def extras(self, mode: GraspMode) -> tuple[tuple[float, float, float], ...]:
+        """The extra stances of ``mode`` (may be empty)."""
+        return dict(self.extra).get(mode.value, ())
 
 
-def grasp_candidates(chair: Pose2, offsets: CandidateOffsets) -> list[Candidate]:
-    """p1, p2, p3 around a chair at ``chair``."""
-    return [Candidate(_LABELS[m], m, "grasp", chair @ offsets.base_in_chair(m)) for m in GraspMode]
+def grasp_candidates(
+    chair: Pose2, offsets: CandidateOffsets, extra: bool = False
+) -> list[Candidate]:
+    """p1, p2, p3 around a chair at ``chair``; with ``extra``, only the extra stances of every
+    mode instead (labelled ``p2.1``, ``p2.2``, ...)."""
+    if not extra:
+        return [
+            Candidate(_LABELS[m], m, "grasp", chair @ offsets.base_in_chair(m)) for m in GraspMode
+        ]
+    return [
+        Candidate(f"{_LABELS[m]}.{k}", m, "grasp", chair @ offsets.base_in_chair(m, k), k)
+        for m in GraspMode
+        for k in range(1, len(offsets.extras(m)) + 1)
+    ]
 
 
 def stow_candidates(slot: Pose2, offsets: CandidateOffsets) -> list[Candidate]:

@@ -8,7 +8,7 @@ turns them into a URDF.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
@@ -108,6 +108,9 @@ class GraspSpec:
         one_arm_below_top: the one-arm grasp point below the backrest's top [m].
         one_arm_rpy: orientation [rad] of the right hand in mode ``right`` (``left``: mirror).
         push_below_top: the push point on the rear face below the backrest's top [m].
+        extra_stances: more base poses ``(x [m], y [m], yaw [rad])`` in the chair frame per
+            grasp mode, with the same hand targets on the backrest; tried after the nominal one
+            where it collides or its motion fails (a chair against a wall or a table).
     """
 
     base_in_chair: dict[str, Vec3]
@@ -118,6 +121,7 @@ class GraspSpec:
     one_arm_below_top: float = 0.24
     one_arm_rpy: Vec3 = (0.0, 0.0, 0.0)
     push_below_top: float = 0.24
+    extra_stances: dict[str, tuple[Vec3, ...]] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -215,10 +219,18 @@ def _grasp(node: YNode) -> GraspSpec:
         item = node.get(key)
         if item is not None:
             lengths[key] = item.as_float(minimum=0.0)
+    extra: dict[str, tuple[Vec3, ...]] = {}
+    extra_node = node.get("extra_stances")
+    if extra_node is not None:
+        for mode, value in extra_node.items():
+            if mode not in GRASP_MODES:
+                raise value.fail(f"unknown grasp mode; expected one of: {', '.join(GRASP_MODES)}")
+            extra[mode] = tuple(_vec3(v) for v in value.seq())
     spec = GraspSpec(
         placements,
         two_arm_rpy=_vec3(node.get("two_arm_rpy")),
         one_arm_rpy=_vec3(node.get("one_arm_rpy")),
+        extra_stances=extra,
         **lengths,
     )
     node.check_keys()

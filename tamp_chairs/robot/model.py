@@ -245,6 +245,12 @@ class AeroRobot:
         mode_sides(mode)
         return Pose2(*self.config.grasp.base_in_chair[mode])
 
+    def extra_stances(self, mode: str) -> list[Pose2]:
+        """The config's further base poses in the chair frame for grasp ``mode`` (same hand
+        targets as the nominal one; may be empty)."""
+        mode_sides(mode)
+        return [Pose2(*v) for v in self.config.grasp.extra_stances.get(mode, ())]
+
     def grasp_targets(
         self,
         mode: str,

@@ -58,9 +58,9 @@ class RefineOptions:
 
 @dataclass
 class Step:
-    """One refined action: ``kind``, the grasp ``mode`` it is done in, the base ``path``, plan
-    ``info``, and for joint-only motions the ``joints`` waypoints (with the ``chair_path`` the
-    arms push the chair along)."""
+    """One refined action: ``kind``, the grasp ``mode`` and stance ``variant`` it is done in,
+    the base ``path``, plan ``info``, and for joint-only motions the ``joints`` waypoints (with
+    the ``chair_path`` the arms push the chair along)."""
 
     kind: str
     mode: GraspMode
@@ -69,6 +69,7 @@ class Step:
     joints: list[list[float]] | None = None
     chair_path: list[Pose2] | None = None
     from_mode: GraspMode | None = None
+    variant: int = 0
 
 
 @dataclass
@@ -104,14 +105,16 @@ class Refinement:
             if s.kind == "approach":
                 out += [
                     SymbolicAction("approach", self.chair),
-                    SymbolicAction("grasp", self.chair, s.mode),
+                    SymbolicAction("grasp", self.chair, s.mode, variant=s.variant),
                 ]
             elif s.kind == "regrasp":
-                out.append(SymbolicAction("regrasp", self.chair, s.mode, s.from_mode))
+                out.append(
+                    SymbolicAction("regrasp", self.chair, s.mode, s.from_mode, variant=s.variant)
+                )
             elif s.kind == "stow" and s.info.get("phase") == "arm_push":
                 continue
             else:
-                out.append(SymbolicAction(s.kind, self.chair, s.mode))
+                out.append(SymbolicAction(s.kind, self.chair, s.mode, variant=s.variant))
         out.append(SymbolicAction("release", self.chair))
         return out
 
@@ -142,7 +145,7 @@ class ChairRefiner:
             if budget.expired():
                 reasons.append("planning budget exhausted")
                 break
-            reach = m.grasp_joints(cand.mode)
+            reach = m.grasp_joints(cand.mode, cand.variant)
             if reach is not None and not reach:
                 reasons.append(
                     f"grasp {cand.label}: whole-body QP {reach.status.value} "
@@ -172,6 +175,7 @@ class ChairRefiner:
                 cand.mode,
                 list(approach.path),
                 {"candidate": cand.label, **_fallback_info(approach)},
+                variant=cand.variant,
             )
             ref = Refinement(cid, [first, *steps], cand, stow)
             SymbolicState().run(ref.symbolic())  # raises on an inconsistent sequence
@@ -179,14 +183,19 @@ class ChairRefiner:
         return "; ".join(reasons)
 
     def _carry_any(self, cid: str, grasp: Candidate) -> tuple[list[Step], Candidate] | str:
-        """Try the mode sequences from ``grasp.mode`` in preference order."""
+        """Try the mode sequences from ``grasp.mode`` in preference order.  A chair taken from
+        an extra stance is re-grasped before the stow (into p1..p3 of any mode)."""
         seqs = mode_sequences(grasp.mode) if self.options.regrasp else [[grasp.mode]]
+        if grasp.variant:
+            if not self.options.regrasp:
+                return "an extra stance needs a re-grasp before the stow (regrasp is off)"
+            seqs = [seq if len(seq) > 1 else seq * 2 for seq in seqs]
         reasons = []
         for seq in seqs:
             if len(seq) == 1:
                 out = self._stow_from(cid, seq[0], grasp.pose)
             else:
-                out = self._carry_with_regrasp(cid, seq[0], seq[1], grasp.pose)
+                out = self._carry_with_regrasp(cid, seq[0], seq[1], grasp.pose, grasp.variant)
             if not isinstance(out, str):
                 return out
             reasons.append(" -> ".join(m.value for m in seq) + ": " + out)
@@ -248,13 +257,15 @@ class ChairRefiner:
         return "; ".join(reasons)
 
     def _carry_with_regrasp(
-        self, cid: str, first: GraspMode, second: GraspMode, base: Pose2
+        self, cid: str, first: GraspMode, second: GraspMode, base: Pose2, variant: int = 0
     ) -> tuple[list[Step], Candidate] | str:
-        """Carry in ``first``, re-grasp to ``second`` where the clearance allows, then stow.
+        """Carry in ``first`` (from stance ``variant``), re-grasp to ``second`` (nominal stance)
+        where the clearance allows, then stow.
 
         The re-grasp points are tried along the path toward the slot, every
         ``regrasp_spacing``: from the start when switching to two arms (switch as soon as the
-        clearance allows, the paper's rule), from the end otherwise (as late as possible)."""
+        clearance allows, the paper's rule) or from an extra stance, from the end otherwise (as
+        late as possible)."""
         m, o = self.motion, self.options
         stows = m.stow_selection(cid, base)
         if not any(c.mode is second for c, _ in stows.ranked):
@@ -262,13 +273,13 @@ class ChairRefiner:
         reach = m.grasp_joints(second)
         if reach is not None and not reach:
             return f"whole-body QP cannot grasp in {second.value}"
-        held = m.held(cid, first)
+        held = m.held(cid, first, variant)
         toward = m.plan(base, held.base_for(m.pre_slot(cid)), held)
         if not toward:
             return f"transport toward the slot: {toward.status.value} ({toward.message})"
         path = list(toward.path)
         points = _spaced_indices(path, o.regrasp_spacing)
-        if second is not GraspMode.TWO_ARM:
+        if second is not GraspMode.TWO_ARM and not variant:
             points = points[::-1]
         tried = 0
         for k in points:
@@ -289,7 +300,7 @@ class ChairRefiner:
                 continue
             steps, stow = rest
             head = [
-                Step("transport", first, path[: k + 1], _fallback_info(toward)),
+                Step("transport", first, path[: k + 1], _fallback_info(toward), variant=variant),
                 Step(
                     "regrasp",
                     second,
@@ -297,6 +308,7 @@ class ChairRefiner:
                     {
                         "from": first.value,
                         "to": second.value,
+                        **({"from_stance": variant} if variant else {}),
                         **_fallback_info(reposition),
                         **({} if reach is None else _qp_info(reach)),
                     },
@@ -364,22 +376,24 @@ class ChairRefiner:
                 builder.move(step.path)
             builder.end()
             if step.kind == "approach":
-                reach = m.grasp_joints(step.mode)
+                reach = m.grasp_joints(step.mode, step.variant)
                 builder.begin(
                     "grasp", cid, step.mode.value, **({} if reach is None else _qp_info(reach))
                 )
-                self._close_hands(step.mode, cid, builder)
+                self._close_hands(step.mode, cid, builder, step.variant)
                 builder.end()
         builder.begin("release", cid, ref.steps[-1].mode.value)
         self._open_hands(builder)
         builder.end()
 
-    def _close_hands(self, mode: GraspMode, cid: str, builder: PlanBuilder) -> None:
-        reach = self.motion.grasp_joints(mode)
+    def _close_hands(
+        self, mode: GraspMode, cid: str, builder: PlanBuilder, variant: int = 0
+    ) -> None:
+        reach = self.motion.grasp_joints(mode, variant)
         if reach is not None:
             builder.move_joints([list(map(float, q)) for q in reach.waypoints], _QP_DT)
         builder.wait(self.options.dwell_s)
-        builder.hold(cid, self.motion.held(cid, mode).in_base)
+        builder.hold(cid, self.motion.held(cid, mode, variant).in_base)
         builder.wait(0.0)
 
     def _open_hands(self, builder: PlanBuilder) -> None:

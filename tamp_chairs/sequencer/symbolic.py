@@ -26,20 +26,23 @@ class SymbolicError(TampChairsError):
 @dataclass(frozen=True)
 class SymbolicAction:
     """A symbolic action: ``kind`` (approach, grasp, transport, regrasp, rotate, stow, release),
-    its ``chair``, the grasp ``mode`` it ends in and, for a re-grasp, the ``from_mode``."""
+    its ``chair``, the grasp ``mode`` and stance ``variant`` it ends in (0: the nominal p1..p3)
+    and, for a re-grasp, the ``from_mode``."""
 
     kind: str
     chair: str
     mode: GraspMode | None = None
     from_mode: GraspMode | None = None
+    variant: int = 0
 
 
 @dataclass(frozen=True)
 class SymbolicState:
-    """Chairs ``in_slot`` and the ``held`` chair with its grasp mode (``None``: hands free)."""
+    """Chairs ``in_slot`` and the ``held`` chair with its grasp mode and stance variant
+    (``None``: hands free)."""
 
     in_slot: frozenset[str] = frozenset()
-    held: tuple[str, GraspMode] | None = None
+    held: tuple[str, GraspMode, int] | None = None
 
     def apply(self, a: SymbolicAction) -> SymbolicState:
         """The state after ``a``.
@@ -61,24 +64,27 @@ class SymbolicState:
             need(self.held is None and a.mode is not None, "the hands are not free")
             need(a.chair not in self.in_slot, "the chair is already in its slot")
             assert a.mode is not None
-            return replace(self, held=(a.chair, a.mode))
+            return replace(self, held=(a.chair, a.mode, a.variant))
         need(holding, "the chair is not held")
         assert self.held is not None
-        mode = self.held[1]
+        mode, variant = self.held[1], self.held[2]
         if a.kind == "transport":
             return self
         if a.kind == "regrasp":
             need(
-                a.from_mode is mode and a.mode is not None and a.mode is not mode,
-                "a re-grasp must change the held mode",
+                a.from_mode is mode
+                and a.mode is not None
+                and (a.mode, a.variant) != (mode, variant),
+                "a re-grasp must change the held mode or stance",
             )
             assert a.mode is not None
-            return replace(self, held=(a.chair, a.mode))
+            return replace(self, held=(a.chair, a.mode, a.variant))
         if a.kind == "rotate":
             need(mode.one_arm, "only a one-arm stow turns the chair first")
             return self
         if a.kind == "stow":
             need(a.mode is mode, "stowing in a mode the chair is not held in")
+            need(variant == 0, "stowing from an extra stance (re-grasp to p1..p3 first)")
             return replace(self, in_slot=self.in_slot | {a.chair})
         if a.kind == "release":
             return replace(self, held=None)

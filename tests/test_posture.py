@@ -50,7 +50,7 @@ def test_candidates_sit_where_the_offsets_say() -> None:
     extra = grasp_candidates(chair, offsets, extra=True)
     assert [(c.label, c.variant) for c in extra] == [("p2.1", 1), ("p2.2", 2)]
     assert extra[1].pose.is_close(chair @ Pose2(-0.4, 0.6, 0.5), 1e-9, 1e-9)
-    with pytest.raises(ValueError, match="unknown|not a valid"):
+    with pytest.raises(ValueError, match=r"rigth"):
         CandidateOffsets(extra=(("rigth", ((0.0, 0.0, 0.0),)),))
 
 

@@ -4,12 +4,22 @@ from __future__ import annotations
 
 import math
 
+import coal
 import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
 from tamp_chairs.domain import ChairSpec, TableSpec
-from tamp_chairs.geometry import Body, Box2, CollisionWorld, Pose2, sample_contour, wrap_angle
+from tamp_chairs.geometry import (
+    Body,
+    Box2,
+    CollisionWorld,
+    Part,
+    Pose2,
+    World,
+    sample_contour,
+    wrap_angle,
+)
 
 coord = st.floats(-10, 10, allow_nan=False)
 angle = st.floats(-10, 10, allow_nan=False)
@@ -79,3 +89,43 @@ def test_a_chair_seat_slides_under_the_table_top_but_the_robot_does_not() -> Non
     robot = Body.box("robot", 0.7, 0.45, 1.3)
     assert world.in_collision(robot, Pose2(0.65, 0.0, 0.0))
     assert world.clearance(robot, Pose2(1.0, 0.0, 0.0)) > 0.29
+
+
+def _box_at(part: Part, frame: Pose2) -> coal.CollisionObject:
+    """A coal box of ``part`` built from scratch with the body at ``frame``."""
+    p = frame @ part.box.pose
+    c, s = math.cos(p.yaw), math.sin(p.yaw)
+    rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    tf = coal.Transform3s(rot, np.array([p.x, p.y, part.z_center]))
+    return coal.CollisionObject(coal.Box(part.box.length, part.box.width, part.height), tf)
+
+
+def test_moving_body_queries_agree_with_boxes_built_at_the_pose() -> None:
+    """The reused, re-placed coal objects of a many-box body answer like boxes built from
+    scratch at each pose (rotated parts, offsets, heights), and the bounds check like the
+    outline's corners."""
+    world = World((0.0, 0.0, 3.0, 3.0))
+    world.add("table", TableSpec().body("table"), Pose2(2.0, 1.0, 0.3))
+    world.add("chair", ChairSpec().body("chair"), Pose2(0.5, 2.0, -1.0))
+    obstacles = [_box_at(q, at) for _, body, at in world.collision.bodies() for q in body.parts]
+    held = Body.box("robot", 0.7, 0.45, 1.3).merged(
+        ChairSpec().body("held"), Pose2(0.7, 0.0, math.pi / 2)
+    )
+    arm = Part(Box2(Pose2(0.3, -0.25, 0.7), 0.4, 0.1), 0.8, 1.2)
+    body = Body("moving", (*held.parts, arm), held.outline)
+    rng = np.random.default_rng(3)
+    hits = 0
+    for x, y, yaw in rng.uniform([-1.0, -1.0, -4.0], [4.0, 4.0, 4.0], size=(400, 3)):
+        pose = Pose2(x, y, yaw)
+        expected = any(
+            coal.collide(_box_at(part, pose), b, coal.CollisionRequest(), coal.CollisionResult())
+            for part in body.parts
+            for b in obstacles
+        )
+        assert world.collision.in_collision(body, pose) == expected, pose
+        assert world.collision.path_free(body, [pose], 0.02) == (not expected)
+        hits += expected
+        corners = body.placed_outline(pose).corners()
+        inside = bool((corners >= 0.0).all() and (corners <= 3.0).all())
+        assert world.bounds_contain(body, pose) == inside, pose
+    assert 0 < hits < 400  # both answers occur

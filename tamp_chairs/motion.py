@@ -101,6 +101,9 @@ class MotionOptions:
         chair_margin: the held chair's boxes are grown by this much on every side in plan view
             for planning and checking [m], so that a chair that lags or swivels a little on its
             casters still clears the obstacles (the base itself is driven exactly).
+        one_arm_margin: the held chair's margin while it is held with one hand [m]; larger,
+            because the chair swings more about a single hand (in physics up to 7 cm and
+            0.22 rad of tracking error, against 2 cm with both hands).
         arm_margin: the same for the arm boxes, which sway a little on their drives [m].
         extra_stances: after p1..p3, try the robot's extra grasp stances (a chair against a
             wall or a table); off gives the paper's three candidates only.
@@ -114,6 +117,7 @@ class MotionOptions:
     element_spacing: float = 0.05
     arranged_tolerance: tuple[float, float] = (0.05, math.radians(5.0))
     chair_margin: float = 0.05
+    one_arm_margin: float = 0.08
     arm_margin: float = 0.03
     extra_stances: bool = True
 
@@ -123,7 +127,7 @@ class MotionOptions:
                 f"resolution must be in (0, 0.025] m so that a 5 cm obstacle cannot be missed, "
                 f"got {self.resolution}"
             )
-        for name in ("chair_margin", "arm_margin"):
+        for name in ("chair_margin", "one_arm_margin", "arm_margin"):
             if not 0 <= getattr(self, name) <= 0.2:
                 raise ValueError(f"{name} must be in [0, 0.2] m, got {getattr(self, name)}")
         if not 0 <= self.arm_push <= 0.2:
@@ -191,7 +195,8 @@ class MotionLayer:
         if cached is not None:
             return cached
         in_base = self.offsets.chair_in_base(mode, variant)
-        body = _grown(self.chair_body, self.options.chair_margin)
+        o = self.options
+        body = _grown(self.chair_body, o.one_arm_margin if mode.one_arm else o.chair_margin)
         grasp = self.grasp_joints(mode, variant)
         if grasp is not None and grasp:
             to_chair = in_base.inverse()

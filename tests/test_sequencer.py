@@ -132,3 +132,18 @@ def test_dense_room_similarity_deadlocks_where_hybrid_succeeds() -> None:
     hybrid = solve(path, planner="hybrid")
     assert hybrid.success
     assert sum(c["fallbacks"] for c in hybrid.report["chairs"]) > 0
+
+
+def test_a_chair_held_with_one_hand_keeps_a_wider_margin() -> None:
+    """The held chair's footprint (its lowest box, the five-star base) is grown by
+    ``one_arm_margin`` with one hand and by ``chair_margin`` with both, on every side."""
+    d = load_domain(DOMAINS / "order_matters.yaml")
+    opts = MotionOptions(chair_margin=0.05, one_arm_margin=0.08)
+    m = MotionLayer(d, d.robot.body(), SimilarityPlanner(), PaperScorer(), opts)
+    base = d.chair_spec.body().parts[0].box
+    for mode, margin in ((T, 0.05), (R, 0.08), (GraspMode.LEFT, 0.08)):
+        grown = m.held("c0", mode).body.parts[0].box
+        assert grown.length == pytest.approx(base.length + 2 * margin)
+        assert grown.width == pytest.approx(base.width + 2 * margin)
+    with pytest.raises(ValueError, match="one_arm_margin"):
+        MotionOptions(one_arm_margin=-0.01)

@@ -134,7 +134,7 @@ def test_experiment_config_errors_name_file_key_line(tmp_path: Path) -> None:
 
 
 def test_shipped_configs_load() -> None:
-    sizes = {"smoke": 8, "paper": 3 * 20 * 4}
+    sizes = {"smoke": 8, "paper": 3 * 20 * 4, "heldout": 3 * 20}
     for name, n in sizes.items():
         assert len(load_experiment(ROOT / "configs/experiments" / f"{name}.yaml").trials()) == n
     scaling = load_experiment(ROOT / "configs/experiments/scaling.yaml")

@@ -58,6 +58,12 @@ def _parser() -> argparse.ArgumentParser:
     e.add_argument("--address", help="Ray cluster to join (--executor ray)")
     e.add_argument("--out", help="output folder (default: runs/<experiment name>)")
     e.add_argument("--resume", action="store_true", help="skip the trials already recorded")
+    e.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    e.add_argument(
+        "--summary-only",
+        action="store_true",
+        help="run nothing: rewrite summary.md, summary.csv and the plots from results.jsonl",
+    )
     e.add_argument("--plugin", action="append", default=[], metavar="MODULE")
 
     b = sub.add_parser("bench", help="run a benchmark (wholebody: the 500-iteration QP run)")
@@ -178,11 +184,24 @@ def _cmd_plugins(args: argparse.Namespace) -> int:
 
 
 def _cmd_experiment(args: argparse.Namespace) -> int:
-    from tamp_chairs.experiments import load_experiment, markdown_table, run_experiment
+    from tamp_chairs.experiments import (
+        load_experiment,
+        markdown_table,
+        read_results,
+        run_experiment,
+        write_summary,
+    )
 
     _load_plugins(args.plugin)
     config = load_experiment(args.config)
     out = Path(args.out) if args.out else Path("runs") / config.name
+    if args.summary_only:
+        ids = {t.trial_id for t in config.trials()}
+        records = [r for r in read_results(out / "results.jsonl") if r["trial_id"] in ids]
+        rows, files = write_summary(config, records, out)
+        print(markdown_table(rows))
+        print(f"{len(records)} of {len(ids)} trials recorded; wrote {', '.join(map(str, files))}")
+        return 0
     try:
         result = run_experiment(
             config,
@@ -191,6 +210,7 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
             workers=args.workers,
             address=args.address,
             resume=args.resume,
+            progress=not args.no_progress,
         )
     except KeyboardInterrupt:
         print("tamp-chairs: interrupted; results so far are in " + str(out), file=sys.stderr)

@@ -236,6 +236,19 @@ def test_resume_after_a_killed_run_runs_only_the_rest(tmp_path: Path) -> None:
     assert [r["seed"] for r in res.records] == [0, 1]
 
 
+def test_summary_only_rewrites_the_summary_and_runs_nothing(tmp_path: Path) -> None:
+    from tamp_chairs.cli import main
+
+    cfg = load_experiment(_grid_yaml(tmp_path))
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "results.jsonl").write_text(json.dumps(run_trial(cfg.trials()[0].as_dict())) + "\n")
+    argv = ["experiment", str(tmp_path / "grid.yaml"), "--out", str(out), "--summary-only"]
+    assert main(argv) == 0
+    assert len(read_results(out / "results.jsonl")) == 1  # no trial was run
+    assert "| tiny |" in (out / "summary.md").read_text()
+
+
 @pytest.mark.skipif(not HAS_RAY, reason="ray is not installed (pip install 'tamp-chairs[ray]')")
 def test_ray_local_grid(tmp_path: Path) -> None:
     cfg = load_experiment(_grid_yaml(tmp_path))

@@ -134,7 +134,7 @@ class OmplPlanner(BasePlanner):
         world = problem.world
 
         def valid_pose(p: Pose2) -> bool:
-            return bool(world.bounds_contain(body, p)) and not coll.in_collision(body, p)
+            return world.bounds_contain(body, p) and not coll.in_collision(body, p)
 
         bad = run.check_endpoints(valid_pose)
         if bad is not None:

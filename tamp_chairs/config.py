@@ -1,6 +1,9 @@
-"""Strict YAML reading: every value keeps its file, key path and line for error messages.
+"""The input boundary: every file the package reads, and strict YAML reading.
 
-:func:`read_yaml` parses a file into a :class:`YNode` tree; accessors check types and ranges and
+:func:`read_input` is the one door every input file goes through (domain, solve, experiment and
+robot configs, verification options, ``plan.json``): it refuses what is not a regular file,
+what is larger than its limit and what is not UTF-8, each as an :class:`InputError` naming the
+file.  :func:`read_yaml` parses a file into a :class:`YNode` tree; accessors check types and ranges and
 raise the caller's error class (``DomainError``, ``ConfigError``) naming the file, the key path
 and the line.  :func:`options_from_node` builds a frozen options dataclass from a mapping and
 rejects unknown keys.
@@ -10,6 +13,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
+import stat
 import types
 import typing
 from collections.abc import Iterator, Mapping
@@ -20,7 +25,20 @@ import yaml
 
 from tamp_chairs.errors import ConfigError, InputError
 
-__all__ = ["YNode", "options_from_mapping", "options_from_node", "read_yaml"]
+__all__ = [
+    "MAX_PLAN_BYTES",
+    "MAX_YAML_BYTES",
+    "YNode",
+    "options_from_mapping",
+    "options_from_node",
+    "read_input",
+    "read_yaml",
+]
+
+#: Largest YAML input (domain, configs) [bytes]; the paper rooms' files are about 1 kB.
+MAX_YAML_BYTES = 1 << 20
+#: Largest ``plan.json`` [bytes]; a 48-chair room's plan is a few MB.
+MAX_PLAN_BYTES = 256 << 20
 
 T = TypeVar("T")
 
@@ -196,21 +214,61 @@ class YNode:
         return [i.as_float() for i in items]
 
 
-def read_yaml(path: str | Path, error: type[InputError] = ConfigError) -> YNode:
-    """Parse ``path`` into a :class:`YNode`; the top level must be a mapping.
+def read_input(
+    path: str | Path, error: type[InputError] = ConfigError, *, limit: int = MAX_YAML_BYTES
+) -> str:
+    """The text of the input file ``path``, checked at the door.
+
+    Args:
+        path: the file.
+        error: the error class to raise (``DomainError``, ``ConfigError``, ``PlanError``).
+        limit: largest accepted size [bytes].
 
     Raises:
-        error: the file is missing or unreadable, not valid YAML, empty, or not a mapping.
+        error: the file is missing, a folder, not a regular file (a device, a pipe), larger
+            than ``limit``, unreadable or not UTF-8; the message names the file.
     """
     file = str(path)
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        fd = os.open(file, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
     except FileNotFoundError:
         raise error("file not found", file=file) from None
     except IsADirectoryError:
-        raise error("is a directory, expected a YAML file", file=file) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise error(f"cannot read: {exc}", file=file) from None
+        raise error("is a directory, expected a file", file=file) from None
+    except (OSError, ValueError) as exc:
+        raise error(f"cannot open: {getattr(exc, 'strerror', None) or exc}", file=file) from None
+    try:
+        st = os.fstat(fd)
+        if stat.S_ISDIR(st.st_mode):
+            raise error("is a directory, expected a file", file=file)
+        if not stat.S_ISREG(st.st_mode):
+            raise error("not a regular file (a device, a pipe or a socket)", file=file)
+        if st.st_size > limit:
+            raise error(f"file is {st.st_size} bytes, larger than the limit of {limit}", file=file)
+        with os.fdopen(fd, "rb", closefd=False) as f:
+            raw = f.read(limit + 1)
+    except OSError as exc:
+        raise error(f"cannot read: {exc.strerror or exc}", file=file) from None
+    finally:
+        os.close(fd)
+    if len(raw) > limit:
+        raise error(f"file is larger than the limit of {limit} bytes", file=file)
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(f"not UTF-8 text (byte {exc.start})", file=file) from None
+
+
+def read_yaml(path: str | Path, error: type[InputError] = ConfigError) -> YNode:
+    """Parse ``path`` (through :func:`read_input`) into a :class:`YNode`; the top level must be
+    a mapping.
+
+    Raises:
+        error: the file is missing or unreadable, too large, not valid YAML, empty, or not a
+            mapping.
+    """
+    file = str(path)
+    text = read_input(path, error)
     try:
         node = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.MarkedYAMLError as exc:

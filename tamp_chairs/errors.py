@@ -95,5 +95,5 @@ class BackendMissing(TampChairsError):
         )
 
 
-class PlanError(TampChairsError):
-    """A plan file that cannot be read or does not match its schema."""
+class PlanError(InputError):
+    """A plan file that cannot be read or does not match its schema.  The CLI exits 2 on it."""

@@ -3,9 +3,9 @@
 :func:`read_input` is the one door every input file goes through (domain, solve, experiment and
 robot configs, verification options, ``plan.json``): it refuses what is not a regular file,
 what is larger than its limit and what is not UTF-8, each as an :class:`InputError` naming the
-file.  :func:`read_yaml` parses a file into a :class:`YNode` tree; accessors check types and ranges and
-raise the caller's error class (``DomainError``, ``ConfigError``) naming the file, the key path
-and the line.  :func:`options_from_node` builds a frozen options dataclass from a mapping and
+file.  :func:`read_yaml` parses a file into a :class:`YNode` tree; accessors check types and
+ranges and raise the caller's error class (``DomainError``, ``ConfigError``) naming the file,
+the key path and the line.  :func:`options_from_node` builds a frozen options dataclass from a mapping and
 rejects unknown keys.
 """
 

@@ -5,8 +5,8 @@ robot configs, verification options, ``plan.json``): it refuses what is not a re
 what is larger than its limit and what is not UTF-8, each as an :class:`InputError` naming the
 file.  :func:`read_yaml` parses a file into a :class:`YNode` tree; accessors check types and
 ranges and raise the caller's error class (``DomainError``, ``ConfigError``) naming the file,
-the key path and the line.  :func:`options_from_node` builds a frozen options dataclass from a mapping and
-rejects unknown keys.
+the key path and the line.  :func:`options_from_node` builds a frozen options dataclass from a
+mapping and rejects unknown keys.
 """
 
 from __future__ import annotations

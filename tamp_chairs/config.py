@@ -29,8 +29,10 @@ __all__ = [
     "MAX_PLAN_BYTES",
     "MAX_YAML_BYTES",
     "YNode",
+    "is_null",
     "options_from_mapping",
     "options_from_node",
+    "plain",
     "read_input",
     "read_yaml",
 ]
@@ -160,7 +162,14 @@ class YNode:
         """The plain Python value (for scalars, as YAML resolves it)."""
         if not isinstance(self.node, yaml.ScalarNode):
             raise self.fail(f"expected a single value, got {self._kind()}")
-        return yaml.SafeLoader("").construct_object(self.node)
+        try:
+            return yaml.SafeLoader("").construct_object(self.node)
+        except (yaml.YAMLError, ValueError, OverflowError) as exc:
+            # a tag the safe loader refuses (``!!python/...``) or cannot apply (``!!float abc``)
+            what = getattr(exc, "problem", None) or str(exc)
+            raise self.fail(
+                f"cannot read value {self.node.value!r} ({self.node.tag}): {what}"
+            ) from None
 
     def as_float(
         self, *, minimum: float | None = None, positive: bool = False, maximum: float | None = None
@@ -170,7 +179,10 @@ class YNode:
         v = self.value() if isinstance(self.node, yaml.ScalarNode) else None
         if isinstance(v, bool) or not isinstance(v, int | float):
             raise self.fail(f"expected a number, got {self._kind()}")
-        f = float(v)
+        try:
+            f = float(v)
+        except OverflowError:
+            raise self.fail(f"number too large, got {self._kind()}") from None
         if not math.isfinite(f):
             raise self.fail(f"expected a finite number, got {f}")
         if positive and not f > 0:
@@ -298,8 +310,63 @@ def _hint_kind(hint: Any) -> tuple[type, ...]:
     return (hint,) if isinstance(hint, type) else (object,)
 
 
+def is_null(node: YNode) -> bool:
+    """Whether ``node`` is YAML's null (``null``, ``~`` or an empty value)."""
+    return isinstance(node.node, yaml.ScalarNode) and node.node.tag == "tag:yaml.org,2002:null"
+
+
+def _convert(hint: Any, node: YNode) -> Any:
+    """The value of ``node`` as type ``hint`` (a dataclass, bool, int, float, str, a tuple,
+    list or mapping of those, or an optional of one), checked element by element."""
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin in (typing.Union, types.UnionType):
+        options = [a for a in args if a is not type(None)]
+        if is_null(node):
+            if len(options) < len(args):
+                return None
+            raise node.fail("must not be null")
+        if len(options) == 1:
+            return _convert(options[0], node)
+        return node.value() if not (node.is_mapping() or node.is_sequence()) else plain(node)
+    if dataclasses.is_dataclass(hint) and isinstance(hint, type):
+        return options_from_node(hint, node)
+    if hint is bool:
+        return node.as_bool()
+    if hint is float:
+        return node.as_float()
+    if hint is int:
+        return node.as_int()
+    if hint is str:
+        return node.as_str()
+    if origin is tuple:
+        items = node.seq()
+        if len(args) == 2 and args[1] is Ellipsis:
+            return tuple(_convert(args[0], i) for i in items)
+        if args:
+            if len(items) != len(args):
+                raise node.fail(f"expected a list of {len(args)} items, got {len(items)}")
+            return tuple(_convert(a, i) for a, i in zip(args, items, strict=True))
+        return tuple(plain(i) for i in items)
+    if origin is list:
+        return [_convert(args[0], i) if args else plain(i) for i in node.seq()]
+    if origin in (dict, Mapping) or hint in (dict, Mapping):
+        vhint = args[1] if len(args) == 2 else Any
+        return {k: _convert(vhint, v) for k, v in node.items()}
+    return plain(node)
+
+
+def plain(node: YNode) -> Any:
+    """``node`` as plain data (mappings, lists and scalars)."""
+    if node.is_mapping():
+        return {k: plain(v) for k, v in node.items()}
+    if node.is_sequence():
+        return [plain(v) for v in node.seq()]
+    return node.value()
+
+
 def options_from_node(cls: type[T], node: YNode | None) -> T:
-    """Build the frozen dataclass ``cls`` from a YAML mapping, strict about keys and types.
+    """Build the frozen dataclass ``cls`` from a YAML mapping, strict about keys and types
+    (every element of a tuple, list or mapping is checked against its type hint).
 
     The dataclass validates ranges in its ``__post_init__``; a ``ValueError`` from it becomes an
     error naming the file and key.
@@ -314,27 +381,10 @@ def options_from_node(cls: type[T], node: YNode | None) -> T:
     for key, value in node.items():
         if key not in fields:
             raise value.fail(f"unknown option; expected one of: {', '.join(sorted(fields))}")
-        kinds = _hint_kind(hints[key])
-        nested = [k for k in kinds if dataclasses.is_dataclass(k)]
-        if nested:
-            kwargs[key] = options_from_node(nested[0], value)
-        elif bool in kinds:
-            kwargs[key] = value.as_bool()
-        elif float in kinds:
-            kwargs[key] = value.as_float()
-        elif int in kinds:
-            kwargs[key] = value.as_int()
-        elif str in kinds:
-            kwargs[key] = value.as_str()
-        elif tuple in kinds or list in kinds:
-            kwargs[key] = tuple(v.value() for v in value.seq())
-        elif dict in kinds or Mapping in kinds:
-            kwargs[key] = {k: v.value() for k, v in value.items()}
-        else:
-            kwargs[key] = value.value()
+        kwargs[key] = _convert(hints[key], value)
     try:
         return cls(**kwargs)
-    except (ValueError, TypeError) as exc:
+    except (ValueError, TypeError, OverflowError) as exc:
         raise node.fail(str(exc)) from None
 
 

@@ -2,18 +2,26 @@
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import json
 import logging
 import math
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from tamp_chairs import registry
-from tamp_chairs.config import YNode, options_from_mapping, options_from_node, read_yaml
+from tamp_chairs.config import (
+    YNode,
+    is_null,
+    options_from_mapping,
+    options_from_node,
+    plain,
+    read_yaml,
+)
 from tamp_chairs.domain import Domain, load_domain
 from tamp_chairs.errors import ConfigError
 from tamp_chairs.motion import MotionLayer, MotionOptions
@@ -22,12 +30,16 @@ from tamp_chairs.planning import Budget
 from tamp_chairs.sequencer import SequenceResult
 
 __all__ = [
+    "PLUGIN_ROLES",
+    "SOLVE_KEYS",
     "SolveConfig",
     "SolveResult",
     "attach_verification",
     "build_report",
+    "config_from_fields",
     "load_config",
     "solve",
+    "solve_fields",
 ]
 
 log = logging.getLogger(__name__)
@@ -63,6 +75,87 @@ class SolveConfig:
             raise ValueError(f"time_limit_s must be positive, got {self.time_limit_s}")
 
 
+_DEFAULTS = SolveConfig()
+
+
+#: The keys of a solve config (the fields of :class:`SolveConfig`).
+SOLVE_KEYS = tuple(f.name for f in dataclasses.fields(SolveConfig))
+#: Plugin fields of a solve config and their registry roles.
+PLUGIN_ROLES = {
+    "planner": "planner",
+    "scorer": "posture_scorer",
+    "sequencer": "sequencer",
+    "wholebody": "wholebody",
+}
+
+
+def solve_fields(node: YNode, allow: Sequence[str] = ()) -> dict[str, Any]:
+    """The solve-config keys of a YAML mapping as plain data, every type checked: plugin names,
+    ``wholebody`` (a name or null), ``time_limit_s``, ``motion`` and ``verify_options`` against
+    their options classes, and the ``*_options`` mappings (checked against their plugin by
+    :func:`config_from_fields`).  Keys in ``allow`` are left to the caller.
+
+    Raises:
+        ConfigError: naming the file, the key and the line.
+    """
+    out: dict[str, Any] = {}
+    for key, value in node.items():
+        if key in ("planner", "scorer", "sequencer"):
+            out[key] = value.as_str()
+        elif key == "wholebody":
+            out[key] = None if is_null(value) else value.as_str()
+        elif key == "time_limit_s":
+            out[key] = value.as_float(positive=True)
+        elif key in ("motion", "verify_options"):
+            if key == "motion":
+                options_from_node(MotionOptions, value)
+            else:
+                from tamp_chairs.verify import VerifyOptions
+
+                options_from_node(VerifyOptions, value)
+            out[key] = plain(value)
+        elif key in SOLVE_KEYS:  # the plugin options
+            if not value.is_mapping():
+                raise value.fail("expected a mapping of options")
+            out[key] = plain(value)
+        elif key not in allow:
+            known = ", ".join(sorted((*SOLVE_KEYS, *allow)))
+            raise value.fail(f"unknown key; expected one of: {known}")
+    return out
+
+
+def config_from_fields(fields: Mapping[str, Any], where: str | None = None) -> SolveConfig:
+    """A :class:`SolveConfig` from plain solve-config data (as :func:`solve_fields` gives),
+    with every plugin's options checked against its ``Options`` class.
+
+    Raises:
+        ConfigError: an unknown key, option or plugin (``where``: the file, for the message).
+    """
+    kwargs = dict(fields)
+    for key in kwargs:
+        if key not in SOLVE_KEYS:
+            raise ConfigError(f"unknown key {key!r}; expected one of: {', '.join(SOLVE_KEYS)}")
+    try:
+        if isinstance(kwargs.get("motion"), Mapping):
+            kwargs["motion"] = options_from_mapping(MotionOptions, kwargs["motion"], "motion")
+        if kwargs.get("verify_options"):
+            from tamp_chairs.verify import VerifyOptions
+
+            options_from_mapping(VerifyOptions, kwargs["verify_options"], "verify_options")
+        config = SolveConfig(**kwargs)
+        for short, role in PLUGIN_ROLES.items():
+            name = getattr(config, short)
+            if name is not None:
+                _plugin_options(role, name, getattr(config, f"{short}_options"))
+    except ConfigError as exc:
+        if where is None or exc.file is not None:
+            raise
+        raise ConfigError(exc.message, file=where, key=exc.key) from None
+    except (ValueError, TypeError) as exc:
+        raise ConfigError(str(exc), file=where) from None
+    return config
+
+
 def load_config(path: str | Path) -> SolveConfig:
     """Read a solve config YAML (keys as :class:`SolveConfig`), strict about unknown keys.
 
@@ -70,65 +163,31 @@ def load_config(path: str | Path) -> SolveConfig:
     names its file and key.
     """
     top = read_yaml(path, ConfigError)
-    kwargs: dict[str, Any] = {}
-    for key, value in top.items():
-        if key in ("planner", "scorer", "sequencer", "wholebody"):
-            kwargs[key] = value.as_str()
-        elif key == "time_limit_s":
-            kwargs[key] = value.as_float(positive=True)
-        elif key == "motion":
-            kwargs[key] = options_from_node(MotionOptions, value)
-        elif key == "verify_options":
-            from tamp_chairs.verify import VerifyOptions
-
-            options_from_node(VerifyOptions, value)
-            kwargs[key] = _plain(value)
-        elif key not in (
-            "planner_options",
-            "scorer_options",
-            "sequencer_options",
-            "wholebody_options",
-        ):
-            raise value.fail(
-                "unknown key; expected one of: motion, planner, planner_options, scorer, "
-                "scorer_options, sequencer, sequencer_options, time_limit_s, verify_options, "
-                "wholebody, wholebody_options"
-            )
-    roles = {
-        "planner": "planner",
-        "scorer": "posture_scorer",
-        "sequencer": "sequencer",
-        "wholebody": "wholebody",
-    }
-    defaults = SolveConfig()
-    for short, role in roles.items():
+    fields = solve_fields(top)
+    for short, role in PLUGIN_ROLES.items():
         node = top.get(f"{short}_options")
-        if node is None:
+        name = fields.get(short, getattr(_DEFAULTS, short))
+        if node is None or name is None:
             continue
-        cls = registry.get(role, kwargs.get(short, getattr(defaults, short)))
+        cls = registry.get(role, name)
         if cls.Options is None:
             raise node.fail(f"{role} {cls.name!r} takes no options")
-        options_from_node(cls.Options, node)  # strict check; kept as plain data
-        kwargs[f"{short}_options"] = _plain(node)
-    return SolveConfig(**kwargs)
+        options_from_node(cls.Options, node)  # strict check with the line; kept as plain data
+    return config_from_fields(fields, str(path))
 
 
-def _plain(node: YNode) -> Any:
-    if node.is_mapping():
-        return {k: _plain(v) for k, v in node.items()}
-    if node.is_sequence():
-        return [_plain(v) for v in node.seq()]
-    return node.value()
+def _plugin_options(role: str, name: str, options: Mapping[str, Any]) -> Any:
+    """The ``Options`` instance of plugin ``name`` of ``role`` (``None`` if it takes none)."""
+    cls = registry.get(role, name)
+    if cls.Options is not None:
+        return options_from_mapping(cls.Options, options, f"{role}_options")
+    if options:
+        raise ConfigError(f"{role} {name!r} takes no options")
+    return None
 
 
 def _instance(role: str, name: str, options: Mapping[str, Any]) -> Any:
-    cls = registry.get(role, name)
-    opts = None
-    if cls.Options is not None:
-        opts = options_from_mapping(cls.Options, options, f"{role}_options")
-    elif options:
-        raise ConfigError(f"{role} {name!r} takes no options")
-    return cls(opts)
+    return registry.get(role, name)(_plugin_options(role, name, options))
 
 
 @dataclass
@@ -191,12 +250,7 @@ def solve(
         from tamp_chairs.robot import default_robot
 
         wb_cls = registry.get("wholebody", cfg.wholebody)
-        wb_options = getattr(wb_cls, "Options", None)
-        wb_opts: Any = None
-        if wb_options is not None:
-            wb_opts = options_from_mapping(wb_options, cfg.wholebody_options, "wholebody_options")
-        elif cfg.wholebody_options:
-            raise ConfigError(f"wholebody {cfg.wholebody!r} takes no options")
+        wb_opts = _plugin_options("wholebody", cfg.wholebody, cfg.wholebody_options)
         wholebody = wb_cls(default_robot(), wb_opts)
     motion = MotionLayer(dom, dom.robot.body(), planner_obj, scorer_obj, cfg.motion, wholebody)
     t0 = time.perf_counter()

@@ -35,40 +35,20 @@ import hashlib
 import itertools
 import json
 import logging
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from tamp_chairs import registry
-from tamp_chairs.config import YNode, options_from_mapping, options_from_node, read_yaml
+from tamp_chairs.config import YNode, options_from_mapping, options_from_node, plain, read_yaml
 from tamp_chairs.errors import ConfigError, PluginNotFound
 from tamp_chairs.experiments.rooms import GENERATORS, generated_room
-from tamp_chairs.motion import MotionOptions
-from tamp_chairs.solve import SolveConfig
+from tamp_chairs.solve import PLUGIN_ROLES, SOLVE_KEYS, SolveConfig, solve_fields
 
 __all__ = ["ExperimentConfig", "LayoutSpec", "PlannerSpec", "Trial", "load_experiment"]
 
 log = logging.getLogger(__name__)
-
-_SOLVE_KEYS = (
-    "planner",
-    "planner_options",
-    "scorer",
-    "scorer_options",
-    "sequencer",
-    "sequencer_options",
-    "wholebody",
-    "wholebody_options",
-    "motion",
-    "time_limit_s",
-)
-_ROLES = {
-    "planner": "planner",
-    "scorer": "posture_scorer",
-    "sequencer": "sequencer",
-    "wholebody": "wholebody",
-}
 
 
 @dataclass(frozen=True)
@@ -256,7 +236,7 @@ def load_experiment(path: str | Path) -> ExperimentConfig:
     defaults_node = top.get("defaults")
     defaults: dict[str, Any] = {}
     if defaults_node is not None:
-        defaults = _solve_fields(defaults_node, allow=())
+        defaults = solve_fields(defaults_node, allow=())
     planners: list[PlannerSpec] = []
     for node in top.req("planners").seq():
         planners.extend(_planners(node, defaults))
@@ -331,41 +311,10 @@ def _layouts(node: YNode, base: Path) -> list[LayoutSpec]:
     ]
 
 
-def _plain(node: YNode) -> Any:
-    if node.is_mapping():
-        return {k: _plain(v) for k, v in node.items()}
-    if node.is_sequence():
-        return [_plain(v) for v in node.seq()]
-    return node.value()
-
-
-def _solve_fields(node: YNode, allow: Sequence[str]) -> dict[str, Any]:
-    """The SolveConfig keys of a mapping (types checked; options checked later)."""
-    out: dict[str, Any] = {}
-    for key, value in node.items():
-        if key in ("planner", "scorer", "sequencer"):
-            out[key] = value.as_str()
-        elif key == "wholebody":
-            out[key] = None if value.value() is None else value.as_str()
-        elif key == "time_limit_s":
-            out[key] = value.as_float(positive=True)
-        elif key == "motion":
-            options_from_node(MotionOptions, value)
-            out[key] = _plain(value)
-        elif key.endswith("_options") and key in _SOLVE_KEYS:
-            if not value.is_mapping():
-                raise value.fail("expected a mapping of options")
-            out[key] = _plain(value)
-        elif key not in allow:
-            known = ", ".join(sorted((*_SOLVE_KEYS, *allow)))
-            raise value.fail(f"unknown key; expected one of: {known}")
-    return out
-
-
 def _check_plugins(node: YNode, fields: Mapping[str, Any], name: str) -> None:
     """Check plugin names and their options against the registry (see the module docstring)."""
     defaults = SolveConfig()
-    for short, role in _ROLES.items():
+    for short, role in PLUGIN_ROLES.items():
         plugin = fields.get(short, getattr(defaults, short))
         options = fields.get(f"{short}_options")
         if plugin is None:
@@ -405,7 +354,7 @@ def _planners(node: YNode, defaults: Mapping[str, Any]) -> list[PlannerSpec]:
     name = node.req("name").as_str()
     verify_node = node.get("verify")
     verify = verify_node.as_bool() if verify_node is not None else False
-    own = _solve_fields(node, allow=("name", "verify", "sweep"))
+    own = solve_fields(node, allow=("name", "verify", "sweep"))
     fields = {**copy.deepcopy(dict(defaults)), **own}
     sweep_node = node.get("sweep")
     if sweep_node is None:
@@ -413,9 +362,9 @@ def _planners(node: YNode, defaults: Mapping[str, Any]) -> list[PlannerSpec]:
         return [PlannerSpec(name, fields, verify)]
     axes: list[tuple[str, list[Any]]] = []
     for key, values in sweep_node.items():
-        if key.split(".")[0] not in _SOLVE_KEYS:
-            raise values.fail(f"sweep key must start with one of: {', '.join(_SOLVE_KEYS)}")
-        items = [_plain(v) for v in values.seq()]
+        if key.split(".")[0] not in SOLVE_KEYS:
+            raise values.fail(f"sweep key must start with one of: {', '.join(SOLVE_KEYS)}")
+        items = [plain(v) for v in values.seq()]
         if not items:
             raise values.fail("a sweep needs at least one value")
         axes.append((key, items))

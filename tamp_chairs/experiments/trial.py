@@ -136,15 +136,9 @@ def hard_limit(time_limit_s: float) -> float:
 
 
 def _solve_config(data: Mapping[str, Any], time_limit_s: float) -> Any:
-    from tamp_chairs.config import options_from_mapping
-    from tamp_chairs.motion import MotionOptions
-    from tamp_chairs.solve import SolveConfig
+    from tamp_chairs.solve import config_from_fields
 
-    kwargs = dict(data)
-    if "motion" in kwargs:
-        kwargs["motion"] = options_from_mapping(MotionOptions, kwargs["motion"], "motion")
-    kwargs["time_limit_s"] = time_limit_s
-    return SolveConfig(**kwargs)
+    return config_from_fields({**data, "time_limit_s": time_limit_s})
 
 
 def _jsonable(value: Any) -> Any:

@@ -121,12 +121,12 @@ BAD = [
         ["chairs[0].pose", "list of 3 numbers"],
     ),
     (
-        "too many random chairs",
+        "more random chairs than slots",
         TINY.replace(
             "chairs:\n  - {id: c0, pose: [1.5, 3.8, 30]}",
             "chairs: {random: {count: 40, clearance: 0.5}}",
         ),
-        ["chairs.random", "placed only"],
+        ["chairs.random.count", "40 chairs but only 1 slots"],
     ),
 ]
 

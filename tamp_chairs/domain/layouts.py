@@ -1,9 +1,11 @@
 """Table layouts commonly used in meeting rooms (the paper's Sec. V): school, face-to-face,
-U-shape.  Each generator returns table poses and the sides that get slots."""
+U-shape.  Each generator yields table poses and the sides that get slots, lazily, so that a
+caller can stop after as many tables as it accepts."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 from tamp_chairs.domain.model import TableSpec
@@ -30,7 +32,7 @@ def school(
     columns: int,
     aisle: float,
     row_spacing: float,
-) -> list[PlacedTable]:
+) -> Iterator[PlacedTable]:
     """Rows of tables all facing south (toward y = 0); chairs on their north side.
 
     Args:
@@ -40,13 +42,11 @@ def school(
         row_spacing: distance between the centres of two rows [m].
     """
     pitch = spec.width + aisle
-    out = []
     for r in range(rows):
         y = origin[1] + (r - (rows - 1) / 2) * row_spacing
         for c in range(columns):
             x = origin[0] + (c - (columns - 1) / 2) * pitch
-            out.append(PlacedTable(Pose2(x, y, NORTH), ("front",)))
-    return out
+            yield PlacedTable(Pose2(x, y, NORTH), ("front",))
 
 
 def face_to_face(
@@ -57,7 +57,7 @@ def face_to_face(
     aisle: float,
     islands: int = 1,
     island_spacing: float = 3.5,
-) -> list[PlacedTable]:
+) -> Iterator[PlacedTable]:
     """Islands of two rows of tables pushed together back to back; chairs on both long sides
     facing each other across the island.
 
@@ -67,14 +67,12 @@ def face_to_face(
         islands: how many islands, stacked along y. island_spacing: their centre distance [m].
     """
     pitch = spec.width + aisle
-    out = []
     for i in range(islands):
         y0 = origin[1] + (i - (islands - 1) / 2) * island_spacing
         for c in range(columns):
             x = origin[0] + (c - (columns - 1) / 2) * pitch
-            out.append(PlacedTable(Pose2(x, y0 - spec.depth / 2, SOUTH), ("front",)))
-            out.append(PlacedTable(Pose2(x, y0 + spec.depth / 2, NORTH), ("front",)))
-    return out
+            yield PlacedTable(Pose2(x, y0 - spec.depth / 2, SOUTH), ("front",))
+            yield PlacedTable(Pose2(x, y0 + spec.depth / 2, NORTH), ("front",))
 
 
 def u_shape(
@@ -84,7 +82,7 @@ def u_shape(
     base: int,
     arms: int,
     seats: str = "outside",
-) -> list[PlacedTable]:
+) -> Iterator[PlacedTable]:
     """A U of tables: ``base`` tables along the bottom (centred on ``origin``, the middle of the
     bottom row [m]) and ``arms`` tables up each side; chairs ``outside`` or ``inside`` the U."""
     if seats not in ("outside", "inside"):
@@ -92,16 +90,14 @@ def u_shape(
     out_side = seats == "outside"
     w, d = spec.width, spec.depth
     x0, y0 = origin
-    out = []
     for c in range(base):
         x = x0 + (c - (base - 1) / 2) * w
-        out.append(PlacedTable(Pose2(x, y0, SOUTH if out_side else NORTH), ("front",)))
+        yield PlacedTable(Pose2(x, y0, SOUTH if out_side else NORTH), ("front",))
     half = base * w / 2
     for k in range(arms):
         y = y0 + d / 2 + w / 2 + k * w
-        out.append(PlacedTable(Pose2(x0 - half + d / 2, y, WEST if out_side else EAST), ("front",)))
-        out.append(PlacedTable(Pose2(x0 + half - d / 2, y, EAST if out_side else WEST), ("front",)))
-    return out
+        yield PlacedTable(Pose2(x0 - half + d / 2, y, WEST if out_side else EAST), ("front",))
+        yield PlacedTable(Pose2(x0 + half - d / 2, y, EAST if out_side else WEST), ("front",))
 
 
 LAYOUTS = {"school": school, "face_to_face": face_to_face, "u_shape": u_shape}

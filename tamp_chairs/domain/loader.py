@@ -6,6 +6,7 @@ the file, the key path and the line.  The format is documented in the README ("D
 
 from __future__ import annotations
 
+import itertools
 import math
 from pathlib import Path
 from typing import Any
@@ -42,6 +43,9 @@ _TOP_KEYS = (
     "robot",
 )
 _OVERLAP = 1e-3  # penetration [m] that counts as an overlap (touching tables are fine)
+#: Largest room side [m] and most tables of a domain: a bound on the work any file can ask for.
+MAX_ROOM_SIDE = 200.0
+MAX_TABLES = 1000
 
 
 def slot_pose(
@@ -82,6 +86,8 @@ def load_domain(path: str | Path, *, seed: int | None = None) -> Domain:
     Raises:
         DomainError: anything wrong with the file, naming file, key and line.
     """
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
+        raise DomainError(f"seed must be an integer >= 0, got {seed!r}", file=path)
     top = read_yaml(path, DomainError)
     top.check_keys(_TOP_KEYS)
     file = str(path)
@@ -93,8 +99,8 @@ def load_domain(path: str | Path, *, seed: int | None = None) -> Domain:
 
     room_node = top.req("room")
     room = Room(
-        width=room_node.req("width").as_float(positive=True),
-        depth=room_node.req("depth").as_float(positive=True),
+        width=room_node.req("width").as_float(positive=True, maximum=MAX_ROOM_SIDE),
+        depth=room_node.req("depth").as_float(positive=True, maximum=MAX_ROOM_SIDE),
         wall_thickness=_opt_float(room_node, "wall_thickness", 0.10),
         height=_opt_float(room_node, "height", 2.50),
     )
@@ -115,6 +121,8 @@ def load_domain(path: str | Path, *, seed: int | None = None) -> Domain:
     if tables_node is None and layout_node is None:
         raise top.fail("needs `tables` (a list) or `layout` (a generator), or both")
     if tables_node is not None:
+        if len(tables_node.seq()) > MAX_TABLES:
+            raise tables_node.fail(f"more than {MAX_TABLES} tables")
         for i, tnode in enumerate(tables_node.seq()):
             tid = tnode.get("id")
             table_id = tid.as_str() if tid is not None else f"T{i}"
@@ -137,14 +145,18 @@ def load_domain(path: str | Path, *, seed: int | None = None) -> Domain:
             sides = tuple(side for _, side, _ in slots)
             placed.append((tnode, table_id, PlacedTable(pose, sides), slots))
     if layout_node is not None:
-        placed.extend(_layout(layout_node, table_spec, len(placed)))
+        placed.extend(_layout(layout_node, table_spec, chair_spec, len(placed)))
 
     # tables and slots
     tables: list[Table] = []
     seen_ids: set[str] = set()
+    walls = {name for name, _, _ in room.walls()}
+    slot_of_id: dict[str, str] = {}
     for tnode, table_id, pt, slots in placed:
         if table_id in seen_ids:
             raise tnode.fail(f"duplicate table id {table_id!r}")
+        if table_id in walls:
+            raise tnode.fail(f"table id {table_id!r} is the name of a wall; choose another id")
         seen_ids.add(table_id)
         slot_objs = []
         for k, (slot_id, side, offset) in enumerate(slots):
@@ -158,6 +170,10 @@ def load_domain(path: str | Path, *, seed: int | None = None) -> Domain:
                     slot_pose(pt.pose, table_spec, chair_spec, side, offset, insertion),
                 )
             )
+            made = slot_objs[-1].id
+            if made in slot_of_id:
+                raise tnode.fail(f"duplicate slot id {made!r} (a slot of {slot_of_id[made]} too)")
+            slot_of_id[made] = table_id
         tables.append(Table(table_id, pt.pose, tuple(slot_objs)))
     node_of_table = {t.id: n for (n, _, _, _), t in zip(placed, tables, strict=True)}
     _check_tables(room, table_spec, chair_spec, tables, node_of_table)
@@ -173,17 +189,20 @@ def load_domain(path: str | Path, *, seed: int | None = None) -> Domain:
 
     # chairs
     world = _furniture_world(room, table_spec, tables)
+    where = rnode.req("start") if rnode is not None and rnode.has("start") else top
+    if not room.contains(robot.body().placed_outline(robot.start)):
+        raise where.fail("the robot's start pose is not inside the room")
     hits = world.collisions(robot.body(), robot.start)
     if hits:
-        where = rnode.req("start") if rnode is not None else top
         raise where.fail(f"the robot's start pose collides with {', '.join(hits)}")
-    cnode = top.req("chairs")
-    if cnode.is_mapping():
-        chairs = _random_chairs(cnode, room, chair_spec, world, robot, use_seed)
-    else:
-        chairs = _listed_chairs(cnode, room, chair_spec, world, robot)
-
     all_slots = {s.id: s for t in tables for s in t.slots}
+    cnode = top.req("chairs")
+    reserved = {**dict.fromkeys(walls, "a wall"), **dict.fromkeys(seen_ids, "a table")}
+    if cnode.is_mapping():
+        chairs = _random_chairs(cnode, room, chair_spec, world, robot, use_seed, len(all_slots))
+    else:
+        chairs = _listed_chairs(cnode, room, chair_spec, world, robot, reserved)
+
     if len(chairs) > len(all_slots):
         raise cnode.fail(f"{len(chairs)} chairs but only {len(all_slots)} slots")
     anode = top.get("assignment")
@@ -210,12 +229,21 @@ def _opt_float(node: YNode, key: str, default: float) -> float:
 
 
 def _layout(
-    node: YNode, spec: TableSpec, first_index: int
+    node: YNode, spec: TableSpec, chair: ChairSpec, first_index: int
 ) -> list[tuple[YNode, str, PlacedTable, list[tuple[str | None, str, float]]]]:
+    """The tables of a ``layout:`` generator, numbered from ``first_index``; at most
+    :data:`MAX_TABLES` in all, and no more seats on a side than fit along a table."""
+    limit = MAX_TABLES - first_index
     kind = node.req("type").as_str(tuple(LAYOUTS))
     origin_xy = node.req("origin").floats(2)
     seats = node.get("seats_per_side")
     n_seats = seats.as_int(minimum=1) if seats is not None else 1
+    fit = max(1, math.floor(spec.width / chair.width + 1e-9))
+    if n_seats > fit and seats is not None:
+        raise seats.fail(
+            f"at most {fit} chairs of {chair.width:g} m fit side by side at a {spec.width:g} m "
+            f"table, got {n_seats}"
+        )
     kwargs: dict[str, Any] = {}
     ints = {"rows", "columns", "base", "arms", "islands"}
     floats = {"aisle", "row_spacing", "island_spacing"}
@@ -243,7 +271,11 @@ def _layout(
             kwargs[key] = v.as_str(("outside", "inside"))
     node.check_keys(("type", "origin", "seats_per_side", *params))
     generator: Any = LAYOUTS[kind]
-    generated = generator(spec, origin=(origin_xy[0], origin_xy[1]), **kwargs)
+    generated = list(
+        itertools.islice(generator(spec, origin=(origin_xy[0], origin_xy[1]), **kwargs), limit + 1)
+    )
+    if len(generated) > limit:
+        raise node.fail(f"the layout makes more than {MAX_TABLES} tables")
     out = []
     for k, pt in enumerate(generated):
         offsets = [(i + 0.5) * spec.width / n_seats - spec.width / 2 for i in range(n_seats)]
@@ -303,8 +335,15 @@ def _check_tables(
 
 
 def _listed_chairs(
-    node: YNode, room: Room, spec: ChairSpec, world: CollisionWorld, robot: RobotSpec
+    node: YNode,
+    room: Room,
+    spec: ChairSpec,
+    world: CollisionWorld,
+    robot: RobotSpec,
+    reserved: dict[str, str],
 ) -> list[Chair]:
+    """The chairs of a ``chairs:`` list; ``reserved``: the ids of walls and tables (id ->
+    what it names), which a chair id must not repeat."""
     body = spec.body()
     chairs = []
     ids: set[str] = set()
@@ -313,6 +352,11 @@ def _listed_chairs(
         cid = cid_node.as_str() if cid_node is not None else f"c{i}"
         if cid in ids:
             raise cnode.fail(f"duplicate chair id {cid!r}")
+        if cid in reserved:
+            raise cnode.fail(
+                f"chair id {cid!r} is already the id of {reserved[cid]}; ids of chairs, tables "
+                "and walls must differ"
+            )
         ids.add(cid)
         pose = _pose(cnode.req("pose"))
         cnode.check_keys(("id", "pose"))
@@ -337,11 +381,20 @@ def _hits_robot(body: Body, pose: Pose2, robot: RobotSpec) -> bool:
 
 
 def _random_chairs(
-    node: YNode, room: Room, spec: ChairSpec, world: CollisionWorld, robot: RobotSpec, seed: int
+    node: YNode,
+    room: Room,
+    spec: ChairSpec,
+    world: CollisionWorld,
+    robot: RobotSpec,
+    seed: int,
+    n_slots: int,
 ) -> list[Chair]:
     rnd = node.req("random")
     node.check_keys(("random",))
-    count = rnd.req("count").as_int(minimum=1)
+    count_node = rnd.req("count")
+    count = count_node.as_int(minimum=1)
+    if count > n_slots:
+        raise count_node.fail(f"{count} chairs but only {n_slots} slots")
     clear_node = rnd.get("clearance")
     clearance = clear_node.as_float(minimum=0.0) if clear_node is not None else 0.3
     reg = rnd.get("region")

@@ -15,6 +15,7 @@ __all__ = [
     "InputError",
     "PlanError",
     "PluginError",
+    "PluginLoadError",
     "PluginNotFound",
     "TampChairsError",
 ]
@@ -69,6 +70,15 @@ class ConfigError(InputError):
 
 class PluginError(TampChairsError):
     """A plugin that cannot be registered (wrong base class, duplicate name...)."""
+
+
+class PluginLoadError(InputError):
+    """A plugin that cannot be loaded: a ``--plugin`` file or module that is missing, does not
+    import, or registers an invalid plugin, or an entry point that registers one.
+
+    ``file`` names the plugin (its file, module or entry point); ``line`` is where it failed,
+    when known.  The CLI exits 2 on it.
+    """
 
 
 class PluginNotFound(InputError, KeyError):

@@ -1,59 +1,139 @@
-"""The planner contract, for every registered planner (built-ins, entry points, modules)."""
+"""The planner contract, for every registered planner (built-ins, entry points, modules), and
+the checker plugin authors run (:func:`tamp_chairs.testing.check_planner`) against planners that
+break it."""
 
 from __future__ import annotations
+
+import time
+from dataclasses import replace
 
 import pytest
 
 from tamp_chairs import registry
-from tamp_chairs.geometry import Body, Pose2, World
-from tamp_chairs.planning import BasePlanner, Budget, MotionProblem, MotionResult, Status
-
-ROBOT = Body.box("robot", 0.7, 0.45, 1.3)
-
-
-def _world() -> World:
-    world = World((0, 0, 8, 6))
-    for name, (lx, ly, x, y) in {
-        "south": (8.2, 0.1, 4, -0.05),
-        "north": (8.2, 0.1, 4, 6.05),
-        "west": (0.1, 6, -0.05, 3),
-        "east": (0.1, 6, 8.05, 3),
-        "table": (0.7, 1.2, 4.0, 3.0),
-    }.items():
-        world.add(name, Body.box(name, lx, ly, 2.0), Pose2(x, y, 0))
-    return world
+from tamp_chairs.geometry import Pose2
+from tamp_chairs.planning import (
+    BasePlanner,
+    Budget,
+    MotionProblem,
+    MotionResult,
+    PlannerRun,
+    Status,
+)
+from tamp_chairs.testing import check_planner
 
 
-@pytest.fixture(params=registry.known("planner"))
-def planner(request: pytest.FixtureRequest) -> BasePlanner:
-    cls = registry.get("planner", request.param)
-    assert issubclass(cls, BasePlanner) and cls.name == request.param
-    return cls()
+@pytest.mark.parametrize("name", registry.known("planner"))
+def test_every_registered_planner_keeps_the_contract(name: str) -> None:
+    cls = registry.get("planner", name)
+    assert cls.name == name
+    check_planner(cls)
 
 
-def test_reaches_an_open_goal_exactly_without_collision(planner: BasePlanner) -> None:
-    world = _world()
-    start, goal = Pose2(1.5, 1.5, 0.0), Pose2(6.0, 1.5, 0.5)
-    res = planner.solve(MotionProblem(world, ROBOT, start, goal), Budget(10.0))
-    assert isinstance(res, MotionResult) and res.status is Status.EXACT and res
-    assert res.path[0] == start and res.path[-1].is_close(goal, 1e-6, 1e-6)
-    assert world.collision.first_collision(ROBOT, list(res.path), 0.02) is None
-    assert res.stats.time_s >= 0
+class StraightLine(BasePlanner):
+    """A planner that keeps the contract: the straight segment, if it is free."""
+
+    name = "straight_line_test"
+
+    def solve(self, problem: MotionProblem, budget: Budget) -> MotionResult:
+        run = PlannerRun(problem)
+        coll, body = problem.world.collision, problem.moving_body()
+        bad = run.check_endpoints(lambda p: not coll.in_collision(body, p))
+        if bad is not None:
+            return bad
+        if budget.expired():
+            return run.end(Status.TIMEOUT, [problem.start], "budget expired")
+        if coll.first_collision(body, [problem.start, problem.goal], 0.02) is None:
+            return run.end(Status.EXACT, [problem.start, problem.goal])
+        return run.end(Status.INFEASIBLE, [problem.start], "the straight line is blocked")
 
 
-def test_invalid_start_and_goal_are_statuses_not_exceptions(planner: BasePlanner) -> None:
-    world = _world()
-    inside = Pose2(4.0, 3.0, 0.0)  # in the table
-    res = planner.solve(MotionProblem(world, ROBOT, inside, Pose2(1.5, 1.5, 0)), Budget(2.0))
-    assert res.status is Status.INVALID_START and not res and res.path
-    res = planner.solve(MotionProblem(world, ROBOT, Pose2(1.5, 1.5, 0), inside), Budget(2.0))
-    assert res.status is Status.INVALID_GOAL and not res
+class ReturnsNone(StraightLine):
+    def solve(self, problem: MotionProblem, budget: Budget) -> MotionResult:
+        return None  # type: ignore[return-value]
 
 
-def test_a_cancelled_budget_is_respected(planner: BasePlanner) -> None:
-    budget = Budget(10.0)
-    budget.cancel()
-    res = planner.solve(
-        MotionProblem(_world(), ROBOT, Pose2(1.5, 1.5, 0), Pose2(6.0, 4.5, 0)), budget
-    )
-    assert isinstance(res, MotionResult) and res.status is not Status.EXACT
+class Raises(StraightLine):
+    def solve(self, problem: MotionProblem, budget: Budget) -> MotionResult:
+        raise RuntimeError("no path")
+
+
+class IgnoresTheBudget(StraightLine):
+    def solve(self, problem: MotionProblem, budget: Budget) -> MotionResult:
+        res = super().solve(problem, Budget())
+        return res if res.status is not Status.INFEASIBLE else replace(res, status=Status.DEADLOCK)
+
+
+class Slow(StraightLine):
+    def solve(self, problem: MotionProblem, budget: Budget) -> MotionResult:
+        time.sleep(0.3)
+        return super().solve(problem, budget)
+
+
+class StopsShort(StraightLine):
+    def solve(self, problem: MotionProblem, budget: Budget) -> MotionResult:
+        res = super().solve(problem, budget)
+        return replace(res, path=(*res.path[:1], res.path[-1] @ Pose2(-0.1, 0, 0)))
+
+
+class StartsElsewhere(StraightLine):
+    def solve(self, problem: MotionProblem, budget: Budget) -> MotionResult:
+        res = super().solve(problem, budget)
+        return replace(res, path=(Pose2(1.0, 1.0, 0.0), *res.path))
+
+
+class ThroughTheTable(StraightLine):
+    def solve(self, problem: MotionProblem, budget: Budget) -> MotionResult:
+        res = super().solve(problem, budget)
+        if res.status is Status.EXACT:
+            path = (res.path[0], Pose2(4.0, 3.0, 0.0), res.path[-1])
+            return replace(res, path=path)
+        return res
+
+
+class NoEndpointCheck(StraightLine):
+    def solve(self, problem: MotionProblem, budget: Budget) -> MotionResult:
+        res = super().solve(problem, budget)
+        if res.status in (Status.INVALID_START, Status.INVALID_GOAL):
+            return replace(res, status=Status.INFEASIBLE)
+        return res
+
+
+class NoName(StraightLine):
+    name = ""
+
+
+def test_a_planner_that_keeps_the_contract_passes() -> None:
+    check_planner(StraightLine)
+
+
+@pytest.mark.parametrize(
+    ("cls", "rule"),
+    [
+        (ReturnsNone, "returned None, not a MotionResult"),
+        (Raises, "solve() raised RuntimeError: no path"),
+        (IgnoresTheBudget, "a cancelled budget gave DEADLOCK, not TIMEOUT"),
+        (Slow, "a cancelled budget was answered in"),
+        (StopsShort, "the solution ends at"),
+        (StartsElsewhere, "not at the start"),
+        (ThroughTheTable, "the solution collides"),
+        (NoEndpointCheck, "a start inside the table gave INFEASIBLE"),
+        (NoName, "no class attribute `name`"),
+    ],
+)
+def test_a_broken_planner_fails_with_the_rule_it_breaks(cls: type[BasePlanner], rule: str) -> None:
+    with pytest.raises(AssertionError, match="breaks the planner contract") as err:
+        check_planner(cls, quick_s=0.2)
+    assert rule in str(err.value)
+
+
+def test_a_class_that_is_not_a_planner_is_refused() -> None:
+    with pytest.raises(
+        AssertionError, match=r"not a subclass of tamp_chairs\.planning\.BasePlanner"
+    ):
+        check_planner(int)  # type: ignore[arg-type]
+
+
+def test_options_that_the_planner_refuses_are_reported() -> None:
+    cls = registry.get("planner", "similarity")
+    with pytest.raises(AssertionError, match="raised"):
+        check_planner(cls, options="not options")

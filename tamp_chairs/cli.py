@@ -1,24 +1,70 @@
 """The command line: parse, resolve names through the registry, call the API, print.
 
-Exit status: 0 when every chair is arranged, 1 when some chair is not, 2 on bad input.
+Exit status: 0 when every chair is arranged, 1 when some chair is not (or a run could not
+finish, e.g. a full disk), 2 on bad input (one line naming the file, key and line), 3 on an
+internal error (a bug: one line; ``-v`` shows the traceback), 130 when interrupted (Ctrl-C or
+SIGTERM).
 """
 
 from __future__ import annotations
 
 import argparse
 import logging
+import signal
 import sys
+import threading
+import traceback
+import typing
 from collections.abc import Sequence
 from pathlib import Path
+from types import FrameType
 
 from tamp_chairs import registry
-from tamp_chairs.errors import InputError, PlanError, TampChairsError
+from tamp_chairs.errors import InputError, TampChairsError
 
 __all__ = ["main"]
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (exit 2), like every other input error."""
+
+    def error(self, message: str) -> typing.NoReturn:
+        print(f"{self.prog}: error: {message} (see {self.prog} --help)", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def _seed(text: str) -> int:
+    """An argparse type: an integer >= 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {value}")
+    return value
+
+
+def _positive(text: str) -> float:
+    """An argparse type: a finite number > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not 0 < value < float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text}")
+    return value
+
+
+def _workers(text: str) -> int:
+    """An argparse type: an integer >= 1."""
+    value = _seed(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {value}")
+    return value
+
+
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
+    p = _Parser(
         prog="tamp-chairs",
         description="Plan how a dual-arm mobile manipulator arranges office chairs in table slots.",
     )
@@ -31,8 +77,13 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("domain", help="domain YAML file")
     s.add_argument("--planner", help="base planner plugin (default: hybrid)")
     s.add_argument("--config", help="solve config YAML (plugins and their options)")
-    s.add_argument("--seed", type=int, help="seed for random chair placement (overrides the file)")
+    s.add_argument(
+        "--seed", type=_seed, help="seed for random chair placement (overrides the file)"
+    )
     s.add_argument("--out", help="output folder (default: runs/<domain>-seed<N>/)")
+    s.add_argument(
+        "--force", action="store_true", help="write into an --out folder that holds other files"
+    )
     s.add_argument("--no-verify", action="store_true", help="skip physics verification")
     s.add_argument("--no-html", action="store_true", help="do not write plan.html")
     s.add_argument("--view", action="store_true", help="open the live viewer")
@@ -46,7 +97,7 @@ def _parser() -> argparse.ArgumentParser:
 
     v = sub.add_parser("validate", help="check a domain file and print a summary")
     v.add_argument("domain")
-    v.add_argument("--seed", type=int)
+    v.add_argument("--seed", type=_seed)
 
     pl = sub.add_parser("plugins", help="list every plugin with its role, name and origin")
     pl.add_argument("--plugin", action="append", default=[], metavar="MODULE")
@@ -54,7 +105,7 @@ def _parser() -> argparse.ArgumentParser:
     e = sub.add_parser("experiment", help="run a grid of trials and summarise it")
     e.add_argument("config", help="experiment YAML (configs/experiments/*.yaml)")
     e.add_argument("--executor", choices=["local", "ray"], default="local")
-    e.add_argument("--workers", type=int, help="parallel trials (default: all CPUs)")
+    e.add_argument("--workers", type=_workers, help="parallel trials (default: all CPUs)")
     e.add_argument("--address", help="Ray cluster to join (--executor ray)")
     e.add_argument("--out", help="output folder (default: runs/<experiment name>)")
     e.add_argument("--resume", action="store_true", help="skip the trials already recorded")
@@ -76,7 +127,7 @@ def _parser() -> argparse.ArgumentParser:
 
     vw = sub.add_parser("view", help="replay a saved plan in the live meshcat viewer")
     vw.add_argument("plan", help="a plan.json written by solve")
-    vw.add_argument("--duration", type=float, help="close the viewer after this long [s]")
+    vw.add_argument("--duration", type=_positive, help="close the viewer after this long [s]")
     vw.add_argument("--open", action="store_true", help="open the viewer in a web browser")
 
     r = sub.add_parser("robot", help="the robot model: write its URDF")
@@ -91,6 +142,7 @@ def _load_plugins(modules: Sequence[str]) -> None:
 
 def _cmd_solve(args: argparse.Namespace) -> int:
     from tamp_chairs.domain import load_domain
+    from tamp_chairs.outputs import default_out_dir
     from tamp_chairs.solve import SolveConfig, load_config, solve
 
     _load_plugins(args.plugin)
@@ -98,14 +150,15 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     if args.planner:
         registry.get("planner", args.planner)  # unknown name -> exit 2 before any work
     domain = load_domain(args.domain, seed=args.seed)
-    out = Path(args.out) if args.out else Path("runs") / f"{domain.name}-seed{domain.seed}"
-    result = solve(
+    out = Path(args.out) if args.out else default_out_dir(domain.name, domain.seed)
+    result = solve(  # checks the output folder before planning
         domain,
         config=config,
         planner=args.planner,
         out_dir=out,
         verify=not args.no_verify,
         html=not args.no_html,
+        force=args.force,
     )
     rep = result.report
     modes = ", ".join(f"{k} {v}" for k, v in sorted(rep["grasp_modes"].items())) or "none"
@@ -191,10 +244,11 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
         run_experiment,
         write_summary,
     )
+    from tamp_chairs.outputs import safe_name
 
     _load_plugins(args.plugin)
     config = load_experiment(args.config)
-    out = Path(args.out) if args.out else Path("runs") / config.name
+    out = Path(args.out) if args.out else Path("runs") / safe_name(config.name, "experiment")
     if args.summary_only:
         ids = {t.trial_id for t in config.trials()}
         records = [r for r in read_results(out / "results.jsonl") if r["trial_id"] in ids]
@@ -240,7 +294,10 @@ def _cmd_robot(args: argparse.Namespace) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI with ``argv`` (default: ``sys.argv[1:]``); returns the exit status."""
-    args = _parser().parse_args(argv)
+    try:
+        args = _parser().parse_args(argv)
+    except KeyboardInterrupt:
+        return 130
     logging.basicConfig(
         level=logging.INFO if args.verbose else logging.WARNING,
         format="%(levelname)s %(name)s: %(message)s",
@@ -255,14 +312,51 @@ def main(argv: Sequence[str] | None = None) -> int:
         "view": _cmd_view,
         "robot": _cmd_robot,
     }
+    previous = _sigterm_as_interrupt()
     try:
         return commands[args.command](args)
-    except (InputError, PlanError) as exc:
-        print(f"tamp-chairs: error: {exc}", file=sys.stderr)
+    except InputError as exc:
+        print(f"tamp-chairs: error: {_flat(str(exc))}", file=sys.stderr)
         return 2
     except TampChairsError as exc:
-        print(f"tamp-chairs: error: {exc}", file=sys.stderr)
+        print(f"tamp-chairs: error: {_flat(str(exc))}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print("tamp-chairs: interrupted", file=sys.stderr)
+        return 130
+    except OSError as exc:  # e.g. a full disk while writing the outputs
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"tamp-chairs: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return 1
+    except Exception as exc:  # a bug: one line, the traceback with -v
+        if args.verbose:
+            traceback.print_exc()
+        print(
+            f"tamp-chairs: internal error: {type(exc).__name__}: {_flat(str(exc))} "
+            "(a bug; -v shows the traceback)",
+            file=sys.stderr,
+        )
+        return 3
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _flat(message: str) -> str:
+    """``message`` on one line."""
+    return " ".join(message.split())
+
+
+def _raise_interrupt(signum: int, frame: FrameType | None) -> None:
+    raise KeyboardInterrupt
+
+
+def _sigterm_as_interrupt() -> typing.Any:
+    """Make SIGTERM stop the command like Ctrl-C (outputs marked, servers stopped); returns
+    the previous handler (``None`` off the main thread)."""
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    return signal.signal(signal.SIGTERM, _raise_interrupt)
 
 
 if __name__ == "__main__":

@@ -25,6 +25,7 @@ from tamp_chairs.config import (
 from tamp_chairs.domain import Domain, load_domain
 from tamp_chairs.errors import ConfigError
 from tamp_chairs.motion import MotionLayer, MotionOptions
+from tamp_chairs.outputs import atomic_path, prepare_out_dir
 from tamp_chairs.plan import Plan
 from tamp_chairs.planning import Budget
 from tamp_chairs.sequencer import SequenceResult
@@ -215,6 +216,7 @@ def solve(
     verify: bool = False,
     topview: bool = True,
     html: bool = False,
+    force: bool = False,
 ) -> SolveResult:
     """Plan the whole room and write ``plan.json``, ``report.json`` and ``topview.png``.
 
@@ -228,6 +230,15 @@ def solve(
             ``success`` then needs both the plan and its verification.
         topview: write ``topview.png``.
         html: write ``plan.html``, the self-contained meshcat animation.
+        force: write into an ``out_dir`` that holds other files (see
+            :func:`~tamp_chairs.outputs.prepare_out_dir`).
+
+    The output folder is checked and emptied of earlier outputs before planning starts; every
+    file is written atomically, ``report.json`` last with ``complete: true`` (``false`` and
+    ``interrupted_in`` when a run is interrupted after ``plan.json``).
+
+    Raises:
+        InputError: a bad domain, config or output folder, before any planning.
     """
     t_start = time.perf_counter()
     cfg = config or SolveConfig()
@@ -252,6 +263,12 @@ def solve(
         wb_cls = registry.get("wholebody", cfg.wholebody)
         wb_opts = _plugin_options("wholebody", cfg.wholebody, cfg.wholebody_options)
         wholebody = wb_cls(default_robot(), wb_opts)
+    v_opts = None
+    if verify:
+        from tamp_chairs.verify import VerifyOptions
+
+        v_opts = options_from_mapping(VerifyOptions, cfg.verify_options, "verify_options")
+    out = None if out_dir is None else prepare_out_dir(out_dir, force=force)
     motion = MotionLayer(dom, dom.robot.body(), planner_obj, scorer_obj, cfg.motion, wholebody)
     t0 = time.perf_counter()
     result = sequencer_obj.plan(dom, motion, Budget(cfg.time_limit_s))
@@ -259,35 +276,53 @@ def solve(
     timings = {"load": t_load, "plan": t_plan, **dict(motion.timings)}
     report = build_report(dom, result, cfg, timings)
     report["verified"] = verify
-    if verify:
-        from tamp_chairs.verify import VerifyOptions, verify_plan
+    phase = "plan.json"
+    try:
+        if out is not None:
+            with atomic_path(out / "plan.json") as tmp:
+                result.plan.save(tmp)
+        if v_opts is not None:
+            from tamp_chairs.verify import verify_plan
 
-        t0 = time.perf_counter()
-        v_opts = options_from_mapping(VerifyOptions, cfg.verify_options, "verify_options")
-        verification = verify_plan(dom, result.plan, v_opts)
-        report["timings"]["verify"] = round(time.perf_counter() - t0, 4)
-        attach_verification(report, verification.to_json())
-    out = None
-    if out_dir is not None:
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
-        result.plan.save(out / "plan.json")
-        if topview:
+            phase = "verification"
+            t0 = time.perf_counter()
+            verification = verify_plan(dom, result.plan, v_opts)
+            report["timings"]["verify"] = round(time.perf_counter() - t0, 4)
+            attach_verification(report, verification.to_json())
+        if out is not None and topview:
             from tamp_chairs.viz.topview import draw_topview
 
+            phase = "topview.png"
             t0 = time.perf_counter()
-            draw_topview(dom, result.plan, out / "topview.png", report=report)
+            with atomic_path(out / "topview.png") as tmp:
+                draw_topview(dom, result.plan, tmp, report=report)
             report["timings"]["topview"] = time.perf_counter() - t0
-        if html:
+        if out is not None and html:
             from tamp_chairs.viz.meshcat import write_html
 
+            phase = "plan.html"
             t0 = time.perf_counter()
-            write_html(dom, result.plan, out / "plan.html")
+            with atomic_path(out / "plan.html") as tmp:
+                write_html(dom, result.plan, tmp)
             report["timings"]["html"] = time.perf_counter() - t0
-    report["timings"]["total"] = time.perf_counter() - t_start
+    except BaseException:
+        if out is not None:  # the outputs so far, marked: this run did not finish
+            report.update(complete=False, interrupted_in=phase, success=False)
+            _write_report(out, report, t_start)
+        raise
+    report["complete"] = True
     if out is not None:
-        (out / "report.json").write_text(json.dumps(report, indent=1) + "\n", encoding="utf-8")
+        _write_report(out, report, t_start)
+    else:
+        report["timings"]["total"] = time.perf_counter() - t_start
     return SolveResult(result.plan, report, out)
+
+
+def _write_report(out: Path, report: dict[str, Any], t_start: float) -> None:
+    """Write ``report.json`` (last of the outputs, atomically) with the total time."""
+    report["timings"]["total"] = time.perf_counter() - t_start
+    with atomic_path(out / "report.json") as tmp:
+        tmp.write_text(json.dumps(report, indent=1) + "\n", encoding="utf-8")
 
 
 def attach_verification(report: dict[str, Any], verification: dict[str, Any]) -> None:

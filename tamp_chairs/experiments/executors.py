@@ -143,9 +143,11 @@ class LocalExecutor(Executor):
         """Run trials from ``pending`` on one pool until it is empty or the pool breaks."""
         # one fresh process per trial: OMPL seeds its RNG once per process, so a trial's
         # result must not depend on which trials its worker ran before
-        fresh: dict[str, Any] = {"max_tasks_per_child": 1} if sys.version_info >= (3, 11) else {}
         pool = ProcessPoolExecutor(
-            max_workers=self.workers, mp_context=_mp_context(), initializer=_init_worker, **fresh
+            max_workers=self.workers,
+            mp_context=_mp_context(),
+            initializer=_init_worker,
+            max_tasks_per_child=1,  # Python >= 3.11, which the package requires
         )
         inflight: dict[Future[dict[str, Any]], tuple[Spec, float]] = {}
         try:

@@ -20,8 +20,12 @@ scene is loaded (and seeked) the page sets ``document.body.dataset.tampReady = "
 each seek ``document.body.dataset.tampTime`` to the time shown [s].
 
 meshcat is imported here only, never by ``import tamp_chairs``.  Every meshcat server this
-module starts is ended before the function that started it returns (or when a
-:class:`LiveViewer` is closed).
+module starts listens on 127.0.0.1 only (its web server and its ZMQ socket, at ports the system
+picks), and is ended before the function that started it returns (or when a
+:class:`LiveViewer` is closed).  It also dies with the process that started it: SIGTERM and
+SIGHUP end it before they end :func:`view` and :func:`write_html`, and if that process dies
+otherwise (SIGKILL, a crash) the server ends itself (``PR_SET_PDEATHSIG`` on Linux, and a
+watchdog on its parent's pid).
 """
 
 from __future__ import annotations
@@ -35,6 +39,8 @@ import math
 import os
 import signal
 import subprocess
+import sys
+import threading
 import time
 import warnings
 import webbrowser
@@ -47,7 +53,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from tamp_chairs.domain import Domain
-from tamp_chairs.errors import PlanError
+from tamp_chairs.errors import PlanError, TampChairsError
 from tamp_chairs.plan import Plan
 from tamp_chairs.viz.frames import (
     GRASP_MODES,
@@ -515,47 +521,220 @@ def _frame_camera(vis: Any, domain: Domain) -> None:
 
 
 # -- the meshcat server ------------------------------------------------------------------------
+_HOST = "127.0.0.1"
+"""The only address the meshcat server listens on (web server and ZMQ socket)."""
+
+_SERVER_START_TIMEOUT = 60.0  # how long the server process may take to report its URLs [s]
+_WATCHDOG_PERIOD_MS = 250  # how often the server checks that its parent is alive [ms]
+
+# The program the server process runs (``python -c``; it imports meshcat's server only, not
+# tamp_chairs, so it starts in about half the time).  meshcat's own launcher binds the web
+# server on every interface (``app.listen(port)``), so this one runs meshcat's bridge with a
+# ``listen`` that binds ``host`` only, and the ZMQ socket on ``host`` at a port the system picks.
+# It dies with its parent: by ``PR_SET_PDEATHSIG`` on Linux (when asked: only a parent's main
+# thread lives as long as the process), and on any POSIX system by a watchdog that stops the
+# server once it has been reparented.  It reports ``{"zmq_url": ..., "web_url": ...}`` as one
+# JSON line on stdout, then sends its own output to /dev/null (nobody reads the pipes after
+# start-up, and a full pipe would block it).
+_SERVER_PROGRAM = """\
+import ctypes, json, os, signal, sys, warnings
+parent, host, pdeathsig = int(sys.argv[1]), sys.argv[2], sys.argv[3] == "1"
+if pdeathsig and sys.platform.startswith("linux"):
+    PR_SET_PDEATHSIG = 1
+    ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
+if os.getppid() != parent:  # the parent died before the line above
+    sys.exit(0)
+warnings.simplefilter("ignore", DeprecationWarning)
+import tornado.httpserver, tornado.ioloop, tornado.netutil, zmq
+from meshcat.servers.zmqserver import ZMQWebSocketBridge
+
+class LoopbackBridge(ZMQWebSocketBridge):
+    def make_app(self):
+        app = super().make_app()
+        def listen(port, **kwargs):
+            sockets = tornado.netutil.bind_sockets(port, address=host)
+            tornado.httpserver.HTTPServer(app, **kwargs).add_sockets(sockets)
+            self.bound_port = sockets[0].getsockname()[1]
+        app.listen = listen
+        return app
+
+bridge = LoopbackBridge(zmq_url="tcp://%s:*" % host, host=host, port=0)
+bridge.zmq_url = bridge.zmq_socket.getsockopt_string(zmq.LAST_ENDPOINT)
+bridge.fileserver_port = bridge.bound_port
+bridge.web_url = "http://%s:%d/static/" % (host, bridge.bound_port)
+
+def watchdog():
+    if os.getppid() != parent:
+        bridge.ioloop.stop()
+
+tornado.ioloop.PeriodicCallback(watchdog, int(sys.argv[4])).start()
+print(json.dumps({"zmq_url": bridge.zmq_url, "web_url": bridge.web_url}), flush=True)
+null = os.open(os.devnull, os.O_WRONLY)
+os.dup2(null, 1)
+os.dup2(null, 2)
+bridge.run()
+os._exit(0)
+"""
+
+
+class _Terminated(BaseException):
+    """SIGTERM (or SIGHUP) turned into an exception, so that the ``finally`` blocks on the way
+    out end the meshcat server; :func:`_signals_end_the_server` delivers the signal again."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _raise_terminated(signum: int, frame: object) -> None:
+    raise _Terminated(signum)
+
+
 @contextlib.contextmanager
-def _visualizer() -> Iterator[Any]:
-    """A ``meshcat.Visualizer`` with its own server process on 127.0.0.1; the process is ended
-    (and waited for) when the context exits, whatever happened inside."""
+def _signals_end_the_server() -> Iterator[None]:
+    """Within this context, SIGTERM and SIGHUP (where left at their default, which would end
+    the process without running ``finally`` blocks) raise :class:`_Terminated`.  On the way
+    out the previous handlers are restored and a signal that arrived is raised again, so the
+    process still ends by it (and its exit status says so).  Outside the main thread, where
+    Python cannot set handlers, it does nothing (the server still dies with the process)."""
+    installed: dict[int, Any] = {}
+    if threading.current_thread() is threading.main_thread():
+        for name in ("SIGTERM", "SIGHUP"):
+            signum = getattr(signal, name, None)
+            if signum is not None and signal.getsignal(signum) == signal.SIG_DFL:
+                installed[signum] = signal.signal(signum, _raise_terminated)
+    received: _Terminated | None = None
+    try:
+        yield
+    except _Terminated as exc:
+        received = exc
+    finally:
+        for signum, previous in installed.items():
+            signal.signal(signum, previous)
+    if received is not None:
+        log.info("meshcat server ended on signal %d", received.signum)
+        signal.raise_signal(received.signum)
+        raise received  # only if the restored handler did not end the process
+
+
+def _start_server() -> tuple[subprocess.Popen[bytes], str]:
+    """Start a meshcat server process on 127.0.0.1 (see ``_SERVER_PROGRAM``) and wait until
+    it reports its URLs; returns the process and its ZMQ URL.
+
+    Raises:
+        TampChairsError: the server exited or did not report within
+            ``_SERVER_START_TIMEOUT`` (the message carries its stderr).
+    """
+    import meshcat
+
+    root = os.path.dirname(os.path.dirname(os.path.abspath(meshcat.__file__)))
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (root, env.get("PYTHONPATH")) if p)
+    safe_path = ["-P"] if sys.version_info >= (3, 11) else []  # no cwd on the child's sys.path
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    args = [str(os.getpid()), _HOST, "1" if in_main_thread else "0", str(_WATCHDOG_PERIOD_MS)]
+    proc = subprocess.Popen(
+        [sys.executable, "-u", *safe_path, "-c", _SERVER_PROGRAM, *args],
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env=env,
+        start_new_session=True,  # Ctrl-C in the terminal reaches the parent only
+    )
+    try:
+        line = _read_line(proc, _SERVER_START_TIMEOUT)
+        urls = json.loads(line) if line else None
+        if not isinstance(urls, dict) or not isinstance(urls.get("zmq_url"), str):
+            raise TampChairsError(_server_failure(proc, line))
+    except BaseException:
+        _stop_server(None, proc)
+        raise
+    log.debug("meshcat server pid %d: zmq %s, web %s", proc.pid, urls["zmq_url"], urls["web_url"])
+    return proc, str(urls["zmq_url"])
+
+
+def _read_line(proc: subprocess.Popen[bytes], timeout: float) -> bytes:
+    """The first line ``proc`` writes on stdout (``b""`` if it closes stdout or ``timeout``
+    [s] passes first).  Read in a thread: a blocking read on a pipe has no portable timeout."""
+    assert proc.stdout is not None
+    stdout = proc.stdout
+    lines: list[bytes] = []
+    reader = threading.Thread(target=lambda: lines.append(stdout.readline()), daemon=True)
+    reader.start()
+    reader.join(timeout)
+    return lines[0] if lines else b""
+
+
+def _server_failure(proc: subprocess.Popen[bytes], line: bytes) -> str:
+    """Why the server did not start, in one message (ends the process to read its stderr)."""
+    if proc.poll() is None:
+        proc.kill()
+        what = f"did not report its URLs within {_SERVER_START_TIMEOUT:g} s"
+    else:
+        what = f"exited with status {proc.returncode}"
+    assert proc.stderr is not None
+    proc.wait()
+    err = proc.stderr.read().decode("utf-8", "replace").strip().splitlines()
+    said = line.decode("utf-8", "replace").strip()
+    detail = "; ".join(x for x in (said, *err[-3:]) if x)
+    return f"the meshcat server {what}" + (f": {detail}" if detail else "")
+
+
+@contextlib.contextmanager
+def _visualizer(*, handle_signals: bool = True) -> Iterator[Any]:
+    """A ``meshcat.Visualizer`` with its own server process on 127.0.0.1 only (web server and
+    ZMQ socket); the process is ended (and waited for) when the context exits, whatever
+    happened inside.  With ``handle_signals``, SIGTERM and SIGHUP inside the context end the
+    server before the process ends (:func:`_signals_end_the_server`; a caller whose context
+    is not lexical, as :class:`LiveViewer`, passes ``False``).  If the process dies anyway
+    (SIGKILL, a crash), the server ends itself (see ``_SERVER_PROGRAM``)."""
     try:
         with warnings.catch_warnings():  # its server module imports a deprecated pyzmq module
             warnings.simplefilter("ignore", DeprecationWarning)
             import meshcat
     except ImportError as exc:  # pragma: no cover - meshcat is a dependency
         raise ImportError(f"the meshcat viewer needs the meshcat package: {exc}") from exc
-    out = io.StringIO()
-    with contextlib.redirect_stdout(out):  # meshcat prints the URL; we log it instead
-        vis = meshcat.Visualizer()
-    proc: subprocess.Popen[bytes] | None = getattr(vis.window, "server_proc", None)
-    log.debug("meshcat server pid %s at %s", getattr(proc, "pid", None), vis.url())
-    try:
-        yield vis
-    finally:
-        _stop_server(vis, proc)
+    signals = _signals_end_the_server() if handle_signals else contextlib.nullcontext()
+    with signals:
+        proc, zmq_url = _start_server()
+        vis: Any = None
+        try:
+            with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints the URL
+                vis = meshcat.Visualizer(zmq_url=zmq_url)
+            vis.window.server_proc = proc
+            log.debug("meshcat server pid %d at %s", proc.pid, vis.url())
+            yield vis
+        finally:
+            _stop_server(vis, proc)
 
 
-def _stop_server(vis: Any, proc: subprocess.Popen[bytes] | None) -> None:
-    """Close the ZMQ socket and end the server process group (the server was started in a
-    session of its own); wait for it so that no zombie is left."""
-    with contextlib.suppress(Exception):
-        vis.window.zmq_socket.close(linger=0)
-    if proc is None:
-        return
+def _stop_server(vis: Any, proc: subprocess.Popen[bytes]) -> None:
+    """Close the ZMQ socket (if ``vis``) and end the server process group (the server was
+    started in a session of its own); wait for it so that no zombie is left."""
+    if vis is not None:
+        with contextlib.suppress(Exception):
+            vis.window.zmq_socket.close(linger=0)
     if proc.poll() is None:
-        with contextlib.suppress(ProcessLookupError, PermissionError):
-            os.killpg(proc.pid, signal.SIGTERM)
+        _signal_group(proc, signal.SIGTERM)
         try:
             proc.wait(timeout=5)
         except subprocess.TimeoutExpired:
-            with contextlib.suppress(ProcessLookupError, PermissionError):
-                os.killpg(proc.pid, signal.SIGKILL)
+            _signal_group(proc, getattr(signal, "SIGKILL", signal.SIGTERM))
             proc.wait(timeout=5)
     for stream in (proc.stdout, proc.stderr):
         if stream is not None:
             stream.close()
     log.debug("meshcat server pid %d ended (%s)", proc.pid, proc.returncode)
+
+
+def _signal_group(proc: subprocess.Popen[bytes], signum: int) -> None:
+    """Send ``signum`` to the process group ``proc`` leads (to ``proc`` where there are no
+    process groups)."""
+    with contextlib.suppress(ProcessLookupError, PermissionError):
+        if hasattr(os, "killpg"):
+            os.killpg(proc.pid, signum)
+        else:  # pragma: no cover - Windows
+            proc.send_signal(signum)
 
 
 # -- HTML --------------------------------------------------------------------------------------
@@ -696,14 +875,16 @@ class LiveViewer:
     def __init__(self, domain: Domain, plan: Plan, *, fps: float = DEFAULT_FPS) -> None:
         self._stack = contextlib.ExitStack()
         try:
-            self.vis: Any = self._stack.enter_context(_visualizer())
+            # no signal handlers here: this object outlives any lexical scope (the server
+            # still ends with the process, see _SERVER_PROGRAM)
+            self.vis: Any = self._stack.enter_context(_visualizer(handle_signals=False))
             build_scene(self.vis, domain, plan, fps=fps)
         except BaseException:
             self._stack.close()
             raise
         self.url: str = str(self.vis.url())
         self.duration: float = float(plan.trajectory.t[-1]) if plan.trajectory.t else 0.0
-        self.server: subprocess.Popen[bytes] | None = getattr(self.vis.window, "server_proc", None)
+        self.server: subprocess.Popen[bytes] = self.vis.window.server_proc
         log.info("meshcat viewer at %s", self.url)
 
     def close(self) -> None:
@@ -734,7 +915,9 @@ def view(
     """Show ``plan`` in a live meshcat viewer on 127.0.0.1 and play it.
 
     The URL is logged (INFO) and returned.  The meshcat server is ended before this returns,
-    however it returns (Ctrl-C included).
+    however it returns (Ctrl-C included); on SIGTERM or SIGHUP it is ended first and the
+    signal then ends the process as it would have (when the signal is at its default and this
+    runs in the main thread), and if the process dies otherwise the server ends itself.
 
     Args:
         open_browser: also open the URL in the system's web browser.
@@ -746,7 +929,7 @@ def view(
     Returns:
         The viewer's URL (no longer served once this returns).
     """
-    with LiveViewer(domain, plan, fps=fps) as viewer:
+    with _signals_end_the_server(), LiveViewer(domain, plan, fps=fps) as viewer:
         if open_browser:
             webbrowser.open(viewer.url, new=2)
         if block:

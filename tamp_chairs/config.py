@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+import re
 import stat
 import types
 import typing
@@ -43,6 +44,8 @@ MAX_YAML_BYTES = 1 << 20
 MAX_PLAN_BYTES = 256 << 20
 
 T = TypeVar("T")
+
+_EXPONENT = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+$")
 
 
 def _key_join(path: str, key: str | int) -> str:
@@ -177,6 +180,8 @@ class YNode:
         """A number (int or float), optionally at least ``minimum``, positive, at most
         ``maximum``."""
         v = self.value() if isinstance(self.node, yaml.ScalarNode) else None
+        if isinstance(v, str) and self.node.style is None and _EXPONENT.match(v):
+            v = float(v)  # YAML 1.1 reads 1e9 and 1e-3 (no dot or sign) as strings
         if isinstance(v, bool) or not isinstance(v, int | float):
             raise self.fail(f"expected a number, got {self._kind()}")
         try:

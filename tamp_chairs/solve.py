@@ -23,7 +23,7 @@ from tamp_chairs.config import (
     read_yaml,
 )
 from tamp_chairs.domain import Domain, load_domain
-from tamp_chairs.errors import ConfigError
+from tamp_chairs.errors import ConfigError, PluginNotFound
 from tamp_chairs.motion import MotionLayer, MotionOptions
 from tamp_chairs.outputs import atomic_path, prepare_out_dir
 from tamp_chairs.plan import Plan
@@ -168,9 +168,14 @@ def load_config(path: str | Path) -> SolveConfig:
     for short, role in PLUGIN_ROLES.items():
         node = top.get(f"{short}_options")
         name = fields.get(short, getattr(_DEFAULTS, short))
-        if node is None or name is None:
+        if name is None:
             continue
-        cls = registry.get(role, name)
+        try:
+            cls = registry.get(role, name)
+        except PluginNotFound as exc:
+            raise (top.get(short) or top).fail(exc.message) from None
+        if node is None:
+            continue
         if cls.Options is None:
             raise node.fail(f"{role} {cls.name!r} takes no options")
         options_from_node(cls.Options, node)  # strict check with the line; kept as plain data

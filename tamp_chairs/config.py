@@ -180,7 +180,7 @@ class YNode:
         """A number (int or float), optionally at least ``minimum``, positive, at most
         ``maximum``."""
         v = self.value() if isinstance(self.node, yaml.ScalarNode) else None
-        if isinstance(v, str) and self.node.style is None and _EXPONENT.match(v):
+        if isinstance(v, str) and getattr(self.node, "style", "") is None and _EXPONENT.match(v):
             v = float(v)  # YAML 1.1 reads 1e9 and 1e-3 (no dot or sign) as strings
         if isinstance(v, bool) or not isinstance(v, int | float):
             raise self.fail(f"expected a number, got {self._kind()}")

@@ -42,7 +42,7 @@ from typing import Any
 
 from tamp_chairs import registry
 from tamp_chairs.config import YNode, options_from_mapping, options_from_node, plain, read_yaml
-from tamp_chairs.errors import ConfigError, PluginNotFound
+from tamp_chairs.errors import ConfigError, InputError, PluginNotFound
 from tamp_chairs.experiments.rooms import GENERATORS, generated_room
 from tamp_chairs.solve import PLUGIN_ROLES, SOLVE_KEYS, SolveConfig, solve_fields
 
@@ -226,9 +226,13 @@ def load_experiment(path: str | Path) -> ExperimentConfig:
     limit_node = top.get("time_limit_s")
     limit = limit_node.as_float(positive=True) if limit_node is not None else 300.0
     plugins_node = top.get("plugins")
-    plugins = tuple(p.as_str() for p in plugins_node.seq()) if plugins_node is not None else ()
-    for module in plugins:
-        registry.load_module(module)
+    plugin_nodes = plugins_node.seq() if plugins_node is not None else []
+    plugins = tuple(p.as_str() for p in plugin_nodes)
+    for module, pnode in zip(plugins, plugin_nodes, strict=True):
+        try:
+            registry.load_module(module)
+        except InputError as exc:
+            raise pnode.fail(exc.one_line()) from None
     seeds = _seeds(top.req("seeds"))
     layouts = tuple(
         itertools.chain.from_iterable(_layouts(n, base) for n in top.req("layouts").seq())

@@ -173,6 +173,16 @@ class PlanBuilder:
         start: the base pose at time 0.
         speed: base speed [m/s]; ``speed_held`` while holding a chair; ``turn_rate`` [rad/s].
         sample: largest motion of the base between two samples [m].
+        joint_names: the joints of the trajectory's ``joints`` (``None``: base only).
+        joints: their configuration at the start [rad or m].
+        joint_velocity: the joints' velocity limits [rad/s or m/s], in ``joint_names`` order;
+            :meth:`move_joints` times every step so that no joint exceeds
+            ``velocity_fraction`` of its limit (``None``: steps are timed by ``dt`` alone).
+        velocity_fraction: the share of a velocity limit a joint motion may use, in (0, 1].
+
+    Raises:
+        ValueError: ``joint_velocity`` of another length than ``joint_names``, a limit that is
+            not positive, or ``velocity_fraction`` outside (0, 1].
     """
 
     def __init__(
@@ -186,7 +196,27 @@ class PlanBuilder:
         sample: float = 0.05,
         joint_names: Sequence[str] | None = None,
         joints: Sequence[float] | None = None,
+        joint_velocity: Sequence[float] | None = None,
+        velocity_fraction: float = 0.95,
     ) -> None:
+        if not 0 < velocity_fraction <= 1:
+            raise ValueError(f"velocity_fraction must be in (0, 1], got {velocity_fraction}")
+        self.joint_velocity: list[float] | None = None
+        if joint_velocity is not None:
+            self.joint_velocity = [float(v) for v in joint_velocity]
+            n = None if joint_names is None else len(joint_names)
+            if n != len(self.joint_velocity):
+                raise ValueError(
+                    f"joint_velocity has {len(self.joint_velocity)} limits for {n} joint_names"
+                )
+            bad = [
+                (name, v)
+                for name, v in zip(joint_names or (), self.joint_velocity, strict=True)
+                if not 0 < v < float("inf")
+            ]
+            if bad:
+                raise ValueError(f"joint velocity limits must be positive, got {bad}")
+        self.velocity_fraction = velocity_fraction
         self.plan = plan
         self.speed, self.speed_held, self.turn_rate, self.sample = (
             speed,
@@ -268,11 +298,41 @@ class PlanBuilder:
         dt: float,
         chair_path: Sequence[Pose2] | None = None,
     ) -> None:
-        """Move the joints through ``waypoints`` (the first is the current configuration), one
-        every ``dt`` [s], the base standing still.  With ``chair_path`` (one pose per waypoint)
-        the held chair follows it (the arms push it) and stays held at its last pose."""
-        for k, q in enumerate(waypoints[1:], start=1):
-            self.joints = [float(v) for v in q]
-            self._append(self.time + dt, self.pose, None if chair_path is None else chair_path[k])
+        """Move the joints through ``waypoints`` (the first is the current configuration), the
+        base standing still.  Each step takes ``dt`` [s], or longer where a joint would exceed
+        ``velocity_fraction`` of its velocity limit (:meth:`step_times`).  With ``chair_path``
+        (one pose per waypoint) the held chair follows it (the arms push it) and stays held at
+        its last pose."""
+        qs = [[float(v) for v in q] for q in waypoints[1:]]
+        before = self.joints if self.joints is not None else waypoints[0]
+        for k, (q, step) in enumerate(zip(qs, self.step_times(before, qs, dt), strict=True), 1):
+            self.joints = q
+            self._append(self.time + step, self.pose, None if chair_path is None else chair_path[k])
         if chair_path is not None and self.held is not None:
             self.held_in_base = chair_path[-1].relative_to(self.pose)
+
+    def step_times(
+        self, start: Sequence[float], waypoints: Sequence[Sequence[float]], dt: float
+    ) -> list[float]:
+        """The duration [s] of each step from ``start`` through ``waypoints``: ``dt`` [s], or
+        the time the most limited joint needs at ``velocity_fraction`` of its velocity limit
+        (``max_i |Δq_i| / (f v̄_i)``), whichever is longer.
+
+        Raises:
+            ValueError: ``dt`` is negative.
+        """
+        if not dt >= 0:
+            raise ValueError(f"dt must be >= 0 s, got {dt}")
+        limits = self.joint_velocity
+        if limits is None:
+            return [dt] * len(waypoints)
+        f = self.velocity_fraction
+        out, prev = [], start
+        for q in waypoints:
+            need = max(
+                (abs(b - a) / (f * v) for a, b, v in zip(prev, q, limits, strict=True)),
+                default=0.0,
+            )
+            out.append(max(dt, need))
+            prev = q
+        return out

@@ -12,6 +12,8 @@ from __future__ import annotations
 import math
 import time
 from collections import defaultdict
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -90,7 +92,8 @@ class MotionOptions:
     Attributes:
         resolution: largest motion of any body point between two collision checks when a path
             is validated [m] (half the 5 cm of the smallest obstacle that must not be missed).
-        motion_time_s: wall-time budget of one planner call [s].
+        motion_time_s: wall-time budget of one planner call [s] (cut shorter by what remains of
+            the solve's budget, see :meth:`MotionLayer.within`).
         offsets: candidate base poses relative to chair and slot (default: the robot model's).
         arm_push: the last part of a stow that the arms and waist push, the base standing
             still [m] (0 without a whole-body solver).
@@ -177,6 +180,23 @@ class MotionLayer:
         self.timings: dict[str, float] = defaultdict(float)
         self.planner_calls = 0
         self.threshold_raises = 0
+        self.budget = Budget()  # the solve's budget (unlimited outside :meth:`within`)
+
+    # -- the solve's budget --------------------------------------------------------------------
+    @contextmanager
+    def within(self, budget: Budget) -> Iterator[None]:
+        """Every planner call inside the block gets the smaller of ``motion_time_s`` and what
+        remains of ``budget`` (the whole solve's); the previous budget is restored after it."""
+        outer, self.budget = self.budget, budget
+        try:
+            yield
+        finally:
+            self.budget = outer
+
+    @property
+    def out_of_time(self) -> bool:
+        """Whether the solve's budget has expired (the refinement loops stop then)."""
+        return self.budget.expired()
 
     # -- the state of the room -----------------------------------------------------------------
     def lift(self, chair: str) -> None:
@@ -284,19 +304,31 @@ class MotionLayer:
             None if held is None else (held.id, *held.in_base.as_list(), id(held.body)),
             room,
         )
-        if key not in self._plan_cache:
-            self._plan_cache[key] = self._plan(start, goal, held)
-        return self._plan_cache[key]
+        cached = self._plan_cache.get(key)
+        if cached is not None:
+            return cached
+        result = self._plan(start, goal, held)
+        if not self.out_of_time:  # an answer cut short by the solve's budget is not kept
+            self._plan_cache[key] = result
+        return result
 
     def _plan(self, start: Pose2, goal: Pose2, held: HeldChair | None) -> MotionResult:
+        if self.out_of_time:
+            return MotionResult(
+                Status.TIMEOUT, (start,), MotionStats(), "planning budget exhausted"
+            )
         problem = MotionProblem(self.world, self.robot, start, goal, held)
         t0 = time.perf_counter()
-        result = self.planner.solve(problem, Budget(self.options.motion_time_s))
+        result = self.planner.solve(problem, Budget(self.options.motion_time_s) & self.budget)
         self.timings["planning"] += time.perf_counter() - t0
         self.planner_calls += 1
         self.threshold_raises += result.stats.threshold_raises
         if not result:
             return result
+        if self.out_of_time:  # solved as time ran out: not worth validating, never used
+            return MotionResult(
+                Status.TIMEOUT, result.path, result.stats, "planning budget exhausted"
+            )
         return self.validate(problem.moving_body(), result)
 
     def validate(self, body: Body, result: MotionResult) -> MotionResult:
@@ -335,6 +367,13 @@ class MotionLayer:
         if self.wholebody is None:
             return None
         return [float(v) for v in self.wholebody.robot.reset_configuration()]
+
+    def joint_velocity_limits(self) -> list[float] | None:
+        """The velocity limit of every joint [rad/s or m/s] in configuration order, or ``None``
+        without a whole-body solver."""
+        if self.wholebody is None:
+            return None
+        return [float(v) for v in self.wholebody.robot.velocity]
 
     def grasp_joints(self, mode: GraspMode, variant: int = 0) -> WholeBodyResult | None:
         """Arms-only QP from the reset posture to the hand targets of ``mode`` on the backrest

@@ -35,6 +35,8 @@ class HybridPlanner(BasePlanner):
         local = SimilarityPlanner(self.options.similarity).solve(problem, budget)
         if local or local.status in (Status.INVALID_START, Status.INVALID_GOAL):
             return local
+        if budget.expired():  # the local method ran out of time: no time left for OMPL either
+            return local
         resume = local.path[-1]
         glob = OmplPlanner(self.options.ompl).solve(replace(problem, start=resume), budget)
         stats = local.stats

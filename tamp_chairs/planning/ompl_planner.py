@@ -191,10 +191,14 @@ class OmplPlanner(BasePlanner):
             return run.end(
                 kind, [problem.start], f"OMPL {o.planner} found no path in {limit:.1f} s"
             )
-        if o.simplify_passes:
+        if o.simplify_passes and not budget.expired():
+            # a pass runs to its end (OMPL's simplifiers take no termination condition), but
+            # none starts once the budget has expired
             simplifier = og.PathSimplifier(si)
             path = setup.getSolutionPath()
             for _ in range(o.simplify_passes):
+                if budget.expired():
+                    break
                 simplifier.reduceVertices(path)
                 simplifier.ropeShortcutPath(path)
             simplifier.collapseCloseVertices(path)

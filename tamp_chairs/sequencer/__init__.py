@@ -4,7 +4,7 @@ import."""
 from tamp_chairs.sequencer.base import ChairOutcome, Sequencer, SequenceResult
 from tamp_chairs.sequencer.graph import GraphOptions, GraphSequencer, dependency_graph
 from tamp_chairs.sequencer.greedy import ChairByChair, GreedyOptions, GreedySequencer
-from tamp_chairs.sequencer.refine import ChairRefiner, Refinement, RefineOptions
+from tamp_chairs.sequencer.refine import BUDGET_EXHAUSTED, ChairRefiner, Refinement, RefineOptions
 from tamp_chairs.sequencer.symbolic import (
     SymbolicAction,
     SymbolicError,
@@ -13,6 +13,7 @@ from tamp_chairs.sequencer.symbolic import (
 )
 
 __all__ = [
+    "BUDGET_EXHAUSTED",
     "ChairByChair",
     "ChairOutcome",
     "ChairRefiner",

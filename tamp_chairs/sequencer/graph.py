@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import networkx as nx
 
-from tamp_chairs.geometry import CollisionWorld, Pose2
+from tamp_chairs.geometry import Body, CollisionWorld, Pose2
 from tamp_chairs.motion import MotionLayer
 from tamp_chairs.plan import PlanBuilder
 from tamp_chairs.posture import GraspMode, grasp_candidates, stow_candidates
@@ -54,9 +54,18 @@ def dependency_graph(
     ``kind`` and a ``why``."""
     graph = nx.DiGraph()
     graph.add_nodes_from(chairs)
-    pending = set(chairs)
-    world = motion.world.collision
     offsets = motion.offsets
+    # only the chairs still to arrange can be blockers: query a world of just those (the walls
+    # and tables of the room would only make every query slower)
+    world = CollisionWorld()
+    for name, body, pose in motion.world.collision.bodies():
+        if name in chairs:
+            world.add(name, body, pose)
+    carried = {mode: motion.carried_body(mode) for mode in GraspMode}
+
+    def blockers(body: Body, pose: Pose2) -> tuple[str, ...]:
+        # the broadphase answers "any?" cheaply; only then are the chairs hit named
+        return world.collisions(body, pose) if world.in_collision(body, pose) else ()
 
     def edge(a: str, b: str, kind: str, why: str) -> None:
         if a == b:
@@ -65,33 +74,32 @@ def dependency_graph(
         if old is None or _PRIORITY[kind] > _PRIORITY[old["kind"]]:
             graph.add_edge(a, b, kind=kind, why=why)
 
-    def blockers(body_hits: tuple[str, ...]) -> list[str]:
-        return [h for h in body_hits if h in pending]
-
     for b in chairs:
+        if motion.out_of_time:  # the solve's budget is spent: no chair will be refined
+            break
         start = motion.chair_poses[b]
         for cand in grasp_candidates(start, offsets):
-            for a in blockers(world.collisions(motion.robot, cand.pose)):
+            for a in blockers(motion.robot, cand.pose):
                 edge(a, b, "grasp", f"{a} blocks grasp candidate {cand.label} of {b}")
         slot = motion.domain.slot_of(b).pose
         for cand in stow_candidates(slot, offsets):
-            body = motion.carried_body(cand.mode)
             end = slot @ offsets.base_in_chair(cand.mode)
             for pose in (cand.pose, end):
-                for a in blockers(world.collisions(body, pose)):
+                for a in blockers(carried[cand.mode], pose):
                     edge(a, b, "slot", f"{a} blocks stow candidate {cand.label} of {b}")
         pre = motion.pre_slot(b)
         heading = math.atan2(pre.y - start.y, pre.x - start.x)
         n = max(1, math.ceil(start.distance(pre) / corridor_step))
-        body = motion.carried_body(GraspMode.TWO_ARM)
         held_in_base = offsets.chair_in_base(GraspMode.TWO_ARM)
         for k in range(n + 1):
             xy = start.position + (pre.position - start.position) * (k / n)
             chair = Pose2(float(xy[0]), float(xy[1]), heading)
-            for a in blockers(world.collisions(body, chair @ held_in_base.inverse())):
+            for a in blockers(carried[GraspMode.TWO_ARM], chair @ held_in_base.inverse()):
                 edge(a, b, "corridor", f"{a} stands in the corridor of {b} to its slot")
     # a stowed chair that would block another slot's stow postures: fill that slot first
     for a in chairs:
+        if motion.out_of_time:
+            break
         stowed = CollisionWorld()
         stowed.add(a, motion.chair_body, motion.domain.slot_of(a).pose)
         for b in chairs:
@@ -99,7 +107,7 @@ def dependency_graph(
                 continue
             slot_b = motion.domain.slot_of(b).pose
             for cand in stow_candidates(slot_b, offsets):
-                if stowed.in_collision(motion.carried_body(cand.mode), cand.pose):
+                if stowed.in_collision(carried[cand.mode], cand.pose):
                     edge(b, a, "slot order", f"{a} in its slot would block {cand.label} of {b}")
                     break
     while True:

@@ -12,7 +12,7 @@ from tamp_chairs.plan import Plan, PlanBuilder
 from tamp_chairs.planning import Budget
 from tamp_chairs.registry import register
 from tamp_chairs.sequencer.base import ChairOutcome, Sequencer, SequenceResult
-from tamp_chairs.sequencer.refine import ChairRefiner, RefineOptions
+from tamp_chairs.sequencer.refine import BUDGET_EXHAUSTED, ChairRefiner, RefineOptions
 
 __all__ = ["ChairByChair", "GreedyOptions", "GreedySequencer"]
 
@@ -64,7 +64,11 @@ class ChairByChair(Sequencer):
         )
         names = None if motion.wholebody is None else list(motion.wholebody.robot.joint_names)
         builder = PlanBuilder(
-            plan, domain.robot.start, joint_names=names, joints=motion.reset_joints()
+            plan,
+            domain.robot.start,
+            joint_names=names,
+            joints=motion.reset_joints(),
+            joint_velocity=motion.joint_velocity_limits(),
         )
         refiner = ChairRefiner(
             motion,
@@ -81,35 +85,36 @@ class ChairByChair(Sequencer):
                 outcomes[c.id] = ChairOutcome(c.id, domain.assignment[c.id], "arranged", c.pose)
             else:
                 todo.append(c.id)
-        self.prepare(todo, motion)
         reasons: dict[str, str] = {}
-        for _ in range(self.options.max_passes):
-            progress = False
-            remaining = list(todo)
-            while remaining and not budget.expired():
-                cid = self.choose(remaining, motion, builder)
-                remaining.remove(cid)
-                ref = refiner.refine(cid, builder.pose, budget)
-                if isinstance(ref, str):
-                    reasons[cid] = ref
-                    continue
-                refiner.commit(ref, builder)
-                todo.remove(cid)
-                progress = True
-                outcomes[cid] = ChairOutcome(
-                    cid,
-                    domain.assignment[cid],
-                    "arranged",
-                    motion.chair_poses[cid],
-                    modes=ref.modes,
-                    regrasps=ref.regrasps,
-                    fallbacks=ref.fallbacks,
-                    candidates={"grasp": ref.grasp.label, "stow": ref.stow.label},
-                )
-            if not todo or not progress:
-                break
+        with motion.within(budget):  # every planner call inside gets what remains of it
+            self.prepare(todo, motion)
+            for _ in range(self.options.max_passes):
+                progress = False
+                remaining = list(todo)
+                while remaining and not motion.out_of_time:
+                    cid = self.choose(remaining, motion, builder)
+                    remaining.remove(cid)
+                    ref = refiner.refine(cid, builder.pose, budget)
+                    if isinstance(ref, str):
+                        reasons[cid] = BUDGET_EXHAUSTED if motion.out_of_time else ref
+                        continue
+                    refiner.commit(ref, builder)
+                    todo.remove(cid)
+                    progress = True
+                    outcomes[cid] = ChairOutcome(
+                        cid,
+                        domain.assignment[cid],
+                        "arranged",
+                        motion.chair_poses[cid],
+                        modes=ref.modes,
+                        regrasps=ref.regrasps,
+                        fallbacks=ref.fallbacks,
+                        candidates={"grasp": ref.grasp.label, "stow": ref.stow.label},
+                    )
+                if not todo or not progress:
+                    break
         for cid in todo:
-            why = reasons.get(cid, "planning budget exhausted before this chair was tried")
+            why = reasons.get(cid, f"{BUDGET_EXHAUSTED} before this chair was tried")
             outcomes[cid] = ChairOutcome(
                 cid, domain.assignment[cid], "failed", motion.chair_poses[cid], reason=why
             )

@@ -26,9 +26,12 @@ from tamp_chairs.sequencer.symbolic import SymbolicAction, SymbolicState, mode_s
 if TYPE_CHECKING:
     from tamp_chairs.wholebody import WholeBodyResult
 
-__all__ = ["ChairRefiner", "RefineOptions", "Refinement", "Step"]
+__all__ = ["BUDGET_EXHAUSTED", "ChairRefiner", "RefineOptions", "Refinement", "Step"]
 
-_QP_DT = 0.1  # [s] per whole-body QP waypoint
+_QP_DT = 0.1  # [s] per whole-body QP waypoint (stretched where a joint would be too fast)
+
+#: Why a chair failed when the solve's budget ran out while (or before) it was refined.
+BUDGET_EXHAUSTED = "planning budget exhausted"
 
 
 @dataclass(frozen=True)
@@ -142,9 +145,8 @@ class ChairRefiner:
             return f"no collision-free grasp candidate ({grasps.reason()})"
         reasons: list[str] = []
         for cand, _cost in grasps.ranked:
-            if budget.expired():
-                reasons.append("planning budget exhausted")
-                break
+            if budget.expired() or m.out_of_time:
+                return BUDGET_EXHAUSTED
             reach = m.grasp_joints(cand.mode, cand.variant)
             if reach is not None and not reach:
                 reasons.append(
@@ -192,6 +194,8 @@ class ChairRefiner:
             seqs = [seq if len(seq) > 1 else seq * 2 for seq in seqs]
         reasons = []
         for seq in seqs:
+            if self.motion.out_of_time:
+                return BUDGET_EXHAUSTED
             if len(seq) == 1:
                 out = self._stow_from(cid, seq[0], grasp.pose)
             else:
@@ -219,6 +223,8 @@ class ChairRefiner:
         for stow in same:
             turns = [math.pi / 2, -math.pi / 2, 0.0] if mode.one_arm else [0.0]
             for turn in turns:
+                if m.out_of_time:
+                    return BUDGET_EXHAUSTED
                 chair_goal = pre @ Pose2(0.0, 0.0, turn)
                 transport = m.plan(base, held.base_for(chair_goal), held)
                 if not transport:
@@ -283,6 +289,8 @@ class ChairRefiner:
             points = points[::-1]
         tried = 0
         for k in points:
+            if m.out_of_time:
+                return BUDGET_EXHAUSTED
             if tried >= o.max_regrasp_points:
                 break
             chair = held.pose(path[k])

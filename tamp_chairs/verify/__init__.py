@@ -51,14 +51,21 @@ def verify_file(
     """Re-check a saved ``plan.json``: the domain is reloaded from the plan's ``domain_file``
     (relative paths are tried from the working folder, then next to the plan) and ``seed``.
 
+    The plan and the domain are checked before any physics starts.
+
     Raises:
-        PlanError: the plan cannot be read or names no domain file that exists.
+        PlanError: the plan cannot be read, is not a valid plan (:meth:`Plan.load`), names no
+            domain file that exists, or names a chair the domain does not have.
         DomainError: the domain file is not valid.
     """
     path = Path(plan_path)
     plan = Plan.load(path)
     if not plan.domain_file or plan.domain_file == "<code>":
-        raise PlanError(f"{path}: the plan names no domain file to reload")
+        raise PlanError(
+            "names no domain file to reload (the plan was made for a room built in code)",
+            file=path,
+            key="domain_file",
+        )
     domain_path = Path(plan.domain_file)
     if not domain_path.is_absolute() and not domain_path.exists():
         for base in (path.parent, *path.resolve().parents):
@@ -66,8 +73,14 @@ def verify_file(
                 domain_path = base / domain_path
                 break
     if not domain_path.exists():
-        raise PlanError(f"{path}: domain file {plan.domain_file} not found")
+        raise PlanError(
+            f"domain file {plan.domain_file} not found (looked from the working folder, next "
+            "to the plan and in the folders above it)",
+            file=path,
+            key="domain_file",
+        )
     domain = load_domain(domain_path, seed=plan.seed)
+    plan.check_chairs((c.id for c in domain.chairs), file=path)
     return domain, plan, verify_plan(domain, plan, options)
 
 

@@ -954,15 +954,19 @@ def _domain_for(plan: Plan, plan_path: Path) -> Domain:
     from tamp_chairs.domain import load_domain
 
     if not plan.domain_file:
-        raise PlanError(f"{plan_path}: the plan does not name its domain file")
+        raise PlanError("does not name its domain file", file=plan_path, key="domain_file")
     recorded = Path(plan.domain_file)
     candidates = [recorded] if recorded.is_absolute() else [recorded, plan_path.parent / recorded]
     for c in candidates:
         if c.is_file():
-            return load_domain(c, seed=plan.seed)
+            domain = load_domain(c, seed=plan.seed)
+            plan.check_chairs((chair.id for chair in domain.chairs), file=plan_path)
+            return domain
     raise PlanError(
-        f"{plan_path}: domain file {plan.domain_file} not found "
-        f"(looked at {', '.join(str(c) for c in candidates)})"
+        f"domain file {plan.domain_file} not found "
+        f"(looked at {', '.join(str(c) for c in candidates)})",
+        file=plan_path,
+        key="domain_file",
     )
 
 
@@ -977,7 +981,8 @@ def view_file(
     the domain is reloaded from the file and seed the plan records.  See :func:`view`.
 
     Raises:
-        PlanError: the plan cannot be read or its domain file is missing.
+        PlanError: the plan cannot be read, is not a valid plan (:meth:`Plan.load`), its domain
+            file is missing or lacks one of its chairs (checked before the server starts).
     """
     plan_path = Path(plan_path)
     plan = Plan.load(plan_path)

@@ -5,19 +5,22 @@ refactor keeps the plans: same seed, same plan.
     ... change the code ...
     python scripts/plan_digests.py --seeds 0 1 2 3 4 > after.txt && diff before.txt after.txt
 
-Each line: layout, seed, sha256 of plan.json (its first 16 hex digits), the number of OMPL
-fallbacks and the planning time [s].  A plan can change without a code change where an OMPL
-call ends at its time limit on a loaded machine; the fallbacks column shows where to look.
+Each room is solved in a fresh process (OMPL seeds its RNG once per process, so solves in one
+process would depend on their order).  Each line: layout, seed, sha256 of plan.json (its first
+16 hex digits), the number of OMPL fallbacks and the planning time [s].  A plan can change
+without a code change where an OMPL call ends at its time limit on a loaded machine; the
+fallbacks column shows where to look.
 """
 
 from __future__ import annotations
 
 import argparse
 import hashlib
+import json
+import subprocess
+import sys
 import tempfile
 from pathlib import Path
-
-from tamp_chairs.solve import solve
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -31,12 +34,17 @@ def main() -> None:
     for layout in args.layouts:
         for seed in args.seeds:
             with tempfile.TemporaryDirectory() as tmp:
-                r = solve(
-                    ROOT / "domains" / f"{layout}.yaml", seed=seed, out_dir=tmp, topview=False
+                domain = str(ROOT / "domains" / f"{layout}.yaml")
+                cmd = ["solve", domain, "--seed", str(seed), "--out", tmp, "--no-verify"]
+                subprocess.run(
+                    [sys.executable, "-m", "tamp_chairs.cli", *cmd, "--no-html"],
+                    check=False,
+                    capture_output=True,
                 )
                 digest = hashlib.sha256((Path(tmp) / "plan.json").read_bytes()).hexdigest()[:16]
-            fallbacks = sum(c["fallbacks"] for c in r.report["chairs"])
-            plan_s = r.report["timings"]["plan"]
+                report = json.loads((Path(tmp) / "report.json").read_text())
+            fallbacks = sum(c["fallbacks"] for c in report["chairs"])
+            plan_s = report["timings"]["plan"]
             print(f"{layout} {seed} {digest} fallbacks={fallbacks} plan_s={plan_s:.1f}", flush=True)
 
 

@@ -205,10 +205,12 @@ def _cmd_verify(args: argparse.Namespace) -> int:
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
-    from tamp_chairs.viz.meshcat import view_file
+    from tamp_chairs.plan import load_plan_and_domain
+    from tamp_chairs.viz.meshcat import view
 
+    domain, plan = load_plan_and_domain(args.plan)  # a bad plan: exit 2 before the server
     print("live viewer on 127.0.0.1 (Ctrl-C closes it)")
-    url = view_file(args.plan, open_browser=args.open, duration=args.duration)
+    url = view(domain, plan, open_browser=args.open, duration=args.duration)
     print(f"viewer closed ({url})")
     return 0
 

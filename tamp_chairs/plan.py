@@ -35,6 +35,8 @@ if TYPE_CHECKING:
     from jsonschema.exceptions import ValidationError
     from jsonschema.protocols import Validator
 
+    from tamp_chairs.domain import Domain
+
 __all__ = [
     "ACTION_TYPES",
     "MAX_PLAN_DURATION_S",
@@ -44,6 +46,7 @@ __all__ = [
     "Plan",
     "PlanBuilder",
     "Trajectory",
+    "load_plan_and_domain",
     "plan_schema",
     "validate_plan_json",
 ]
@@ -168,8 +171,9 @@ class Plan:
         }
 
     def save(self, path: str | Path) -> None:
-        """Write ``plan.json``."""
-        Path(path).write_text(json.dumps(self.to_json(), indent=1) + "\n", encoding="utf-8")
+        """Write ``plan.json`` (a non-finite number is refused, as :meth:`load` would)."""
+        text = json.dumps(self.to_json(), indent=1, allow_nan=False)
+        Path(path).write_text(text + "\n", encoding="utf-8")
 
     @classmethod
     def from_json(cls, data: Any, *, file: str | Path | None = None) -> Plan:
@@ -751,3 +755,42 @@ class PlanBuilder:
             out.append(max(dt, need))
             prev = q
         return out
+
+
+def load_plan_and_domain(plan_path: str | Path) -> tuple[Domain, Plan]:
+    """A saved ``plan.json`` and the domain it was made for, both checked before any work.
+
+    The domain is reloaded from the plan's ``domain_file`` and ``seed``; a relative path is
+    tried from the working folder, then next to the plan and in the folders above it.
+
+    Raises:
+        PlanError: the plan cannot be read or is not valid (:meth:`Plan.load`), names no domain
+            file that exists, or names a chair the domain does not have.
+        DomainError: the domain file is not valid.
+    """
+    from tamp_chairs.domain import load_domain
+
+    path = Path(plan_path)
+    plan = Plan.load(path)
+    if not plan.domain_file or plan.domain_file == "<code>":
+        raise PlanError(
+            "names no domain file to reload (the plan was made for a room built in code)",
+            file=path,
+            key="domain_file",
+        )
+    domain_path = Path(plan.domain_file)
+    if not domain_path.is_absolute() and not domain_path.is_file():
+        for base in (path.parent, *path.resolve().parents):
+            if (base / domain_path).is_file():
+                domain_path = base / domain_path
+                break
+    if not domain_path.is_file():
+        raise PlanError(
+            f"domain file {plan.domain_file} not found (looked from the working folder, next "
+            "to the plan and in the folders above it)",
+            file=path,
+            key="domain_file",
+        )
+    domain = load_domain(domain_path, seed=plan.seed)
+    plan.check_chairs((c.id for c in domain.chairs), file=path)
+    return domain, plan

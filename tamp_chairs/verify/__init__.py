@@ -12,9 +12,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from tamp_chairs.domain import Domain, load_domain
-from tamp_chairs.errors import PlanError
-from tamp_chairs.plan import Plan
+from tamp_chairs.domain import Domain
+from tamp_chairs.plan import Plan, load_plan_and_domain
 from tamp_chairs.verify.options import VerifyOptions
 from tamp_chairs.verify.result import ChairVerification, Collision, Verification
 
@@ -49,7 +48,7 @@ def verify_file(
     plan_path: str | Path, options: VerifyOptions | None = None
 ) -> tuple[Domain, Plan, Verification]:
     """Re-check a saved ``plan.json``: the domain is reloaded from the plan's ``domain_file``
-    (relative paths are tried from the working folder, then next to the plan) and ``seed``.
+    and ``seed`` (:func:`~tamp_chairs.plan.load_plan_and_domain`).
 
     The plan and the domain are checked before any physics starts.
 
@@ -58,29 +57,7 @@ def verify_file(
             domain file that exists, or names a chair the domain does not have.
         DomainError: the domain file is not valid.
     """
-    path = Path(plan_path)
-    plan = Plan.load(path)
-    if not plan.domain_file or plan.domain_file == "<code>":
-        raise PlanError(
-            "names no domain file to reload (the plan was made for a room built in code)",
-            file=path,
-            key="domain_file",
-        )
-    domain_path = Path(plan.domain_file)
-    if not domain_path.is_absolute() and not domain_path.exists():
-        for base in (path.parent, *path.resolve().parents):
-            if (base / domain_path).exists():
-                domain_path = base / domain_path
-                break
-    if not domain_path.exists():
-        raise PlanError(
-            f"domain file {plan.domain_file} not found (looked from the working folder, next "
-            "to the plan and in the folders above it)",
-            file=path,
-            key="domain_file",
-        )
-    domain = load_domain(domain_path, seed=plan.seed)
-    plan.check_chairs((c.id for c in domain.chairs), file=path)
+    domain, plan = load_plan_and_domain(plan_path)
     return domain, plan, verify_plan(domain, plan, options)
 
 

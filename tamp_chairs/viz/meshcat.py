@@ -53,8 +53,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from tamp_chairs.domain import Domain
-from tamp_chairs.errors import PlanError, TampChairsError
-from tamp_chairs.plan import Plan
+from tamp_chairs.errors import TampChairsError
+from tamp_chairs.plan import Plan, load_plan_and_domain
 from tamp_chairs.viz.frames import (
     GRASP_MODES,
     PlanFrames,
@@ -948,28 +948,6 @@ def view(
         return viewer.url
 
 
-def _domain_for(plan: Plan, plan_path: Path) -> Domain:
-    """Reload the domain a saved plan was made for (its file as recorded, else relative to the
-    plan's folder)."""
-    from tamp_chairs.domain import load_domain
-
-    if not plan.domain_file:
-        raise PlanError("does not name its domain file", file=plan_path, key="domain_file")
-    recorded = Path(plan.domain_file)
-    candidates = [recorded] if recorded.is_absolute() else [recorded, plan_path.parent / recorded]
-    for c in candidates:
-        if c.is_file():
-            domain = load_domain(c, seed=plan.seed)
-            plan.check_chairs((chair.id for chair in domain.chairs), file=plan_path)
-            return domain
-    raise PlanError(
-        f"domain file {plan.domain_file} not found "
-        f"(looked at {', '.join(str(c) for c in candidates)})",
-        file=plan_path,
-        key="domain_file",
-    )
-
-
 def view_file(
     plan_path: str | Path,
     *,
@@ -981,13 +959,13 @@ def view_file(
     the domain is reloaded from the file and seed the plan records.  See :func:`view`.
 
     Raises:
-        PlanError: the plan cannot be read, is not a valid plan (:meth:`Plan.load`), its domain
-            file is missing or lacks one of its chairs (checked before the server starts).
+        PlanError: the plan cannot be read, is not a valid plan, its domain file is missing or
+            lacks one of its chairs (:func:`~tamp_chairs.plan.load_plan_and_domain`, before the
+            server starts).
     """
-    plan_path = Path(plan_path)
-    plan = Plan.load(plan_path)
+    domain, plan = load_plan_and_domain(plan_path)
     return view(
-        _domain_for(plan, plan_path),
+        domain,
         plan,
         open_browser=open_browser,
         block=block,

@@ -252,6 +252,8 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     config = load_experiment(args.config)
     out = Path(args.out) if args.out else Path("runs") / safe_name(config.name, "experiment")
     if args.summary_only:
+        if not (out / "results.jsonl").is_file():
+            raise InputError("no results.jsonl to summarise (run the experiment first)", file=out)
         ids = {t.trial_id for t in config.trials()}
         records = [r for r in read_results(out / "results.jsonl") if r["trial_id"] in ids]
         rows, files = write_summary(config, records, out)

@@ -198,13 +198,15 @@ class YNode:
             raise self.fail(f"must be at most {maximum:g}, got {f:g}")
         return f
 
-    def as_int(self, *, minimum: int | None = None) -> int:
-        """An integer, optionally at least ``minimum``."""
+    def as_int(self, *, minimum: int | None = None, maximum: int | None = None) -> int:
+        """An integer, optionally at least ``minimum`` and at most ``maximum``."""
         v = self.value() if isinstance(self.node, yaml.ScalarNode) else None
         if isinstance(v, bool) or not isinstance(v, int):
             raise self.fail(f"expected an integer, got {self._kind()}")
         if minimum is not None and v < minimum:
             raise self.fail(f"must be at least {minimum}, got {v}")
+        if maximum is not None and v > maximum:
+            raise self.fail(f"must be at most {maximum}, got {v}")
         return v
 
     def as_str(self, choices: typing.Collection[str] | None = None) -> str:

@@ -399,3 +399,45 @@ def test_plugin_errors_from_solve_name_the_file(
     assert rc == 2 and "bad_plugin.py" in err and "boom" in err
     rc, err = _run(capsys, "plugins", "--plugin", "json")
     assert rc == 0
+
+
+@pytest.mark.parametrize(
+    ("text", "fragment"),
+    [
+        (
+            "seeds: {start: 0, count: 1000000000}\nlayouts: [LAYOUT]\nplanners: [{name: a}]\n",
+            "seeds.count",
+        ),
+        (
+            "seeds: [0]\nlayouts: [{generate: school, chairs: [100000]}]\nplanners: [{name: a}]\n",
+            "layouts[0].chairs[0]",
+        ),
+        (
+            "seeds: [0]\nlayouts: [LAYOUT]\nplanners: [{name: a}]\nplugins: [/dev/zero]\n",
+            "plugins[0]",
+        ),
+    ],
+    ids=["a billion seeds", "a huge generated room", "a device as plugin"],
+)
+def test_experiment_files_that_ask_too_much_are_refused_at_once(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str, fragment: str
+) -> None:
+    cfg = _write(tmp_path, "exp.yaml", text.replace("LAYOUT", str(DOMAINS / "school.yaml")))
+    t0 = time.perf_counter()
+    rc, err = _run(capsys, "experiment", str(cfg), "--out", str(tmp_path / "out"), "--no-progress")
+    assert rc == 2 and str(cfg) in err and fragment in err, err
+    assert time.perf_counter() - t0 < 10.0
+
+
+def test_a_summary_of_nothing_is_an_input_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    cfg = _write(
+        tmp_path,
+        "exp.yaml",
+        f"seeds: [0]\nlayouts: [{DOMAINS / 'school.yaml'}]\nplanners: [{{name: a}}]\n",
+    )
+    rc, err = _run(
+        capsys, "experiment", str(cfg), "--out", str(tmp_path / "none"), "--summary-only"
+    )
+    assert rc == 2 and "no results.jsonl" in err

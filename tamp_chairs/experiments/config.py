@@ -50,6 +50,11 @@ __all__ = ["ExperimentConfig", "LayoutSpec", "PlannerSpec", "Trial", "load_exper
 
 log = logging.getLogger(__name__)
 
+#: Most seeds of one experiment, and most chairs of a generated room: bounds on the work one
+#: file can ask for.
+MAX_SEEDS = 10_000
+MAX_GENERATED_CHAIRS = 1000
+
 
 @dataclass(frozen=True)
 class LayoutSpec:
@@ -263,9 +268,11 @@ def _seeds(node: YNode) -> tuple[int, ...]:
     if node.is_mapping():
         start_node = node.get("start")
         start = start_node.as_int(minimum=0) if start_node is not None else 0
-        count = node.req("count").as_int(minimum=1)
+        count = node.req("count").as_int(minimum=1, maximum=MAX_SEEDS)
         node.check_keys(("start", "count"))
         return tuple(range(start, start + count))
+    if len(node.seq()) > MAX_SEEDS:
+        raise node.fail(f"more than {MAX_SEEDS} seeds")
     seeds = tuple(s.as_int(minimum=0) for s in node.seq())
     if not seeds:
         raise node.fail("needs at least one seed")
@@ -296,9 +303,9 @@ def _layouts(node: YNode, base: Path) -> list[LayoutSpec]:
     kind = node.req("generate").as_str(GENERATORS)
     counts_node = node.req("chairs")
     counts = (
-        [c.as_int(minimum=1) for c in counts_node.seq()]
+        [c.as_int(minimum=1, maximum=MAX_GENERATED_CHAIRS) for c in counts_node.seq()]
         if counts_node.is_sequence()
-        else [counts_node.as_int(minimum=1)]
+        else [counts_node.as_int(minimum=1, maximum=MAX_GENERATED_CHAIRS)]
     )
     clear_node = node.get("clearance")
     clearance = clear_node.as_float(minimum=0.0) if clear_node is not None else 0.4

@@ -18,7 +18,14 @@ from pathlib import Path
 
 from tamp_chairs.errors import InputError
 
-__all__ = ["OUTPUT_FILES", "atomic_path", "default_out_dir", "prepare_out_dir", "safe_name"]
+__all__ = [
+    "OUTPUT_FILES",
+    "atomic_path",
+    "default_out_dir",
+    "ensure_folder",
+    "prepare_out_dir",
+    "safe_name",
+]
 
 #: The files a solve writes (``report.json`` last).
 OUTPUT_FILES = ("plan.json", "topview.png", "plan.html", "report.json")
@@ -40,15 +47,11 @@ def default_out_dir(name: str, seed: int, root: str | Path = "runs") -> Path:
     return Path(root) / f"{safe_name(name, 'domain')}-seed{seed}"
 
 
-def prepare_out_dir(path: str | Path, *, force: bool = False) -> Path:
-    """Check the output folder ``path`` before any work and empty it of earlier outputs.
-
-    The folder is created if needed.  A folder that holds files other than
-    :data:`OUTPUT_FILES` is refused unless ``force`` (the files stay; only outputs are
-    replaced).
+def ensure_folder(path: str | Path) -> Path:
+    """The output folder ``path``, created if needed, checked before any work.
 
     Raises:
-        InputError: ``path`` is a file, cannot be created or written, or holds other files.
+        InputError: ``path`` is a file (or lies below one), cannot be created or written.
     """
     out = Path(path)
     where = str(out)
@@ -62,6 +65,21 @@ def prepare_out_dir(path: str | Path, *, force: bool = False) -> Path:
         ) from None
     if not os.access(out, os.W_OK | os.X_OK):
         raise InputError("the output folder is not writable", file=where)
+    return out
+
+
+def prepare_out_dir(path: str | Path, *, force: bool = False) -> Path:
+    """Check the output folder ``path`` before any work and empty it of earlier outputs.
+
+    The folder is created if needed.  A folder that holds files other than
+    :data:`OUTPUT_FILES` is refused unless ``force`` (the files stay; only outputs are
+    replaced).
+
+    Raises:
+        InputError: ``path`` is a file, cannot be created or written, or holds other files.
+    """
+    out = ensure_folder(path)
+    where = str(out)
     names = [p.name for p in out.iterdir()]
     others = sorted(n for n in names if n not in OUTPUT_FILES and not _TEMP.match(n))
     if others and not force:

@@ -441,3 +441,16 @@ def test_a_summary_of_nothing_is_an_input_error(
         capsys, "experiment", str(cfg), "--out", str(tmp_path / "none"), "--summary-only"
     )
     assert rc == 2 and "no results.jsonl" in err
+
+
+def test_an_experiment_out_that_is_a_file_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    cfg = _write(
+        tmp_path,
+        "exp.yaml",
+        f"seeds: [0]\nlayouts: [{DOMAINS / 'school.yaml'}]\nplanners: [{{name: a}}]\n",
+    )
+    f = _write(tmp_path, "a_file", "x")
+    rc, err = _run(capsys, "experiment", str(cfg), "--out", str(f), "--no-progress")
+    assert rc == 2 and "is a file" in err

@@ -25,6 +25,7 @@ from tamp_chairs.experiments.plots import plot_all
 from tamp_chairs.experiments.progress import Progress, format_duration
 from tamp_chairs.experiments.summary import SummaryRow, summarise, write_csv, write_markdown
 from tamp_chairs.experiments.trial import environment
+from tamp_chairs.outputs import ensure_folder
 
 __all__ = ["ExperimentResult", "read_results", "run_experiment", "write_summary"]
 
@@ -140,12 +141,12 @@ def run_experiment(
         progress: draw a progress bar with ETA on stderr.
 
     Raises:
+        InputError: ``out_dir`` is a file or cannot be written.
         ConfigError: results exist and ``resume`` is off; an unknown executor.
         BackendMissing: ``ray`` without ray installed.
     """
     t0 = time.perf_counter()
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    out = ensure_folder(out_dir)
     results = out / RESULTS
     previous = read_results(results)
     if previous and not resume:

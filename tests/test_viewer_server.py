@@ -22,12 +22,13 @@ import pytest
 from tamp_chairs import load_domain, solve
 from tamp_chairs.domain import Domain
 from tamp_chairs.plan import Plan
+from tamp_chairs.viz.server import SERVER_MAIN
 from tests.conftest import TINY
 
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc (Linux)")
 
 ROOT = Path(__file__).resolve().parents[1]
-SERVER_MARK = b"meshcat.servers.zmqserver"  # in the server process's command line
+SERVER_MARK = os.fsencode(SERVER_MAIN)  # in the server process's command line
 
 
 @pytest.fixture(scope="module")

@@ -17,6 +17,7 @@ from tamp_chairs.domain import Domain
 from tamp_chairs.errors import PlanError
 from tamp_chairs.plan import Plan
 from tamp_chairs.viz.frames import GRASP_MODES, active_modes, reduce_keys, sample_plan
+from tamp_chairs.viz.server import SERVER_MAIN
 from tests.conftest import TINY
 
 
@@ -43,7 +44,7 @@ def _meshcat_servers() -> list[int]:
             ppid = int((entry / "stat").read_text().rsplit(")", 1)[1].split()[1])
         except (OSError, ValueError, IndexError):
             continue
-        if b"meshcat.servers.zmqserver" in cmdline and ppid == os.getpid():
+        if os.fsencode(SERVER_MAIN) in cmdline and ppid == os.getpid():
             pids.append(int(entry.name))
     return pids
 
@@ -120,6 +121,78 @@ def test_topview_draws_a_picture(tiny_plan: tuple[Domain, Plan, Path], tmp_path:
 
 
 # -- meshcat ------------------------------------------------------------------------------------
+def test_quaternions_are_made_sign_continuous() -> None:
+    """Each row stays the same rotation (q or -q) and consecutive rows agree in sign."""
+    from tamp_chairs.viz.animation import continuous_quaternions
+
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        q = rng.normal(size=(50, 4))
+        q /= np.linalg.norm(q, axis=1, keepdims=True)
+        c = continuous_quaternions(q)
+        assert np.allclose(np.abs(np.sum(c * q, axis=1)), 1.0)
+        assert np.all(np.sum(c[1:] * c[:-1], axis=1) >= 0.0)
+
+
+def test_animation_lowers_to_float32_tracks() -> None:
+    """A still node costs two keys per track, times and values as float32 typed arrays."""
+    from tamp_chairs.viz.animation import Animation
+
+    anim = Animation(fps=10.0)
+    frames = 30
+    position = np.tile([1.0, 2.0, 0.0], (frames, 1))
+    quaternion = np.tile([0.0, 0.0, 0.0, 1.0], (frames, 1))
+    anim.add_pose("/meshcat/tamp/robot", position, quaternion)
+    anim.add_visible("/meshcat/tamp/marker", np.arange(frames) >= 10)
+    assert anim.key_count() == 2 + 2 + 3
+    command = anim.lower()
+    assert command["type"] == "set_animation"
+    (pose, visible) = command["animations"]
+    assert pose["clip"]["fps"] == 10.0
+    pos, quat = pose["clip"]["tracks"]
+    assert (pos["name"], pos["type"]) == (".position", "vector3")
+    assert pos["times"].type == 0x17
+    assert np.array_equal(np.frombuffer(pos["times"].data, "<f4"), [0, frames - 1])
+    assert np.array_equal(np.frombuffer(pos["values"].data, "<f4"), [1, 2, 0, 1, 2, 0])
+    assert quat["type"] == "quaternion"
+    (vis,) = visible["clip"]["tracks"]
+    assert vis["values"] == [False, True, True]
+
+
+def test_overlay_fills_its_script(tiny_plan: tuple[Domain, Plan, Path]) -> None:
+    """The overlay script comes from the package file, its placeholders filled and its leading
+    comment left out."""
+    from tamp_chairs.viz.plan_html import _overlay
+
+    domain, plan, _ = tiny_plan
+    overlay = _overlay(domain, plan, 7)
+    assert "TAMP_" not in overlay and "/*" not in overlay
+    assert "const expected = 7;" in overlay
+    assert f'"approach {plan.actions[0].chair}"' in overlay
+    assert overlay.endswith("})();\n</script>\n")
+
+
+def test_server_program_imports_no_tamp_chairs() -> None:
+    """The server program, run by path, imports meshcat's server and the standard library
+    only (so it starts fast and no module of viz/ hides one it needs)."""
+    import ast
+
+    tree = ast.parse(SERVER_MAIN.read_text(encoding="utf-8"))
+    imported = {
+        name
+        for node in ast.walk(tree)
+        for name in (
+            [a.name for a in node.names]
+            if isinstance(node, ast.Import)
+            else [node.module or ""]
+            if isinstance(node, ast.ImportFrom)
+            else []
+        )
+    }
+    assert "meshcat.servers.zmqserver" in imported
+    assert not {m for m in imported if m.split(".")[0] == "tamp_chairs"}
+
+
 def test_import_tamp_chairs_does_not_import_meshcat() -> None:
     code = (
         "import sys, tamp_chairs, tamp_chairs.viz, tamp_chairs.viz.meshcat; "
@@ -153,6 +226,9 @@ def test_live_viewer_serves_on_loopback_and_leaves_no_server(
         with urllib.request.urlopen(viewer.url, timeout=10) as reply:
             assert reply.status == 200
         pid = viewer.server.pid
+        assert _meshcat_servers() == [pid]
+        argv = Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")
+        assert argv[1:4] == [b"-u", b"-P", os.fsencode(SERVER_MAIN)]  # by path, no cwd or viz/
     assert viewer.server.poll() is not None
     with pytest.raises(ProcessLookupError):
         os.kill(pid, 0)

@@ -9,9 +9,12 @@ from __future__ import annotations
 
 import argparse
 import logging
+import sys
 from pathlib import Path
 
-from tamp_chairs.viz.browser import HeadlessChromium
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository: tests.support
+
+from tests.support.browser import HeadlessChromium
 
 
 def main() -> None:

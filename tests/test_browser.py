@@ -15,8 +15,8 @@ import pytest
 from tamp_chairs import load_domain, solve
 from tamp_chairs.domain import Domain
 from tamp_chairs.plan import Plan
-from tamp_chairs.viz.browser import HeadlessChromium, Page, find_chromium
 from tests.conftest import DOMAINS, TINY
+from tests.support.browser import HeadlessChromium, Page, find_chromium
 
 pytestmark = [
     pytest.mark.slow,

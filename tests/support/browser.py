@@ -1,6 +1,7 @@
 """Headless Chromium, driven over the DevTools protocol on a pipe (standard library only), to
 look at pages the way a person would: open ``plan.html``, wait for the scene, take
-screenshots.
+screenshots.  Test support, not part of the package: used by ``tests/test_browser.py`` and
+``scripts/screenshot_html.py``.
 
 Chromium is started with ``--remote-debugging-pipe``: it reads protocol commands on file
 descriptor 3 and answers on 4, one JSON message per NUL-terminated chunk, so no port and no

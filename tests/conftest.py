@@ -29,3 +29,18 @@ def tiny_domain(tmp_path: Path) -> Path:
     p = tmp_path / "tiny.yaml"
     p.write_text(TINY)
     return p
+
+
+def arranged_tiny(folder: Path) -> Path:
+    """TINY with its one chair already in its slot, written into ``folder``: a solve of it is
+    immediate (an empty plan)."""
+    import math
+
+    from tamp_chairs.domain import load_domain
+
+    probe = folder / "probe.yaml"
+    probe.write_text(TINY)
+    x, y, yaw = load_domain(probe).slots["T0.front"].pose.as_list()
+    path = folder / "arranged.yaml"
+    path.write_text(TINY.replace("[1.5, 3.8, 30]", f"[{x:.6f}, {y:.6f}, {math.degrees(yaw):.6f}]"))
+    return path

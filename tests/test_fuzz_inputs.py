@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import copy
 import json
-import math
 import time
 from pathlib import Path
 from typing import Any
@@ -21,10 +20,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from tamp_chairs.cli import main
-from tamp_chairs.domain import load_domain
 from tamp_chairs.motion import MotionOptions
 
-from .conftest import TINY
+from .conftest import TINY, arranged_tiny
 
 
 def fuzz(max_examples: int) -> settings:
@@ -136,12 +134,7 @@ def work(tmp_path_factory: pytest.TempPathFactory) -> Path:
 @pytest.fixture(scope="module")
 def arranged(work: Path) -> Path:
     """The tiny room with its chair in its slot: a valid solve is immediate."""
-    probe = work / "probe.yaml"
-    probe.write_text(TINY)
-    x, y, yaw = load_domain(probe).slots["T0.front"].pose.as_list()
-    path = work / "arranged.yaml"
-    path.write_text(TINY.replace("[1.5, 3.8, 30]", f"[{x:.6f}, {y:.6f}, {math.degrees(yaw):.6f}]"))
-    return path
+    return arranged_tiny(work)
 
 
 DOMAIN = yaml.safe_load(TINY) | {

@@ -19,9 +19,8 @@ from pathlib import Path
 import pytest
 
 from tamp_chairs.cli import main
-from tamp_chairs.domain import load_domain
 
-from .conftest import DOMAINS, ROOT, TINY
+from .conftest import DOMAINS, ROOT, TINY, arranged_tiny
 
 
 def _run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str]:
@@ -42,14 +41,12 @@ def _write(tmp_path: Path, name: str, text: str | bytes) -> Path:
     return p
 
 
-def _arranged_tiny(tmp_path: Path) -> Path:
-    """TINY with its one chair already in its slot: a solve is immediate (an empty plan)."""
-    d = load_domain(_write(tmp_path, "probe.yaml", TINY))
-    x, y, yaw = d.slots["T0.front"].pose.as_list()
-    import math
-
-    text = TINY.replace("[1.5, 3.8, 30]", f"[{x:.6f}, {y:.6f}, {math.degrees(yaw):.6f}]")
-    return _write(tmp_path, "arranged.yaml", text)
+def _solve_arranged(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, out: Path, *extra: str
+) -> tuple[int, str]:
+    """``solve`` of the arranged tiny room into ``out`` (no physics, no HTML)."""
+    domain = str(arranged_tiny(tmp_path))
+    return _run(capsys, "solve", domain, "--no-verify", "--no-html", "--out", str(out), *extra)
 
 
 # -- 1. ids cannot hide one another -----------------------------------------------------------
@@ -144,17 +141,7 @@ def test_wholebody_null_is_accepted_as_documented(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     cfg = _write(tmp_path, "config.yaml", "wholebody: null\n")
-    rc, _ = _run(
-        capsys,
-        "solve",
-        str(_arranged_tiny(tmp_path)),
-        "--config",
-        str(cfg),
-        "--no-verify",
-        "--no-html",
-        "--out",
-        str(tmp_path / "o"),
-    )
+    rc, _ = _solve_arranged(capsys, tmp_path, tmp_path / "o", "--config", str(cfg))
     assert rc == 0
     report = json.loads((tmp_path / "o" / "report.json").read_text())
     assert report["complete"] is True and report["chairs_arranged"] == 1
@@ -279,15 +266,7 @@ def test_a_used_folder_holds_the_outputs_of_one_run_only(
     out.mkdir()
     for name in ("plan.html", "topview.png", ".plan.123.tmp.json"):  # stale files of an earlier run
         (out / name).write_text("stale")
-    rc, _ = _run(
-        capsys,
-        "solve",
-        str(_arranged_tiny(tmp_path)),
-        "--no-verify",
-        "--no-html",
-        "--out",
-        str(out),
-    )
+    rc, _ = _solve_arranged(capsys, tmp_path, out)
     assert rc == 0
     assert sorted(p.name for p in out.iterdir()) == ["plan.json", "report.json", "topview.png"]
     assert (out / "topview.png").read_bytes()[:4] == b"\x89PNG"
@@ -299,10 +278,9 @@ def test_a_folder_with_other_files_is_refused_unless_forced(
     out = tmp_path / "out"
     out.mkdir()
     (out / "thesis.tex").write_text("mine")
-    domain = str(_arranged_tiny(tmp_path))
-    rc, err = _run(capsys, "solve", domain, "--no-verify", "--no-html", "--out", str(out))
+    rc, err = _solve_arranged(capsys, tmp_path, out)
     assert rc == 2 and "--force" in err and "thesis.tex" in err
-    rc, _ = _run(capsys, "solve", domain, "--no-verify", "--no-html", "--out", str(out), "--force")
+    rc, _ = _solve_arranged(capsys, tmp_path, out, "--force")
     assert rc == 0
     assert (out / "thesis.tex").read_text() == "mine" and (out / "report.json").exists()
 
@@ -310,7 +288,7 @@ def test_a_folder_with_other_files_is_refused_unless_forced(
 def test_the_default_folder_name_cannot_leave_runs(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    text = _arranged_tiny(tmp_path).read_text().replace("name: tiny", "name: ../../escaped")
+    text = arranged_tiny(tmp_path).read_text().replace("name: tiny", "name: ../../escaped")
     path = _write(tmp_path, "evil.yaml", text)
     work = tmp_path / "work" / "deep"
     work.mkdir(parents=True)
@@ -335,15 +313,7 @@ def test_a_failed_write_leaves_no_torn_file_and_marks_the_report(
 
     monkeypatch.setattr(topview, "draw_topview", full_disk)
     out = tmp_path / "out"
-    rc, err = _run(
-        capsys,
-        "solve",
-        str(_arranged_tiny(tmp_path)),
-        "--no-verify",
-        "--no-html",
-        "--out",
-        str(out),
-    )
+    rc, err = _solve_arranged(capsys, tmp_path, out)
     assert rc == 1 and "No space left on device" in err
     assert sorted(p.name for p in out.iterdir()) == ["plan.json", "report.json"]
     report = json.loads((out / "report.json").read_text())

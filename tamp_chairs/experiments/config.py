@@ -41,7 +41,14 @@ from pathlib import Path
 from typing import Any
 
 from tamp_chairs import registry
-from tamp_chairs.config import YNode, options_from_mapping, options_from_node, plain, read_yaml
+from tamp_chairs.config import (
+    YNode,
+    options_from_mapping,
+    options_from_node,
+    plain,
+    read_input,
+    read_yaml,
+)
 from tamp_chairs.errors import ConfigError, InputError, PluginNotFound
 from tamp_chairs.experiments.rooms import GENERATORS, generated_room
 from tamp_chairs.solve import PLUGIN_ROLES, SOLVE_KEYS, SolveConfig, solve_fields
@@ -286,9 +293,9 @@ def _read_domain(node: YNode, base: Path) -> tuple[str, str]:
     if not path.is_absolute():
         path = base / path
     try:
-        return str(path.resolve()), path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise node.fail(f"cannot read domain file {path}: {exc.strerror or exc}") from None
+        return str(path.resolve()), read_input(path, ConfigError)
+    except ConfigError as exc:
+        raise node.fail(f"cannot read domain file {path}: {exc.message}") from None
 
 
 def _layouts(node: YNode, base: Path) -> list[LayoutSpec]:

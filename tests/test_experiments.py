@@ -9,6 +9,7 @@ import math
 import random
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -172,14 +173,14 @@ def test_watchdog_interrupts_python_code() -> None:
 # -- executors -------------------------------------------------------------------------------
 
 
-def _check_outputs(out: Path, n: int) -> list[dict[str, object]]:
+def _check_outputs(out: Path, n: int) -> list[dict[str, Any]]:
     records = read_results(out / "results.jsonl")
     assert len(records) == n
     for name in ("summary.md", "summary.csv", "success.png"):
         assert (out / name).is_file(), name
     rows = list(csv.DictReader((out / "summary.csv").open()))
     assert {"layout", "planner", "success_rate", "ci_low", "ci_high"} <= set(rows[0])
-    return records  # type: ignore[return-value]
+    return records
 
 
 def test_local_grid_with_failing_trials_and_resume(tmp_path: Path) -> None:

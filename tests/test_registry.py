@@ -81,9 +81,9 @@ def test_entry_point_plugins_are_discovered(monkeypatch: pytest.MonkeyPatch) -> 
     real = metadata.entry_points
 
     def fake(**kw: str) -> list[metadata.EntryPoint]:
-        return [ep] if kw.get("group") == "tamp_chairs.planners" else list(real(**kw))
+        return [ep] if kw.get("group") == "tamp_chairs.planners" else list(real(**kw))  # type: ignore[arg-type]
 
-    monkeypatch.setattr(registry.metadata, "entry_points", fake)
+    monkeypatch.setattr(metadata, "entry_points", fake)
     monkeypatch.setattr(registry, "_discovered", set())
     saved = dict(registry._REGISTRY["planner"])
     try:
@@ -113,7 +113,7 @@ def test_entry_point_groups_are_the_documented_ones(monkeypatch: pytest.MonkeyPa
         asked.append(kw["group"])
         return []
 
-    monkeypatch.setattr(registry.metadata, "entry_points", fake)
+    monkeypatch.setattr(metadata, "entry_points", fake)
     monkeypatch.setattr(registry, "_discovered", set())
     list(registry.list_plugins())
     assert sorted(asked) == sorted(registry.ENTRY_POINT_GROUPS.values())
@@ -371,7 +371,7 @@ def entry_points(monkeypatch: pytest.MonkeyPatch) -> Iterator[Callable[..., None
         added.append(metadata.EntryPoint(name, value, group))
         registry._discovered.clear()
 
-    monkeypatch.setattr(registry.metadata, "entry_points", fake)
+    monkeypatch.setattr(metadata, "entry_points", fake)
     monkeypatch.setattr(registry, "_discovered", set())
     yield add
 

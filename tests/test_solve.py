@@ -7,6 +7,7 @@ import math
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -28,7 +29,7 @@ from tamp_chairs.solve import SolveConfig, solve
 from .conftest import DOMAINS, TINY
 
 
-def _check_report(report: dict, domain_file: Path, seed: int | None = None) -> None:
+def _check_report(report: dict[str, Any], domain_file: Path, seed: int | None = None) -> None:
     d = load_domain(domain_file, seed=seed)
     assert report["success"]
     for c in report["chairs"]:

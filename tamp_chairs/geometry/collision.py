@@ -137,10 +137,6 @@ class CollisionWorld:
         """Names of the obstacles present."""
         return tuple(self._objects)
 
-    def pose_of(self, name: str) -> Pose2:
-        """Current pose of obstacle ``name``."""
-        return self._bodies[name][1]
-
     # -- queries -------------------------------------------------------------------------------
     def _query(self, body: Body) -> _Query:
         q = self._queries.get(id(body))

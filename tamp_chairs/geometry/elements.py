@@ -61,11 +61,5 @@ class ObstacleElements:
         keep = ~np.isin(self.owner, drop)
         return ObstacleElements(self.points[keep], self.owner[keep], self.names)
 
-    def near(self, centre: NDArray[np.float64], radius: float) -> NDArray[np.float64]:
-        """Elements within ``radius`` [m] of ``centre``, as ``(M, 2)`` points."""
-        d2 = np.sum((self.points - centre) ** 2, axis=1)
-        out: NDArray[np.float64] = self.points[d2 <= radius * radius]
-        return out
-
     def __len__(self) -> int:
         return len(self.points)

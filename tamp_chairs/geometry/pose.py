@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -105,8 +104,3 @@ class Pose2:
     def is_close(self, other: Pose2, tol_m: float = 1e-9, tol_rad: float = 1e-9) -> bool:
         """Whether positions agree within ``tol_m`` [m] and headings within ``tol_rad``."""
         return self.distance(other) <= tol_m and self.yaw_error(other) <= tol_rad
-
-
-def poses_to_array(poses: Iterable[Pose2]) -> FloatArray:
-    """Stack poses into an ``(N, 3)`` array of ``[x, y, yaw]``."""
-    return np.array([p.as_list() for p in poses], dtype=float).reshape(-1, 3)

@@ -4,7 +4,6 @@ and for the 2D obstacle elements of the local planner."""
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
 
 from tamp_chairs.geometry.collision import CollisionWorld
 from tamp_chairs.geometry.elements import ObstacleElements
@@ -73,7 +72,3 @@ class World:
         hy = 0.5 * (o.length * sa + o.width * ca)
         x0, y0, x1, y1 = self.bounds
         return bool(cx - hx >= x0 and cx + hx <= x1 and cy - hy >= y0 and cy + hy <= y1)
-
-    def outlines(self) -> Iterable[tuple[str, Box2]]:
-        """``(name, outline)`` of every obstacle."""
-        return self._outlines.items()

@@ -83,6 +83,10 @@ class YNode:
         return self.error(message, file=self.file, key=self.path or None, line=self.line)
 
     # -- structure -----------------------------------------------------------------------------
+    def is_null(self) -> bool:
+        """Whether the value is YAML's null."""
+        return isinstance(self.node, yaml.ScalarNode) and self.node.tag == "tag:yaml.org,2002:null"
+
     def is_mapping(self) -> bool:
         """Whether the value is a YAML mapping."""
         return isinstance(self.node, yaml.MappingNode)
@@ -318,8 +322,8 @@ def _hint_kind(hint: Any) -> tuple[type, ...]:
 
 
 def is_null(node: YNode) -> bool:
-    """Whether ``node`` is YAML's null (``null``, ``~`` or an empty value)."""
-    return isinstance(node.node, yaml.ScalarNode) and node.node.tag == "tag:yaml.org,2002:null"
+    """Whether ``node`` is null (YAML's ``null``, ``~`` or an empty value; ``None``)."""
+    return node.is_null()
 
 
 def _convert(hint: Any, node: YNode) -> Any:
@@ -336,6 +340,8 @@ def _convert(hint: Any, node: YNode) -> Any:
             return _convert(options[0], node)
         return node.value() if not (node.is_mapping() or node.is_sequence()) else plain(node)
     if dataclasses.is_dataclass(hint) and isinstance(hint, type):
+        if isinstance(node, PlainNode) and isinstance(node.data, hint):
+            return node.data  # already built (the Python API)
         return options_from_node(hint, node)
     if hint is bool:
         return node.as_bool()
@@ -395,26 +401,77 @@ def options_from_node(cls: type[T], node: YNode | None) -> T:
         raise node.fail(str(exc)) from None
 
 
+class PlainNode(YNode):
+    """Plain Python data (the Python API's options) seen through the :class:`YNode` accessors,
+    so that it is checked by the same code as a YAML file; errors name the key path.
+
+    Args:
+        data: the value (mappings, sequences, scalars, or already built option objects).
+        path: its key path, for messages.
+    """
+
+    def __init__(self, data: Any, path: str = "", error: type[InputError] = ConfigError) -> None:
+        super().__init__(yaml.ScalarNode("tag:yaml.org,2002:str", ""), path, "", error)
+        self.data = data
+
+    @property
+    def line(self) -> int:
+        """Plain data has no line (0)."""
+        return 0
+
+    def fail(self, message: str) -> InputError:
+        """An error (to ``raise``) about this value, naming its key path."""
+        return self.error(message, key=self.path or None)
+
+    def is_null(self) -> bool:
+        """Whether the value is ``None``."""
+        return self.data is None
+
+    def is_mapping(self) -> bool:
+        """Whether the value is a mapping."""
+        return isinstance(self.data, Mapping)
+
+    def is_sequence(self) -> bool:
+        """Whether the value is a list or tuple."""
+        return isinstance(self.data, list | tuple)
+
+    def _pairs(self) -> list[tuple[str, YNode]]:
+        if not self.is_mapping():
+            raise self.fail(f"expected a mapping, got {self._kind()}")
+        out: list[tuple[str, YNode]] = []
+        for key, value in self.data.items():
+            if not isinstance(key, str):
+                raise self.fail(f"keys must be strings, got {key!r}")
+            out.append((key, PlainNode(value, _key_join(self.path, key), self.error)))
+        return out
+
+    def seq(self) -> list[YNode]:
+        """Items of a list or tuple."""
+        if not self.is_sequence():
+            raise self.fail(f"expected a list, got {self._kind()}")
+        return [PlainNode(v, _key_join(self.path, i), self.error) for i, v in enumerate(self.data)]
+
+    def _kind(self) -> str:
+        if self.is_mapping():
+            return "a mapping"
+        if self.is_sequence():
+            return "a list"
+        return f"{self.data!r}"
+
+    def value(self) -> Any:
+        """The value itself."""
+        return self.data
+
+
 def options_from_mapping(cls: type[T], data: Mapping[str, Any] | None, where: str = "") -> T:
     """Build the frozen dataclass ``cls`` from a plain mapping (the Python API's equal of
-    :func:`options_from_node`), rejecting unknown keys."""
+    :func:`options_from_node`, with the same checks of keys and of every value's type).
+
+    Raises:
+        ConfigError: an unknown key or a value of the wrong type, naming its key path.
+    """
     if data is None:
         return cls()
-    if not dataclasses.is_dataclass(cls):
-        raise TypeError(f"{cls!r} is not a dataclass")
-    names = {f.name for f in dataclasses.fields(cls) if f.init}
-    hints = typing.get_type_hints(cls)
-    kwargs = dict(data)
-    for key, value in data.items():
-        if key not in names:
-            raise ConfigError(
-                f"unknown option {key!r}; expected one of: {', '.join(sorted(names))}",
-                key=where or None,
-            )
-        nested = [k for k in _hint_kind(hints[key]) if dataclasses.is_dataclass(k)]
-        if nested and isinstance(value, Mapping):
-            kwargs[key] = options_from_mapping(nested[0], value, _key_join(where, key))
-    try:
-        return cls(**kwargs)
-    except (ValueError, TypeError) as exc:
-        raise ConfigError(str(exc), key=where or None) from None
+    if isinstance(data, cls):
+        return data
+    return options_from_node(cls, PlainNode(data, where))

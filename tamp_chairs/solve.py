@@ -72,8 +72,20 @@ class SolveConfig:
     time_limit_s: float = 900.0
 
     def __post_init__(self) -> None:
-        if not self.time_limit_s > 0:
-            raise ValueError(f"time_limit_s must be positive, got {self.time_limit_s}")
+        for name in ("planner", "scorer", "sequencer", "wholebody"):
+            value = getattr(self, name)
+            if not (isinstance(value, str) and value) and not (
+                name == "wholebody" and value is None
+            ):
+                raise ConfigError(f"{name} must be a plugin name (a string), got {value!r}")
+        for name in (f.name for f in dataclasses.fields(self) if f.name.endswith("_options")):
+            if not isinstance(getattr(self, name), Mapping):
+                raise ConfigError(f"{name} must be a mapping, got {getattr(self, name)!r}")
+        if not isinstance(self.motion, MotionOptions):
+            raise ConfigError(f"motion must be a MotionOptions, got {self.motion!r}")
+        t = self.time_limit_s
+        if isinstance(t, bool) or not isinstance(t, int | float) or not 0 < t < math.inf:
+            raise ConfigError(f"time_limit_s must be a positive number [s], got {t!r}")
 
 
 _DEFAULTS = SolveConfig()

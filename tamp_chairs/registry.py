@@ -35,10 +35,12 @@ __all__ = [
     "ENTRY_POINT_GROUPS",
     "ROLES",
     "PluginInfo",
+    "create",
     "get",
     "known",
     "list_plugins",
     "load_module",
+    "options_for",
     "register",
     "unregister",
 ]
@@ -348,6 +350,40 @@ def get(role: str, name: str) -> type[Any]:
         return _REGISTRY[role][name].cls
     except KeyError:
         raise PluginNotFound(role, name, list(_REGISTRY[role])) from None
+
+
+def options_for(role: str, name: str, options: Any = None) -> Any:
+    """The ``Options`` instance of plugin ``name`` of ``role`` from ``options`` (``None``, a
+    mapping checked key by key and value by value, or an ``Options`` instance); ``None`` for
+    a plugin that takes no options.
+
+    Raises:
+        PluginNotFound: no such plugin.
+        ConfigError: an unknown option or a value of the wrong type, or options for a plugin
+            that takes none.
+    """
+    from tamp_chairs.config import options_from_mapping
+    from tamp_chairs.errors import ConfigError
+
+    cls = get(role, name)
+    where = f"{role}_options"
+    if cls.Options is not None:
+        return options_from_mapping(cls.Options, options, where)
+    if options:
+        raise ConfigError(f"{role} {name!r} takes no options", key=where)
+    return None
+
+
+def create(role: str, name: str, options: Any = None, **deps: Any) -> Any:
+    """A new instance of plugin ``name`` of ``role``: ``cls(options, **deps)``, its options
+    checked by :func:`options_for` (``deps``: what the role's plugins are built with, e.g.
+    ``robot=`` for a whole-body solver).
+
+    Raises:
+        PluginNotFound: no such plugin.
+        ConfigError: bad options.
+    """
+    return get(role, name)(options_for(role, name, options), **deps)
 
 
 def known(role: str) -> list[str]:

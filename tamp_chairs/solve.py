@@ -159,7 +159,7 @@ def config_from_fields(fields: Mapping[str, Any], where: str | None = None) -> S
         for short, role in PLUGIN_ROLES.items():
             name = getattr(config, short)
             if name is not None:
-                _plugin_options(role, name, getattr(config, f"{short}_options"))
+                registry.options_for(role, name, getattr(config, f"{short}_options"))
     except ConfigError as exc:
         if where is None or exc.file is not None:
             raise
@@ -192,20 +192,6 @@ def load_config(path: str | Path) -> SolveConfig:
             raise node.fail(f"{role} {cls.name!r} takes no options")
         options_from_node(cls.Options, node)  # strict check with the line; kept as plain data
     return config_from_fields(fields, str(path))
-
-
-def _plugin_options(role: str, name: str, options: Mapping[str, Any]) -> Any:
-    """The ``Options`` instance of plugin ``name`` of ``role`` (``None`` if it takes none)."""
-    cls = registry.get(role, name)
-    if cls.Options is not None:
-        return options_from_mapping(cls.Options, options, f"{role}_options")
-    if options:
-        raise ConfigError(f"{role} {name!r} takes no options")
-    return None
-
-
-def _instance(role: str, name: str, options: Mapping[str, Any]) -> Any:
-    return registry.get(role, name)(_plugin_options(role, name, options))
 
 
 @dataclass
@@ -270,15 +256,15 @@ def solve(
     t0 = time.perf_counter()
     dom = domain if isinstance(domain, Domain) else load_domain(domain, seed=seed)
     t_load = time.perf_counter() - t0
-    planner_obj = _instance("planner", cfg.planner, cfg.planner_options)
-    scorer_obj = _instance("posture_scorer", cfg.scorer, cfg.scorer_options)
-    sequencer_obj = _instance("sequencer", cfg.sequencer, cfg.sequencer_options)
+    planner_obj = registry.create("planner", cfg.planner, cfg.planner_options)
+    scorer_obj = registry.create("posture_scorer", cfg.scorer, cfg.scorer_options)
+    sequencer_obj = registry.create("sequencer", cfg.sequencer, cfg.sequencer_options)
     wholebody = None
     if cfg.wholebody is not None:
         from tamp_chairs.robot import default_robot
 
         wb_cls = registry.get("wholebody", cfg.wholebody)
-        wb_opts = _plugin_options("wholebody", cfg.wholebody, cfg.wholebody_options)
+        wb_opts = registry.options_for("wholebody", cfg.wholebody, cfg.wholebody_options)
         wholebody = wb_cls(default_robot(), wb_opts)
     v_opts = None
     if verify:

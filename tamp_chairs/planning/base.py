@@ -95,7 +95,10 @@ class Budget:
     """How much a planner may spend: wall time [s] and iterations, and a cancel flag.
 
     Budgets compose with ``&`` (the result expires when either does) and are cancellable from
-    another thread with :meth:`cancel`.
+    another thread with :meth:`cancel`.  Iterations are the deterministic limit: a planner that
+    stops by them stops the same way on any machine.  Wall time is a safety cap (the solve's
+    ``time_limit_s``, the motion layer's ``motion_time_s``): a plan that a cap in seconds cut
+    short may differ from run to run.
     """
 
     def __init__(self, time_s: float = math.inf, max_iterations: int | None = None) -> None:

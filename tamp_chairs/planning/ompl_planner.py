@@ -8,6 +8,7 @@ resolution then follows from ``resolution`` [m] and cannot step over thin obstac
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass
 from typing import Any
 
@@ -54,6 +55,8 @@ _OPTIMISING = {
     "PRM",
 }
 
+log = logging.getLogger(__name__)
+
 _seeded: list[int] = []
 
 
@@ -85,17 +88,28 @@ class OmplOptions:
 
     Attributes:
         planner: OMPL geometric planner by name (see :data:`OMPL_PLANNERS`).
-        time_s: planning time limit [s] (the budget may cut it shorter).
+        max_iterations: the planner's work limit: evaluations of its termination condition,
+            once per iteration of its loop (RRTConnect: one sample, one extension of each
+            tree).  Deterministic: a call that ends here ends the same way on any machine.
+            The default is a little under what a 5 s RRTConnect call that finds no path made
+            on one idle core of the development machine (5100-6300 iterations in an open room
+            with a walled-in goal, 4900-6800 in ``domains/dense.yaml``).
+        time_s: safety cap on one call's wall time [s] (the budget may cut it shorter); well
+            above what ``max_iterations`` takes, so it ends a call only on a very slow or
+            overloaded machine, and a plan is then no longer reproducible.
         resolution: largest motion of any point of the body between validity checks [m].
         simplify_passes: passes of vertex reduction and shortcutting over the solution path
             (0: keep the raw path).  Each pass costs about as many validity checks as the
             search itself; the first removes most of the detour.
-        seed: OMPL's RNG seed (>= 1), set once per process before the first planner.
+        seed: OMPL's RNG seed (>= 1), set once per process before the first planner; every
+            random number generator OMPL creates (each call's sampler and simplifier) is
+            seeded with the next number of the sequence it starts.
         range: planner step range [m], 0 for OMPL's default.
     """
 
     planner: str = "RRTConnect"
-    time_s: float = 5.0
+    max_iterations: int = 5000
+    time_s: float = 20.0
     resolution: float = 0.02
     simplify_passes: int = 1
     seed: int = 1
@@ -108,6 +122,8 @@ class OmplOptions:
             )
         if self.seed < 1:
             raise ValueError(f"seed must be >= 1 (OMPL rejects 0), got {self.seed}")
+        if self.max_iterations < 1:
+            raise ValueError(f"max_iterations must be >= 1, got {self.max_iterations}")
         if self.simplify_passes < 0:
             raise ValueError(f"simplify_passes must be >= 0, got {self.simplify_passes}")
         if not self.time_s > 0 or not self.resolution > 0 or self.range < 0:
@@ -123,7 +139,8 @@ class OmplPlanner(BasePlanner):
     options: OmplOptions
 
     def solve(self, problem: MotionProblem, budget: Budget) -> MotionResult:
-        """Plan with OMPL within ``min(time_s, budget)``; never raises on planning failure."""
+        """Plan with OMPL within ``max_iterations``, or ``min(time_s, budget)`` as a safety cap;
+        never raises on planning failure."""
         ob, og, _ou = _ompl()
         o = self.options
         seed_ompl(o.seed)
@@ -174,13 +191,33 @@ class OmplPlanner(BasePlanner):
         limit = min(o.time_s, budget.remaining_s())
         if not limit > 0:
             return run.end(Status.TIMEOUT, [problem.start], "no time left in the budget")
-        # stop at the time limit, or as soon as the budget expires (cancel included)
-        ptc = ob.plannerOrTerminationCondition(
-            ob.timedPlannerTerminationCondition(limit),
-            ob.PlannerTerminationCondition(budget.expired),
-        )
-        status = setup.solve(ptc)
-        stats.iterations = 1
+        # one condition, evaluated once per iteration by the planning thread: it counts the
+        # iterations (the deterministic limit) and checks the caps in seconds and the cancel flag
+        cap = Budget(limit) & budget
+        count = 0
+        ended_by = ""  # "": the planner stopped by itself (solved, or nothing left to try)
+
+        def stop() -> bool:
+            nonlocal count, ended_by
+            count += 1
+            if count > o.max_iterations:
+                ended_by = "iterations"
+            elif cap.expired():
+                ended_by = "time"
+            return bool(ended_by)
+
+        status = setup.solve(ob.PlannerTerminationCondition(stop))
+        stats.iterations = min(count, o.max_iterations)
+        stats.extra["ended_by"] = ended_by or "planner"
+        if ended_by == "time":
+            log.warning(
+                "OMPL %s stopped by a cap in seconds (%.1f s or the budget) after %d of %d "
+                "iterations: this plan may differ from run to run",
+                o.planner,
+                limit,
+                count,
+                o.max_iterations,
+            )
         name = status.asString() if hasattr(status, "asString") else str(status)
         if not setup.haveExactSolutionPath():
             kind = (
@@ -188,9 +225,12 @@ class OmplPlanner(BasePlanner):
                 if "timeout" in name.lower() or "approx" in name.lower()
                 else (Status.INFEASIBLE)
             )
-            return run.end(
-                kind, [problem.start], f"OMPL {o.planner} found no path in {limit:.1f} s"
+            why = (
+                f"{limit:.1f} s (a cap in seconds)"
+                if ended_by == "time"
+                else f"{stats.iterations} iterations"
             )
+            return run.end(kind, [problem.start], f"OMPL {o.planner} found no path in {why}")
         if o.simplify_passes and not budget.expired():
             # a pass runs to its end (OMPL's simplifiers take no termination condition), but
             # none starts once the budget has expired

@@ -92,8 +92,12 @@ class MotionOptions:
     Attributes:
         resolution: largest motion of any body point between two collision checks when a path
             is validated [m] (half the 5 cm of the smallest obstacle that must not be missed).
-        motion_time_s: wall-time budget of one planner call [s] (cut shorter by what remains of
-            the solve's budget, see :meth:`MotionLayer.within`).
+        motion_time_s: safety cap on the wall time of one planner call [s] (cut shorter by what
+            remains of the solve's budget, see :meth:`MotionLayer.within`).  The planners end by
+            limits counted in steps and iterations, so a plan does not depend on the machine's
+            speed; this cap is well above what they take (the hybrid's local part, then up to
+            OMPL's ``time_s``) and ends a call only on a very slow or overloaded machine, and
+            the plan is then no longer reproducible.
         offsets: candidate base poses relative to chair and slot (default: the robot model's).
         arm_push: the last part of a stow that the arms and waist push, the base standing
             still [m] (0 without a whole-body solver).
@@ -113,7 +117,7 @@ class MotionOptions:
     """
 
     resolution: float = 0.02
-    motion_time_s: float = 10.0
+    motion_time_s: float = 40.0
     offsets: CandidateOffsets | None = None
     arm_push: float = 0.10
     turn_step: float = math.radians(5.0)

@@ -1,6 +1,9 @@
 """The hybrid planner: the paper's local method, with OMPL when it deadlocks (Sec. V-D's future
 work).  The similarity path up to the deadlock is kept; OMPL plans from where it stopped to the
-goal and that path is executed directly.  Each switch is counted in ``stats.fallbacks``."""
+goal and that path is executed directly.  Each switch is counted in ``stats.fallbacks``.
+
+Both parts end by limits counted in steps and iterations; the budget's seconds are a safety cap
+only (a part it ends answers ``TIMEOUT``, and OMPL is not tried once it has run out)."""
 
 from __future__ import annotations
 
@@ -35,7 +38,7 @@ class HybridPlanner(BasePlanner):
         local = SimilarityPlanner(self.options.similarity).solve(problem, budget)
         if local or local.status in (Status.INVALID_START, Status.INVALID_GOAL):
             return local
-        if budget.expired():  # the local method ran out of time: no time left for OMPL either
+        if budget.expired():  # a safety cap in seconds was reached: no time left for OMPL
             return local
         resume = local.path[-1]
         glob = OmplPlanner(self.options.ompl).solve(replace(problem, start=resume), budget)

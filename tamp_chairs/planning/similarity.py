@@ -15,6 +15,7 @@ a straight final approach to the exact goal pose once it is within ``final_appro
 
 from __future__ import annotations
 
+import logging
 import math
 from dataclasses import dataclass
 
@@ -42,6 +43,8 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
+
+log = logging.getLogger(__name__)
 
 
 def observation_points(n: int) -> FloatArray:
@@ -114,6 +117,11 @@ class SimilarityOptions:
         stall_window, stall_progress: DEADLOCK when the distance to the target has not shrunk by
             ``stall_progress`` [m] in ``stall_window`` steps.
         max_iterations: cap on steps.
+
+    The method ends by its own logic (arrival, DEADLOCK, ``max_iterations``), all counted in
+    steps, so its path does not depend on the machine's speed; the budget it is given is a
+    safety cap in seconds (``TIMEOUT`` when it is reached, and the plan may then differ from
+    run to run).
     """
 
     observation_points: int = 36
@@ -189,6 +197,11 @@ class SimilarityPlanner(BasePlanner):
         for it in range(o.max_iterations):
             stats.iterations = it
             if budget.expired(it):
+                log.warning(
+                    "similarity planner stopped by a cap in seconds after %d steps: this plan "
+                    "may differ from run to run",
+                    it,
+                )
                 return run.end(Status.TIMEOUT, path, "budget expired")
             if problem.at_goal(pose):
                 return run.end(Status.EXACT, path)

@@ -7,9 +7,10 @@ refactor keeps the plans: same seed, same plan.
 
 Each room is solved in a fresh process (OMPL seeds its RNG once per process, so solves in one
 process would depend on their order).  Each line: layout, seed, sha256 of plan.json (its first
-16 hex digits), the number of OMPL fallbacks and the planning time [s].  A plan can change
-without a code change where an OMPL call ends at its time limit on a loaded machine; the
-fallbacks column shows where to look.
+16 hex digits), the number of OMPL fallbacks, the chairs arranged of all, how many planner calls
+a safety cap in seconds stopped (``caps``, from the planners' warnings) and the planning time
+[s].  The planners' limits are counted in iterations, so a plan changes without a code change
+only where ``caps`` is not 0 (a very slow or overloaded machine).
 """
 
 from __future__ import annotations
@@ -36,16 +37,23 @@ def main() -> None:
             with tempfile.TemporaryDirectory() as tmp:
                 domain = str(ROOT / "domains" / f"{layout}.yaml")
                 cmd = ["solve", domain, "--seed", str(seed), "--out", tmp, "--no-verify"]
-                subprocess.run(
+                proc = subprocess.run(
                     [sys.executable, "-m", "tamp_chairs.cli", *cmd, "--no-html"],
                     check=False,
                     capture_output=True,
+                    text=True,
                 )
                 digest = hashlib.sha256((Path(tmp) / "plan.json").read_bytes()).hexdigest()[:16]
                 report = json.loads((Path(tmp) / "report.json").read_text())
             fallbacks = sum(c["fallbacks"] for c in report["chairs"])
+            arranged = f"{report['chairs_arranged']}/{report['chairs_total']}"
+            caps = proc.stderr.count("stopped by a cap in seconds")
             plan_s = report["timings"]["plan"]
-            print(f"{layout} {seed} {digest} fallbacks={fallbacks} plan_s={plan_s:.1f}", flush=True)
+            print(
+                f"{layout} {seed} {digest} fallbacks={fallbacks} arranged={arranged} caps={caps} "
+                f"plan_s={plan_s:.1f}",
+                flush=True,
+            )
 
 
 if __name__ == "__main__":

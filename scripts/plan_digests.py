@@ -43,6 +43,10 @@ def main() -> None:
                     capture_output=True,
                     text=True,
                 )
+                if not (Path(tmp) / "report.json").exists():
+                    why = (proc.stderr.strip().splitlines() or ["no output"])[-1]
+                    print(f"{layout} {seed} no plan (exit {proc.returncode}): {why}", flush=True)
+                    continue
                 digest = hashlib.sha256((Path(tmp) / "plan.json").read_bytes()).hexdigest()[:16]
                 report = json.loads((Path(tmp) / "report.json").read_text())
             fallbacks = sum(c["fallbacks"] for c in report["chairs"])

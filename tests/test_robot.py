@@ -14,9 +14,12 @@ import yaml
 from tamp_chairs.errors import ConfigError
 from tamp_chairs.geometry import Pose2
 from tamp_chairs.robot import (
-    GRASP_MODES,
+    FREE_COLOUR,
+    FREE_LABEL,
     AeroRobot,
     ChairGeometry,
+    GraspMode,
+    css_colour,
     default_config_path,
     load_robot,
     read_robot_config,
@@ -120,12 +123,13 @@ def test_planning_body_and_footprint(robot: AeroRobot) -> None:
     assert max(p.z_max for p in body.parts) > 1.0 + robot.reset_configuration()[0]
 
 
-@pytest.mark.parametrize("mode", GRASP_MODES)
-def test_grasp_points_lie_on_the_backrest(robot: AeroRobot, mode: str) -> None:
+@pytest.mark.parametrize("mode", GraspMode)
+def test_grasp_points_lie_on_the_backrest(robot: AeroRobot, mode: GraspMode) -> None:
     chair = ChairGeometry()
     base = robot.base_in_chair(mode)
     targets = robot.grasp_targets(mode)
-    assert set(targets) == ({"left", "right"} if mode == "two_arm" else {mode})
+    assert set(targets) == set(mode.sides)
+    assert targets.keys() == robot.grasp_targets(mode.value).keys()
     to_chair = pin.SE3(pin.rpy.rpyToMatrix(0, 0, base.yaw), np.array([base.x, base.y, 0.0]))
     for target in targets.values():
         p = (to_chair * target).translation
@@ -178,6 +182,64 @@ def test_chair_geometry_is_checked() -> None:
         ChairGeometry(seat_height=1.0)
     with pytest.raises(ValueError, match="width"):
         ChairGeometry(width=-0.5)
+    with pytest.raises(ValueError, match="depth"):
+        ChairGeometry(depth="wide")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="base_height"):
+        ChairGeometry(base_height=0.5)
+    with pytest.raises(ValueError, match="backrest_thickness"):
+        ChairGeometry(backrest_thickness=0.6)
+
+
+def test_the_domain_chair_is_the_grasp_chair() -> None:
+    """One chair type: the domain's ``ChairSpec`` is the grasps' ``ChairGeometry``; its boxes
+    are the base, the seat, the backrest (the slab the grasps lie on) and the column."""
+    from tamp_chairs.domain import ChairSpec
+
+    assert ChairSpec is ChairGeometry
+    chair = ChairGeometry(width=0.6, depth=0.55, height=1.0, seat_height=0.5)
+    base, seat, back, column = chair.body("c").parts
+    assert (back.box.pose.x - back.box.length / 2, back.box.pose.x + back.box.length / 2) == (
+        pytest.approx(chair.backrest_x)
+    )
+    assert back.z_max == chair.height and seat.z_max == chair.seat_height
+    assert base.z_max == chair.base_height < column.z_max == seat.z_min
+    # the five dimensions the grasps read come first, so positional use keeps its meaning
+    assert ChairGeometry(0.6, 0.55, 1.0, 0.5, 0.05).backrest_thickness == 0.05
+
+
+def test_grasp_modes_carry_their_hands_words_and_colours() -> None:
+    import matplotlib.colors
+
+    assert [m.value for m in GraspMode] == ["two_arm", "right", "left"]
+    assert GraspMode.TWO_ARM.sides == ("left", "right") and not GraspMode.TWO_ARM.one_arm
+    assert GraspMode.RIGHT.sides == ("right",) and GraspMode.LEFT.sides == ("left",)
+    assert GraspMode.RIGHT.one_arm and GraspMode.LEFT.one_arm
+    assert [m.label for m in GraspMode] == ["both arms", "right hand", "left hand"]
+    # the colours of the drawings: matplotlib's tab:blue, tab:orange, tab:green, and a grey
+    names = ["tab:blue", "tab:orange", "tab:green"]
+    assert [css_colour(m.colour) for m in GraspMode] == [matplotlib.colors.to_hex(n) for n in names]
+    assert css_colour(FREE_COLOUR) == matplotlib.colors.to_hex("0.55") and FREE_LABEL
+    assert len({m.colour for m in GraspMode} | {FREE_COLOUR}) == 4
+    assert GraspMode.named("left") is GraspMode.LEFT is GraspMode.named(GraspMode.LEFT)
+    with pytest.raises(ConfigError, match="two_arm, right, left"):
+        GraspMode.named("three_arm")
+    from tamp_chairs import posture
+
+    assert posture.GraspMode is GraspMode  # the name the posture layer and above use
+
+
+def test_the_vocabulary_loads_without_pinocchio() -> None:
+    """The grasp modes, the chair and the config import no pinocchio (the domain, posture and
+    plan layers use them); the model's names load it on first use."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; import tamp_chairs, tamp_chairs.robot, tamp_chairs.posture; "
+        "assert 'pinocchio' not in sys.modules, 'pinocchio imported'; "
+        "from tamp_chairs.robot import AeroRobot; assert 'pinocchio' in sys.modules"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
 
 
 def _write(tmp_path: Path, old: str, new: str) -> Path:

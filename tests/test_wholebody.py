@@ -12,7 +12,7 @@ import pytest
 from tamp_chairs import registry
 from tamp_chairs.errors import ConfigError
 from tamp_chairs.geometry import Pose2
-from tamp_chairs.robot import GRASP_MODES, AeroRobot, load_robot
+from tamp_chairs.robot import AeroRobot, GraspMode, load_robot
 from tamp_chairs.wholebody import (
     ARMS,
     ARMS_WAIST_LIFT,
@@ -59,7 +59,7 @@ def _random_q(robot: AeroRobot, rng: np.random.Generator) -> np.ndarray:
     return robot.lower + rng.uniform(0.05, 0.95, robot.nq) * (robot.upper - robot.lower)
 
 
-def _perturbed(robot: AeroRobot, mode: str, d: tuple[float, float, float]) -> Pose2:
+def _perturbed(robot: AeroRobot, mode: str | GraspMode, d: tuple[float, float, float]) -> Pose2:
     b = robot.base_in_chair(mode)
     return Pose2(b.x + d[0], b.y + d[1], b.yaw + d[2])
 
@@ -159,9 +159,9 @@ def test_options_are_checked(robot: AeroRobot) -> None:
     assert CasadiQP(robot, {"solver": "qpoases"}).options.solver == "qpoases"
 
 
-@pytest.mark.parametrize("mode", GRASP_MODES)
+@pytest.mark.parametrize("mode", GraspMode)
 def test_grasps_converge_from_reset_with_arms_only(
-    robot: AeroRobot, solver: CasadiQP, mode: str
+    robot: AeroRobot, solver: CasadiQP, mode: GraspMode
 ) -> None:
     """Every grasp the planner uses, from the reset posture, arms only (as in the paper), for
     the nominal base pose and +-3 cm / +-5 deg around it."""

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 
 from tamp_chairs.geometry import Body, Box2, Part, Pose2
+from tamp_chairs.robot.chair import ChairGeometry
 
 __all__ = [
     "Chair",
@@ -27,66 +28,10 @@ def _positive(owner: str, **values: float) -> None:
             raise ValueError(f"{owner}.{name} must be positive, got {v}")
 
 
-@dataclass(frozen=True)
-class ChairSpec:
-    """An office chair on casters, in its own frame: origin at the centre of its footprint on
-    the floor, x forward (the way the sitter faces), backrest at the rear.
-
-    Attributes:
-        width: along y [m]. depth: along x [m]. height: top of the backrest [m].
-        seat_height: top of the seat [m]. seat_thickness: [m].
-        backrest_thickness: depth of the backrest slab [m]. base_height: the five-star base
-        with its casters, from the floor [m].
-    """
-
-    width: float = 0.50
-    depth: float = 0.50
-    height: float = 0.90
-    seat_height: float = 0.47
-    seat_thickness: float = 0.08
-    backrest_thickness: float = 0.06
-    base_height: float = 0.12
-
-    def __post_init__(self) -> None:
-        _positive(
-            "chair",
-            width=self.width,
-            depth=self.depth,
-            height=self.height,
-            seat_height=self.seat_height,
-            seat_thickness=self.seat_thickness,
-            backrest_thickness=self.backrest_thickness,
-            base_height=self.base_height,
-        )
-        if not self.base_height < self.seat_height - self.seat_thickness:
-            raise ValueError("chair.base_height must be below the seat")
-        if not self.seat_height < self.height:
-            raise ValueError("chair.seat_height must be below chair.height")
-        if not self.backrest_thickness < self.depth:
-            raise ValueError("chair.backrest_thickness must be less than chair.depth")
-
-    def body(self, name: str = "chair") -> Body:
-        """The chair as boxes: five-star base, seat, backrest (chair frame)."""
-        seat_bottom = self.seat_height - self.seat_thickness
-        outline = Box2(Pose2(), self.depth, self.width)
-        back_x = -self.depth / 2 + self.backrest_thickness / 2
-        seat_len = self.depth - self.backrest_thickness
-        parts = (
-            Part(outline, 0.0, self.base_height),
-            Part(
-                Box2(Pose2(self.depth / 2 - seat_len / 2, 0.0, 0.0), seat_len, self.width),
-                seat_bottom,
-                self.seat_height,
-            ),
-            Part(
-                Box2(Pose2(back_x, 0.0, 0.0), self.backrest_thickness, self.width),
-                seat_bottom,
-                self.height,
-            ),
-        )
-        # the gas column between the base and the seat
-        column = Part(Box2(Pose2(), 0.08, 0.08), self.base_height, seat_bottom)
-        return Body(name, (*parts, column), outline)
+#: The chair's dimensions, as the domain names them: the robot layer's
+#: :class:`~tamp_chairs.robot.chair.ChairGeometry` (one type for the grasps, the collision
+#: bodies, the physics check and the viewers).
+ChairSpec = ChairGeometry
 
 
 @dataclass(frozen=True)

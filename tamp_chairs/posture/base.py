@@ -1,9 +1,11 @@
-"""Posture candidates and the posture-scorer contract (Sec. IV-B)."""
+"""Posture candidates and the posture-scorer contract (Sec. IV-B).
+
+:class:`GraspMode` lives in :mod:`tamp_chairs.robot.modes`; it is re-exported here.
+"""
 
 from __future__ import annotations
 
 import abc
-import enum
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -11,21 +13,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from tamp_chairs.geometry import Pose2
+from tamp_chairs.robot.modes import GraspMode
 
 __all__ = ["Candidate", "GraspMode", "PostureScorer", "ScoringContext"]
-
-
-class GraspMode(enum.Enum):
-    """How the robot holds a chair: both hands on the backrest, or one hand."""
-
-    TWO_ARM = "two_arm"
-    RIGHT = "right"
-    LEFT = "left"
-
-    @property
-    def one_arm(self) -> bool:
-        """Whether only one hand holds the chair."""
-        return self is not GraspMode.TWO_ARM
 
 
 @dataclass(frozen=True)

@@ -14,10 +14,10 @@ from pathlib import Path
 
 from tamp_chairs.config import YNode, read_yaml
 from tamp_chairs.errors import ConfigError
+from tamp_chairs.robot.modes import GraspMode
 
 __all__ = [
     "DEFAULT_CONFIG",
-    "GRASP_MODES",
     "SIDES",
     "CollisionBox",
     "GraspSpec",
@@ -28,8 +28,6 @@ __all__ = [
     "read_robot_config",
 ]
 
-#: the grasp modes of the paper: both arms, the right arm only, the left arm only
-GRASP_MODES: tuple[str, ...] = ("two_arm", "right", "left")
 #: the hands
 SIDES: tuple[str, ...] = ("left", "right")
 #: the joint types the URDF writer knows
@@ -198,14 +196,20 @@ def _box(node: YNode) -> CollisionBox:
     return box
 
 
+def _grasp_mode(mode: str, node: YNode) -> str:
+    """``mode`` if it names a grasp mode, else the error at ``node``."""
+    names = [m.value for m in GraspMode]
+    if mode not in names:
+        raise node.fail(f"unknown grasp mode; expected one of: {', '.join(names)}")
+    return mode
+
+
 def _grasp(node: YNode) -> GraspSpec:
     placements_node = node.req("base_in_chair")
     placements: dict[str, Vec3] = {}
     for mode, value in placements_node.items():
-        if mode not in GRASP_MODES:
-            raise value.fail(f"unknown grasp mode; expected one of: {', '.join(GRASP_MODES)}")
-        placements[mode] = _vec3(value)
-    missing = [m for m in GRASP_MODES if m not in placements]
+        placements[_grasp_mode(mode, value)] = _vec3(value)
+    missing = [m.value for m in GraspMode if m.value not in placements]
     if missing:
         raise placements_node.fail(f"missing grasp modes: {', '.join(missing)}")
     lengths: dict[str, float] = {}
@@ -223,9 +227,7 @@ def _grasp(node: YNode) -> GraspSpec:
     extra_node = node.get("extra_stances")
     if extra_node is not None:
         for mode, value in extra_node.items():
-            if mode not in GRASP_MODES:
-                raise value.fail(f"unknown grasp mode; expected one of: {', '.join(GRASP_MODES)}")
-            extra[mode] = tuple(_vec3(v) for v in value.seq())
+            extra[_grasp_mode(mode, value)] = tuple(_vec3(v) for v in value.seq())
     spec = GraspSpec(
         placements,
         two_arm_rpy=_vec3(node.get("two_arm_rpy")),

@@ -18,14 +18,10 @@ from numpy.typing import NDArray
 
 from tamp_chairs.errors import ConfigError
 from tamp_chairs.geometry import Body, Box2, Part, Pose2
+from tamp_chairs.robot.chair import ChairGeometry
 from tamp_chairs.robot.config import SIDES, CollisionBox, RobotConfig, read_robot_config
-from tamp_chairs.robot.grasp import (
-    ChairGeometry,
-    chair_to_base,
-    grasp_frames_in_chair,
-    mode_sides,
-    push_frames_in_chair,
-)
+from tamp_chairs.robot.grasp import chair_to_base, grasp_frames_in_chair, push_frames_in_chair
+from tamp_chairs.robot.modes import GraspMode
 from tamp_chairs.robot.urdf import urdf_from_config
 
 __all__ = ["AeroRobot", "load_robot", "write_urdf"]
@@ -239,21 +235,28 @@ class AeroRobot:
         return Body(name, (Part(body.outline, 0.0, top),), body.outline)
 
     # -- grasps ----------------------------------------------------------------------------------
-    def base_in_chair(self, mode: str) -> Pose2:
+    def base_in_chair(self, mode: str | GraspMode) -> Pose2:
         """The config's base pose in the chair frame for grasp ``mode`` (two_arm = p1,
-        right = p2, left = p3)."""
-        mode_sides(mode)
-        return Pose2(*self.config.grasp.base_in_chair[mode])
+        right = p2, left = p3).
 
-    def extra_stances(self, mode: str) -> list[Pose2]:
+        Raises:
+            ConfigError: an unknown mode (the message lists the modes).
+        """
+        return Pose2(*self.config.grasp.base_in_chair[GraspMode.named(mode).value])
+
+    def extra_stances(self, mode: str | GraspMode) -> list[Pose2]:
         """The config's further base poses in the chair frame for grasp ``mode`` (same hand
-        targets as the nominal one; may be empty)."""
-        mode_sides(mode)
-        return [Pose2(*v) for v in self.config.grasp.extra_stances.get(mode, ())]
+        targets as the nominal one; may be empty).
+
+        Raises:
+            ConfigError: an unknown mode (the message lists the modes).
+        """
+        stances = self.config.grasp.extra_stances.get(GraspMode.named(mode).value, ())
+        return [Pose2(*v) for v in stances]
 
     def grasp_targets(
         self,
-        mode: str,
+        mode: str | GraspMode,
         base_in_chair: Pose2 | None = None,
         chair: ChairGeometry | None = None,
         advance: float = 0.0,
@@ -261,7 +264,7 @@ class AeroRobot:
         """Hand targets (side -> grasp-frame pose in the base frame) for grasp ``mode``.
 
         Args:
-            mode: two_arm, right or left.
+            mode: two_arm, right or left (a name or a :class:`GraspMode`).
             base_in_chair: the base pose in the chair frame; default the config's for ``mode``.
             chair: the chair's dimensions; default the paper's chair.
             advance: the hands moved forward along the chair's x by this much [m] (holding
@@ -273,14 +276,15 @@ class AeroRobot:
 
     def push_targets(
         self,
-        mode: str,
+        mode: str | GraspMode,
         distance: float = 0.0,
         base_in_chair: Pose2 | None = None,
         chair: ChairGeometry | None = None,
     ) -> dict[str, pin.SE3]:
         """Hand targets (side -> grasp-frame pose in the base frame) for pushing the backrest
-        forward by ``distance`` [m] from its rear face (the one-arm stow push: ``right`` or
-        ``left``, solved with groups arm, waist and lift)."""
+        forward by ``distance`` [m] from its rear face (see
+        :func:`~tamp_chairs.robot.grasp.push_frames_in_chair`; the one-arm push is solved with
+        groups arm, waist and lift)."""
         base = self.base_in_chair(mode) if base_in_chair is None else base_in_chair
         frames = push_frames_in_chair(mode, self.config.grasp, chair or ChairGeometry(), distance)
         return chair_to_base(base, frames)

@@ -29,8 +29,7 @@ from numpy.typing import NDArray
 from tamp_chairs.domain import Domain
 from tamp_chairs.geometry import Box2, Pose2
 from tamp_chairs.plan import Plan
-from tamp_chairs.robot import AeroRobot, default_robot
-from tamp_chairs.robot.grasp import mode_sides
+from tamp_chairs.robot import AeroRobot, GraspMode, default_robot
 from tamp_chairs.verify.options import VerifyOptions
 from tamp_chairs.verify.result import ChairVerification, Collision, Verification
 from tamp_chairs.verify.scene import BASE_JOINTS, SimScene, build_scene, yaw_quat
@@ -275,9 +274,9 @@ class _Player:
             chair.set_backrest_grasp_contact(True)
         elif ev.kind == "attach":
             self.held = ev.chair
-            self.drives[ev.chair] = [
-                self._grasp_drive(side, ev.chair) for side in mode_sides(ev.mode or "two_arm")
-            ]
+            # the hands of the mode active where the hold starts (both where no action says)
+            mode = GraspMode.named(ev.mode or GraspMode.TWO_ARM)
+            self.drives[ev.chair] = [self._grasp_drive(side, ev.chair) for side in mode.sides]
         elif ev.kind == "detach":
             if self.held == ev.chair:
                 self.held = None

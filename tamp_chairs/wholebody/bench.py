@@ -2,7 +2,7 @@
 
 The paper's run (500 QP iterations from the reset posture to the two-arm grasp target) timed
 with the default solver, the same 500 iterations with CasADi's ipopt as a reference, and the
-final errors of every grasp and stow target the planner uses.
+final errors of each grasp mode's target and of the one-arm push on the backrest.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from tamp_chairs.robot import GRASP_MODES, AeroRobot, load_robot
+from tamp_chairs.robot import AeroRobot, GraspMode, load_robot
 from tamp_chairs.wholebody.base import ARMS, ARMS_WAIST_LIFT
 from tamp_chairs.wholebody.casadi_qp import CasadiQP, QPOptions
 
@@ -33,13 +33,15 @@ GOALS: dict[str, float] = {
 }
 
 
-def _targets(robot: AeroRobot) -> list[tuple[str, str, Any, tuple[str, ...]]]:
-    out: list[tuple[str, str, Any, tuple[str, ...]]] = []
-    for mode in GRASP_MODES:
-        out.append((f"grasp {mode}", mode, robot.grasp_targets(mode), ARMS))
-    for mode in ("right", "left"):
+def _targets(robot: AeroRobot) -> list[tuple[str, Any, tuple[str, ...]]]:
+    """(label, hand targets, joint groups): each mode's grasp (arms only) and the one-arm push
+    0.10 m forward from the backrest's rear face (arms, waist and lift)."""
+    out: list[tuple[str, Any, tuple[str, ...]]] = []
+    for mode in GraspMode:
+        out.append((f"grasp {mode.value}", robot.grasp_targets(mode), ARMS))
+    for mode in (GraspMode.RIGHT, GraspMode.LEFT):
         out.append(
-            (f"stow push {mode} 0.10 m", mode, robot.push_targets(mode, 0.10), ARMS_WAIST_LIFT)
+            (f"stow push {mode.value} 0.10 m", robot.push_targets(mode, 0.10), ARMS_WAIST_LIFT)
         )
     return out
 
@@ -52,7 +54,7 @@ def measure(
     Keys: ``us_per_iter`` (median µs of one iteration: Jacobian, bounds and QP solve),
     ``ref_us_per_iter`` (the same with ``reference``), ``speedup``, ``loop500_s`` (wall time of
     the whole ``iterations``-iteration solve [s]), ``pos_err_m`` and ``rot_err_rad`` (the largest
-    final errors over the 500-iteration run and every planner target), ``ref_agree_m`` (final
+    final errors over the 500-iteration run and every grasp and push target), ``ref_agree_m`` (final
     hand distance between the two solvers [m]) and ``targets`` (one summary per target).
     """
     robot = load_robot()
@@ -82,7 +84,7 @@ def measure(
     default = CasadiQP(robot, QPOptions(solver=solver))
     summaries: list[dict[str, Any]] = []
     pos, rot = run500.pos_err_m, run500.rot_err_rad
-    for label, _mode, tgt, groups in _targets(robot):
+    for label, tgt, groups in _targets(robot):
         res = default.solve(q0, tgt, groups)
         summaries.append({"target": label, "groups": list(groups), **res.to_dict()})
         pos, rot = max(pos, res.pos_err_m), max(rot, res.rot_err_rad)

@@ -46,6 +46,7 @@ __all__ = [
     "Plan",
     "PlanBuilder",
     "Trajectory",
+    "active_modes",
     "load_plan_and_domain",
     "plan_schema",
     "validate_plan_json",
@@ -228,6 +229,24 @@ class Plan:
         """
         text = read_input(path, PlanError, limit=MAX_PLAN_BYTES)
         return cls.from_json(_parse_json(text, str(path)), file=path)
+
+
+def active_modes(plan: Plan) -> list[str | None]:
+    """The grasp mode active at each trajectory sample (``None``: the hands are free).
+
+    A sample takes the ``mode`` of the action that covers it (its ``start``..``end``,
+    inclusive), except an ``approach`` (the hands are free while the robot drives to the
+    chair); where two actions share a sample, the later one counts.  The top view and
+    ``plan.html`` colour the base path by it, and the physics check grips a chair with the
+    hands of the mode active where the plan starts holding it.
+    """
+    modes: list[str | None] = [None] * len(plan.trajectory)
+    for a in plan.actions:
+        if a.type == "approach" or a.mode is None:
+            continue
+        for i in range(max(a.start, 0), min(a.end, len(modes) - 1) + 1):
+            modes[i] = a.mode
+    return modes
 
 
 # -- the plan.json format -----------------------------------------------------------------------

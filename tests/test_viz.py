@@ -15,8 +15,8 @@ import pytest
 from tamp_chairs import load_domain, solve
 from tamp_chairs.domain import Domain
 from tamp_chairs.errors import PlanError
-from tamp_chairs.plan import Plan
-from tamp_chairs.viz.frames import GRASP_MODES, active_modes, reduce_keys, sample_plan
+from tamp_chairs.plan import Plan, active_modes
+from tamp_chairs.viz.frames import mode_code, reduce_keys, sample_plan
 from tamp_chairs.viz.server import SERVER_MAIN
 from tests.conftest import TINY
 
@@ -86,6 +86,22 @@ def test_constant_and_linear_signals_cost_two_keys() -> None:
     assert list(reduce_keys(line)) == [0, 999]
 
 
+def test_active_modes_follow_the_actions() -> None:
+    """A sample takes the mode of the action covering it; an approach leaves the hands free;
+    at a sample two actions share, the later one counts."""
+    from tamp_chairs.plan import Action, Trajectory
+
+    plan = Plan("d", 0, "p", {"c0": [0.0, 0.0, 0.0]})
+    plan.trajectory = Trajectory(t=[float(i) for i in range(10)])
+    plan.actions = [
+        Action("approach", "c0", "left", 0, 2),
+        Action("grasp", "c0", "left", 2, 4),
+        Action("regrasp", "c0", "two_arm", 4, 6),
+        Action("release", "c0", None, 6, 7),
+    ]
+    assert active_modes(plan) == [None, None, *["left"] * 2, *["two_arm"] * 3, None, None, None]
+
+
 def test_sample_plan_follows_the_trajectory(tiny_plan: tuple[Domain, Plan, Path]) -> None:
     _, plan, _ = tiny_plan
     frames = sample_plan(plan, fps=5.0)
@@ -99,8 +115,8 @@ def test_sample_plan_follows_the_trajectory(tiny_plan: tuple[Domain, Plan, Path]
         assert np.allclose(frames.chairs[cid][-1, :2], [pose.x, pose.y], atol=1e-9)
         assert np.cos(frames.chairs[cid][-1, 2] - pose.yaw) == pytest.approx(1.0)
     # the grasp modes shown are the plan's
-    shown = {GRASP_MODES[c - 1] for c in set(frames.mode.tolist()) if c}
-    assert shown == {m for m in active_modes(plan) if m}
+    shown = {c for c in set(frames.mode.tolist()) if c}
+    assert shown == {mode_code(m) for m in active_modes(plan) if m}
     assert frames.joints is not None and frames.joints.shape[1] == 21
     with pytest.raises(ValueError, match="fps"):
         sample_plan(plan, fps=0.0)

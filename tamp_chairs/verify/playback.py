@@ -28,7 +28,7 @@ from numpy.typing import NDArray
 
 from tamp_chairs.domain import Domain
 from tamp_chairs.geometry import Box2, Pose2
-from tamp_chairs.plan import Plan
+from tamp_chairs.plan import Plan, active_modes
 from tamp_chairs.robot import AeroRobot, GraspMode, default_robot
 from tamp_chairs.verify.options import VerifyOptions
 from tamp_chairs.verify.result import ChairVerification, Collision, Verification
@@ -142,17 +142,6 @@ class _Timeline:
         return pose0
 
 
-def _mode_at(plan: Plan, k: int) -> str | None:
-    """The grasp mode of the action that ends at or covers sample ``k``."""
-    for a in plan.actions:
-        if a.start < k <= a.end or a.start == k == a.end:
-            return a.mode
-    for a in plan.actions:
-        if a.start == k:
-            return a.mode
-    return None
-
-
 def _events(plan: Plan, timeline: _Timeline) -> list[_Event]:
     """Grasp changes: the grasping links stop touching a chair's backrest from its first action
     (the approach, while the robot is still away) to the end of its last release; a drive holds
@@ -163,13 +152,14 @@ def _events(plan: Plan, timeline: _Timeline) -> list[_Event]:
         out.append(_Event(s, "ignore", cid, None))
         out.append(_Event(e, "restore", cid, None))
     held = timeline.held
+    modes = active_modes(plan)
     for k in range(len(held)):
         prev = held[k - 1] if k > 0 else None
         if held[k] != prev:
             if prev is not None:
                 out.append(_Event(float(t[k]), "detach", prev, None))
             if held[k] is not None:
-                out.append(_Event(float(t[k]), "attach", str(held[k]), _mode_at(plan, k)))
+                out.append(_Event(float(t[k]), "attach", str(held[k]), modes[k]))
     order = {"ignore": 0, "detach": 1, "attach": 2, "restore": 3}
     out.sort(key=lambda e: (e.time, order[e.kind]))
     return out

@@ -19,12 +19,12 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from tamp_chairs.plan import Plan
+from tamp_chairs.plan import Plan, active_modes
+from tamp_chairs.robot.modes import GraspMode
 
 __all__ = [
-    "GRASP_MODES",
     "PlanFrames",
-    "active_modes",
+    "mode_code",
     "reduce_keys",
     "sample_plan",
     "yaw_quaternions",
@@ -32,20 +32,14 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
-GRASP_MODES = ("two_arm", "right", "left")
-"""The grasp modes, in the order of :attr:`PlanFrames.mode` codes 1, 2, 3 (0: no grasp)."""
+_CODES: dict[str | None, int] = {m.value: k + 1 for k, m in enumerate(GraspMode)}
 
 
-def active_modes(plan: Plan) -> list[str | None]:
-    """The grasp mode active at each trajectory sample: the ``mode`` of the action covering it,
-    except during ``approach`` (the hands are free then), else ``None``."""
-    modes: list[str | None] = [None] * len(plan.trajectory)
-    for a in plan.actions:
-        if a.type == "approach" or a.mode is None:
-            continue
-        for i in range(max(a.start, 0), min(a.end, len(modes) - 1) + 1):
-            modes[i] = a.mode
-    return modes
+def mode_code(mode: GraspMode | str | None) -> int:
+    """The code of a grasp mode in :attr:`PlanFrames.mode`: 1, 2, 3 for the modes in the order
+    of :class:`~tamp_chairs.robot.modes.GraspMode`, 0 for ``None`` (no grasp) or a name that is
+    not a mode."""
+    return _CODES.get(mode.value if isinstance(mode, GraspMode) else mode, 0)
 
 
 @dataclass(frozen=True)
@@ -59,7 +53,8 @@ class PlanFrames:
         joints: joint positions per frame ``(F, J)`` [rad or m], or ``None`` when the plan has
             no joint trajectory.
         chairs: chair id -> pose per frame ``(F, 3)`` (x [m], y [m], unwrapped yaw [rad]).
-        mode: grasp mode code per frame ``(F,)``: 0 none, else ``1 + GRASP_MODES.index(mode)``.
+        mode: grasp mode code per frame ``(F,)`` (:func:`mode_code`: 0 none, 1, 2, 3 the modes
+            in the order of :class:`~tamp_chairs.robot.modes.GraspMode`).
         held: the held chair per frame (``None``: hands free).
     """
 
@@ -130,9 +125,8 @@ def sample_plan(plan: Plan, fps: float) -> PlanFrames:
         chairs[cid] = _interp_columns(times, tp, arr)
 
     idx = np.clip(np.searchsorted(tp, times + 1e-9, side="right") - 1, 0, n - 1)
-    codes: dict[str | None, int] = {m: k + 1 for k, m in enumerate(GRASP_MODES)}
     modes = active_modes(plan)
-    mode = np.array([codes.get(modes[i], 0) for i in idx], dtype=np.int64)
+    mode = np.array([mode_code(modes[i]) for i in idx], dtype=np.int64)
     held_at = [tr.held[i] for i in idx]
     return PlanFrames(
         fps=float(fps),

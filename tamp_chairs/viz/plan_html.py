@@ -23,9 +23,9 @@ from pathlib import Path
 
 from tamp_chairs.domain import Domain
 from tamp_chairs.plan import Plan
+from tamp_chairs.robot.modes import GraspMode, css_colour
 from tamp_chairs.viz.animation import DEFAULT_FPS
-from tamp_chairs.viz.frames import GRASP_MODES
-from tamp_chairs.viz.scene import MODE_HEX, build_scene
+from tamp_chairs.viz.scene import build_scene
 from tamp_chairs.viz.server import visualizer
 
 __all__ = ["write_html"]
@@ -43,7 +43,7 @@ _STYLE = """
   #tamp-now {margin-top: 4px; font-family: monospace;}
 </style>
 """
-_MODE_NAMES = {"two_arm": "both arms", "right": "right hand", "left": "left hand"}
+_MODE_NAMES = {m.value: m.label for m in GraspMode}
 _PLACEHOLDER = re.compile(r"\bTAMP_(ACTIONS|COMMANDS)\b")
 _COMMAND = ".then(buffer => viewer.handle_command_bytearray("  # one per scene command
 _MARKER = '<script id="embedded-json"></script>'  # the overlay goes before this
@@ -67,8 +67,8 @@ def _overlay(domain: Domain, plan: Plan, commands: int) -> str:
         f"{len(plan.initial_chairs)} chairs, {duration:.0f} s"
     )
     legend = "".join(
-        f'<span class="sw" style="background:#{MODE_HEX[m]:06x}"></span>{_MODE_NAMES[m]}'
-        for m in GRASP_MODES
+        f'<span class="sw" style="background:{css_colour(m.colour)}"></span>{m.label}'
+        for m in GraspMode
     )
     actions = []
     for a in plan.actions:

@@ -25,24 +25,18 @@ from typing import Any
 import numpy as np
 
 from tamp_chairs.domain import Domain
-from tamp_chairs.plan import Plan
+from tamp_chairs.plan import Plan, active_modes
+from tamp_chairs.robot.modes import FREE_COLOUR, GraspMode
 from tamp_chairs.viz.animation import DEFAULT_FPS, Animation, FloatArray, pose_matrix
-from tamp_chairs.viz.frames import (
-    GRASP_MODES,
-    PlanFrames,
-    active_modes,
-    sample_plan,
-    yaw_quaternions,
-)
+from tamp_chairs.viz.frames import PlanFrames, mode_code, sample_plan, yaw_quaternions
 
 __all__ = ["MODE_HEX", "build_scene"]
 
 log = logging.getLogger(__name__)
 
-MODE_HEX = {"two_arm": 0x1F77B4, "right": 0xFF7F0E, "left": 0x2CA02C}
-"""Grasp mode -> colour (matplotlib's tab:blue, tab:orange, tab:green, as in the top view)."""
-_NO_MODE_HEX = 0x8C8C8C
-_HANDS = {"two_arm": ("left", "right"), "right": ("right",), "left": ("left",)}
+MODE_HEX = {m.value: m.colour for m in GraspMode}
+"""Grasp mode name -> :attr:`GraspMode.colour <tamp_chairs.robot.modes.GraspMode.colour>`
+(kept for :mod:`tamp_chairs.viz.meshcat`, which re-exports it)."""
 
 _ROOT = "tamp"
 _WALL_CUT = 0.35  # walls are drawn this high [m]
@@ -200,7 +194,7 @@ def _draw_path(vis: Any, plan: Plan) -> None:
     rgb = np.array(
         [
             [((h >> 16) & 255) / 255, ((h >> 8) & 255) / 255, (h & 255) / 255]
-            for h in (MODE_HEX.get(m or "", _NO_MODE_HEX) for m in modes[1:])
+            for h in (MODE_HEX.get(m or "", FREE_COLOUR) for m in modes[1:])
         ]
     )
     colours = np.repeat(rgb, 2, axis=0)
@@ -331,19 +325,20 @@ def _light_hands(vis: Any, frames: PlanFrames, robot: _RobotGeometry, anim: Anim
     import meshcat.geometry as g
 
     hands = robot.hand_geometries()
-    for mode in GRASP_MODES:
-        code = 1 + GRASP_MODES.index(mode)
-        for side in _HANDS[mode]:
+    for mode in GraspMode:
+        code = mode_code(mode)
+        for side in mode.sides:
             if side not in hands:
                 continue
-            marker = _node(vis, "robot", "links", hands[side], f"mode_{mode}")
+            marker = _node(vis, "robot", "links", hands[side], f"mode_{mode.value}")
             marker.set_object(
                 g.Sphere(0.09),
-                g.MeshBasicMaterial(color=MODE_HEX[mode], opacity=0.9, transparent=True),
+                g.MeshBasicMaterial(color=mode.colour, opacity=0.9, transparent=True),
             )
             marker.set_property("visible", bool(frames.mode[0] == code))
             anim.add_visible(
-                _path(vis, "robot", "links", hands[side], f"mode_{mode}"), frames.mode == code
+                _path(vis, "robot", "links", hands[side], f"mode_{mode.value}"),
+                frames.mode == code,
             )
 
 

@@ -10,13 +10,17 @@ import numpy as np
 
 from tamp_chairs.domain import Domain
 from tamp_chairs.geometry import Box2, Pose2
-from tamp_chairs.plan import Plan
+from tamp_chairs.plan import Plan, active_modes
+from tamp_chairs.robot.modes import FREE_COLOUR, FREE_LABEL, GraspMode, css_colour
 
-__all__ = ["MODE_COLOURS", "MODE_LABELS", "draw_topview"]
+__all__ = ["draw_topview"]
 
-MODE_COLOURS = {None: "0.55", "two_arm": "tab:blue", "right": "tab:orange", "left": "tab:green"}
-"""Grasp mode (``None``: no chair held) -> colour of the base path (the 3D view's hands too)."""
-MODE_LABELS = {None: "no chair", "two_arm": "both arms", "right": "right hand", "left": "left hand"}
+_PATH_STYLES: dict[str | None, tuple[str, str]] = {
+    None: (css_colour(FREE_COLOUR), FREE_LABEL),
+    **{m.value: (css_colour(m.colour), m.label) for m in GraspMode},
+}
+"""Grasp mode (``None``: no chair held) -> colour and words of the base path, in the legend's
+order."""
 
 
 def _poly(ax: Any, box: Box2, **kw: Any) -> None:
@@ -84,12 +88,10 @@ def draw_topview(
     if plan is not None and len(plan.trajectory):
         from matplotlib.collections import LineCollection
 
-        from tamp_chairs.viz.frames import active_modes
-
         base = np.asarray(plan.trajectory.base)
         mode_at = active_modes(plan)
         segments = np.stack([base[:-1, :2], base[1:, :2]], axis=1)
-        colours = [MODE_COLOURS.get(m, "k") for m in mode_at[1:]]
+        colours = [_PATH_STYLES.get(m, ("k", ""))[0] for m in mode_at[1:]]
         # free driving underneath, carrying on top
         order = np.argsort([m is not None for m in mode_at[1:]], kind="stable")
         ax.add_collection(
@@ -131,8 +133,8 @@ def draw_topview(
         _poly(ax, body.placed_outline(final), fill=False, ec="k", lw=1.2, ls="--")
         used = {m for m in mode_at}
         handles += [
-            Line2D([], [], color=c, lw=2, label=f"base path: {MODE_LABELS[m]}")
-            for m, c in MODE_COLOURS.items()
+            Line2D([], [], color=c, lw=2, label=f"base path: {label}")
+            for m, (c, label) in _PATH_STYLES.items()
             if m in used or m is None
         ]
         handles += [

@@ -59,7 +59,7 @@ def _random_q(robot: AeroRobot, rng: np.random.Generator) -> np.ndarray:
     return robot.lower + rng.uniform(0.05, 0.95, robot.nq) * (robot.upper - robot.lower)
 
 
-def _perturbed(robot: AeroRobot, mode: str | GraspMode, d: tuple[float, float, float]) -> Pose2:
+def _perturbed(robot: AeroRobot, mode: GraspMode, d: tuple[float, float, float]) -> Pose2:
     b = robot.base_in_chair(mode)
     return Pose2(b.x + d[0], b.y + d[1], b.yaw + d[2])
 
@@ -78,15 +78,52 @@ def test_dual_arm_jacobian_matches_finite_differences(robot: AeroRobot, seed: in
     cols = active_columns(robot, sides, ARMS_WAIST_LIFT)
     jac = dual_arm_jacobian(robot, q, sides, cols)
     targets = robot.hand_poses(q)  # errors are relative to the pose at q
+    np.testing.assert_allclose(jac, _finite_difference_jacobian(robot, q, targets, cols), atol=1e-6)
+
+
+def _finite_difference_jacobian(
+    robot: AeroRobot, q: np.ndarray, targets: dict[str, pin.SE3], cols: np.ndarray
+) -> np.ndarray:
+    """Central differences of the task error over ``cols`` (the error moves by -J dq)."""
     eps = 1e-6
-    fd = np.empty_like(jac)
+    fd = np.empty((6 * len(targets), len(cols)))
     for k, c in enumerate(cols):
         dq = np.zeros(robot.nq)
         dq[c] = eps
         plus = task_error(robot, q + dq, targets)
         minus = task_error(robot, q - dq, targets)
         fd[:, k] = -(plus - minus) / (2 * eps)
-    np.testing.assert_allclose(jac, fd, atol=1e-6)
+    return fd
+
+
+@pytest.mark.parametrize(
+    ("sides", "groups"),
+    [
+        (("left", "right"), ARMS_WAIST_LIFT),
+        (("left", "right"), ARMS),
+        (("right",), ARMS_WAIST_LIFT),
+    ],
+)
+def test_the_qp_solves_with_the_jacobian_and_error_of_the_task(
+    robot: AeroRobot, sides: tuple[str, ...], groups: tuple[str, ...]
+) -> None:
+    """The J and v the QP hands to its solver at q0 (its buffers after one iteration) are the
+    dual-arm Jacobian (against finite differences) and the task error, over the active
+    columns, for random q0 and targets."""
+    rng = np.random.default_rng(17)
+    solver = CasadiQP(robot, QPOptions(max_iterations=1, stop_at_tolerance=False))
+    for _ in range(3):
+        q0 = _random_q(robot, rng)
+        reach = robot.hand_poses(_random_q(robot, rng))
+        targets = {s: reach[s] for s in sides}
+        solver.solve(q0, targets, groups)
+        cols = active_columns(robot, sides, groups)
+        qp = solver.qp(6 * len(sides), len(cols))
+        here = robot.hand_poses(q0)  # differences of the error to the poses at q0 are -J dq
+        fd = _finite_difference_jacobian(robot, q0, {s: here[s] for s in sides}, cols)
+        np.testing.assert_allclose(qp.J, fd, atol=1e-6)
+        np.testing.assert_array_equal(qp.J, dual_arm_jacobian(robot, q0, sides, cols))
+        np.testing.assert_allclose(qp.v, task_error(robot, q0, targets), atol=1e-12)
 
 
 def test_dual_arm_jacobian_has_the_block_structure_of_eq10(robot: AeroRobot) -> None:
@@ -131,18 +168,25 @@ def test_step_qp_is_the_damped_least_squares_step() -> None:
     assert np.all(grad[x <= -1e-3 + 1e-9] >= -1e-7) and np.all(grad[x >= 1e-3 - 1e-9] <= 1e-7)
 
 
-@pytest.mark.parametrize("name", [*QP_SOLVERS, "ipopt"])
-def test_every_selectable_solver_agrees_with_daqp(name: str) -> None:
+def _bounded_step(solver: str) -> np.ndarray:
+    """The step of one random bounded 6 x 7 QP (the same one every call) by ``solver``."""
     rng = np.random.default_rng(5)
     jac, vel = rng.standard_normal((6, 7)), rng.standard_normal(6) * 0.05
-    answers = []
-    for solver in ("daqp", name):
-        qp = StepQP(6, 7, 1e-4, solver)
-        qp.J[:], qp.v[:] = jac, vel
-        qp.lb[:], qp.ub[:] = -0.02, 0.02
-        assert qp.solve()
-        answers.append(qp.x.copy())
-    np.testing.assert_allclose(answers[1], answers[0], atol=1e-5)
+    qp = StepQP(6, 7, 1e-4, solver)
+    qp.J[:], qp.v[:] = jac, vel
+    qp.lb[:], qp.ub[:] = -0.02, 0.02
+    assert qp.solve()
+    return qp.x.copy()
+
+
+@pytest.fixture(scope="module")
+def daqp_step() -> np.ndarray:
+    return _bounded_step("daqp")
+
+
+@pytest.mark.parametrize("name", [s for s in (*QP_SOLVERS, "ipopt") if s != "daqp"])
+def test_every_selectable_solver_agrees_with_daqp(name: str, daqp_step: np.ndarray) -> None:
+    np.testing.assert_allclose(_bounded_step(name), daqp_step, atol=1e-5)
 
 
 def test_options_are_checked(robot: AeroRobot) -> None:
@@ -194,29 +238,27 @@ def test_every_extra_stance_is_reached_and_clears_the_chair(
         assert res.pos_err_m < POS_GOAL and res.rot_err_rad < ROT_GOAL
 
 
-@pytest.mark.parametrize("mode", ["right", "left"])
-@pytest.mark.parametrize("distance", [0.0, 0.05, 0.10])
+@pytest.mark.parametrize("mode", GraspMode)
 def test_stow_push_converges_with_arm_waist_and_lift(
-    robot: AeroRobot, solver: CasadiQP, mode: str, distance: float
+    robot: AeroRobot, solver: CasadiQP, mode: GraspMode
 ) -> None:
+    """The targets of a stow's arm push, from the reset posture with arms, waist and lift, for
+    the nominal base pose and +-3 cm / +-5 deg around it: the grasp moved forward by the motion
+    layer's ``arm_push``, and for one hand the push on the backrest's rear face at the start
+    and at the end of that push."""
+    from tamp_chairs.motion import MotionOptions
+
+    push = MotionOptions().arm_push
     q0 = robot.reset_configuration()
     for d in PERTURBATIONS:
         base = _perturbed(robot, mode, d)
-        for targets in (
-            robot.push_targets(mode, distance, base),
-            robot.grasp_targets(mode, base, advance=distance),
-        ):
-            res = solver.solve(q0, targets, ARMS_WAIST_LIFT)
-            assert res, (mode, distance, d, res.message)
+        targets = [robot.grasp_targets(mode, base, advance=push)]
+        if mode.one_arm:
+            targets += [robot.push_targets(mode, 0.0, base), robot.push_targets(mode, push, base)]
+        for target in targets:
+            res = solver.solve(q0, target, ARMS_WAIST_LIFT)
+            assert res, (mode, d, res.message)
             assert res.pos_err_m < POS_GOAL and res.rot_err_rad < ROT_GOAL
-
-
-def test_two_arm_grasp_with_waist_and_lift_converges(robot: AeroRobot, solver: CasadiQP) -> None:
-    q0 = robot.reset_configuration()
-    for d in PERTURBATIONS[:5]:
-        base = _perturbed(robot, "two_arm", d)
-        res = solver.solve(q0, robot.grasp_targets("two_arm", base, advance=0.05), ARMS_WAIST_LIFT)
-        assert res, res.message
 
 
 def test_joint_and_step_limits_hold_over_random_targets(robot: AeroRobot) -> None:

@@ -7,7 +7,8 @@ Each iteration linearises the hands' pose errors at the current configuration an
             |Δq_i| ≤ q̇̄_i dt                                         (per-step velocity limit)
 
 with ``J`` the dual-arm Jacobian of Eq. (10) and ``v`` the error twist (``gain`` times the pose
-error).  In the form of Eq. (6–7) this is ``½ xᵀQx + cᵀx`` with ``Q = 2(JᵀJ + λI)`` and
+error), both from :mod:`tamp_chairs.wholebody.kinematics` (:func:`dual_arm_jacobian`,
+:func:`pose_error`).  In the form of Eq. (6–7) this is ``½ xᵀQx + cᵀx`` with ``Q = 2(JᵀJ + λI)`` and
 ``c = −2Jᵀv``; the constraints are all bounds on ``x = Δq``.  The damping ``λ`` is a deviation
 from the paper: without it ``JᵀJ`` is singular (12 rows, up to 18 columns) and the QP has no
 unique solution.
@@ -40,7 +41,7 @@ from tamp_chairs.wholebody.base import (
     WholeBodySolver,
     WholeBodyStatus,
 )
-from tamp_chairs.wholebody.kinematics import active_columns
+from tamp_chairs.wholebody.kinematics import active_columns, dual_arm_jacobian, pose_error
 
 __all__ = ["QP_SOLVERS", "REFERENCE_SOLVERS", "CasadiQP", "QPOptions", "StepQP"]
 
@@ -53,8 +54,6 @@ FloatArray = NDArray[np.float64]
 QP_SOLVERS: tuple[str, ...] = ("daqp", "qpoases", "proxqp", "osqp", "highs")
 #: general NLP solvers (``nlpsol``) accepted as a slow reference
 REFERENCE_SOLVERS: tuple[str, ...] = ("ipopt",)
-
-_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 _QUIET: dict[str, dict[str, Any]] = {
     # daqp's default primal tolerance lets bounds be violated by ~1e-5 on these problems
@@ -235,7 +234,7 @@ class CasadiQP(WholeBodySolver):
         t_start = time.perf_counter()
         q, sides = self._check(q0, targets, groups)
         robot, opts = self.robot, self.options
-        model, data = robot.model, robot.data
+        data = robot.data
         if not (np.all(np.isfinite(q)) and robot.within_limits(q)):
             return self._result(
                 WholeBodyStatus.INVALID_START,
@@ -256,8 +255,7 @@ class CasadiQP(WholeBodySolver):
         qp = self.qp(m, n)
         step = robot.velocity[cols] * opts.dt
         lo, hi = robot.lower[cols], robot.upper[cols]
-        frames = [robot.hand_frame(s) for s in sides]
-        goals = [(targets[s].translation.copy(), targets[s].rotation.copy()) for s in sides]
+        goals = [(robot.hand_frame(s), targets[s]) for s in sides]
         qa = q[cols].copy()
         gain, tol_p, tol_r = opts.gain, opts.pos_tolerance, opts.rot_tolerance
         stop = opts.stop_at_tolerance
@@ -270,19 +268,14 @@ class CasadiQP(WholeBodySolver):
         perf = time.perf_counter
         for it in range(opts.max_iterations):
             t_it = perf()
-            # Eq. (10): the hands' Jacobians over the active columns, and the error twist v.
-            pin.computeJointJacobians(model, data, q)
-            pin.updateFramePlacements(model, data)
+            # Eq. (10): the dual-arm Jacobian over the active columns, written into the QP's
+            # buffer; it leaves data at q, where each hand's error twist v is read.
+            dual_arm_jacobian(robot, q, sides, cols, out=J)
             worst_p = worst_r = 0.0
-            for i, fid in enumerate(frames):
-                oMf = data.oMf[fid]
-                p_goal, r_goal = goals[i]
-                e_p = p_goal - oMf.translation
-                e_r = pin.log3(r_goal @ oMf.rotation.T)
+            for i, (fid, goal) in enumerate(goals):
                 r0 = 6 * i
-                v[r0 : r0 + 3] = e_p
-                v[r0 + 3 : r0 + 6] = e_r
-                J[r0 : r0 + 6] = pin.getFrameJacobian(model, data, fid, _LWA)[:, cols]
+                pose_error(data.oMf[fid], goal, out=v[r0 : r0 + 6])
+                e_p, e_r = v[r0 : r0 + 3], v[r0 + 3 : r0 + 6]
                 worst_p = max(worst_p, math.sqrt(e_p @ e_p))
                 worst_r = max(worst_r, math.sqrt(e_r @ e_r))
             if stop:

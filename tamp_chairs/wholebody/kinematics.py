@@ -1,7 +1,8 @@
 """The task side of the whole-body QP: hand pose errors and the dual-arm Jacobian (Eq. 10).
 
-Both work on numpy arrays from pinocchio; they are the pieces the QP iteration is made of and
-are tested against finite differences on their own.
+Both work on numpy arrays from pinocchio; they are the pieces the QP iteration
+(:class:`~tamp_chairs.wholebody.casadi_qp.CasadiQP`) is made of, and are tested against finite
+differences, on their own and as the QP calls them.
 """
 
 from __future__ import annotations
@@ -21,15 +22,17 @@ FloatArray = NDArray[np.float64]
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
-def pose_error(current: pin.SE3, target: pin.SE3) -> FloatArray:
+def pose_error(current: pin.SE3, target: pin.SE3, out: FloatArray | None = None) -> FloatArray:
     """The error twist ``[e_p; e_r]`` (6,) from ``current`` to ``target`` in the base frame.
 
     ``e_p = p* - p`` [m] is the position error of the frame origin and
     ``e_r = log(R* R^T)`` [rad] the rotation error as a rotation vector in base axes, so that
     ``current`` moved with the twist reaches ``target`` to first order (the velocity
-    ``v'_ag`` of Eq. 8 for a unit step).
+    ``v'_ag`` of Eq. 8 for a unit step).  Written into ``out`` (6,) when given (the QP's
+    buffer), else into a new array; returned.
     """
-    out = np.empty(6)
+    if out is None:
+        out = np.empty(6)
     out[:3] = target.translation - current.translation
     out[3:] = pin.log3(target.rotation @ current.rotation.T)
     return out
@@ -58,7 +61,11 @@ def active_columns(
 
 
 def dual_arm_jacobian(
-    robot: AeroRobot, q: FloatArray, sides: Sequence[str], columns: NDArray[np.intp]
+    robot: AeroRobot,
+    q: FloatArray,
+    sides: Sequence[str],
+    columns: NDArray[np.intp],
+    out: FloatArray | None = None,
 ) -> FloatArray:
     """The dual-arm Jacobian of Eq. (10) at ``q``, shape ``(6 * len(sides), len(columns))``.
 
@@ -70,9 +77,21 @@ def dual_arm_jacobian(
     Each hand contributes its 6 rows (linear velocity of the grasp-frame origin [m/s], then
     angular velocity [rad/s], both in base axes) over the active ``columns``; the waist and
     lifter columns (``J_common``) are shared, and the zero blocks are the other arm's columns.
+
+    Args:
+        out: where to write ``J`` (the QP's parameter buffer); a new array when ``None``.
+
+    Returns:
+        ``out`` (or the new array).  ``robot.data`` is left at ``q``: its frame placements
+        ``oMf`` are the hands' poses there, which the QP reads for the error twist.
     """
     model, data = robot.model, robot.data
     pin.computeJointJacobians(model, data, q)
     pin.updateFramePlacements(model, data)
-    rows = [pin.getFrameJacobian(model, data, robot.hand_frame(s), _LWA)[:, columns] for s in sides]
-    return np.vstack(rows)
+    if out is None:
+        out = np.empty((6 * len(sides), len(columns)))
+    for i, s in enumerate(sides):
+        out[6 * i : 6 * i + 6] = pin.getFrameJacobian(model, data, robot.hand_frame(s), _LWA)[
+            :, columns
+        ]
+    return out

@@ -27,7 +27,8 @@ from tamp_chairs.robot import (
 )
 
 ROOT = Path(__file__).resolve().parents[1]
-REFERENCE = ROOT.parent / "shared" / "reference" / "aero_typef_kinematics.yaml"
+#: the joint tree of the SEED-Noid-Mover typeF (the Aero's successor) from its URDF
+REFERENCE = Path(__file__).resolve().parent / "data" / "aero_typef_kinematics.yaml"
 
 
 @pytest.fixture(scope="module")
@@ -51,7 +52,6 @@ def test_model_has_the_groups_and_sizes(robot: AeroRobot) -> None:
     assert robot.within_limits(q)
 
 
-@pytest.mark.skipif(not REFERENCE.is_file(), reason="reference kinematics not available")
 def test_joints_match_the_reference_tree(robot: AeroRobot) -> None:
     ref = {j["name"]: j for j in yaml.safe_load(REFERENCE.read_text())["joints"]}
     ours = {j.name: j for j in robot.config.movable_joints}

@@ -205,9 +205,3 @@ class Domain:
     def slot_of(self, chair_id: str) -> Slot:
         """The slot assigned to chair ``chair_id``."""
         return self.slots[self.assignment[chair_id]]
-
-    def with_chairs(self, chairs: tuple[Chair, ...]) -> Domain:
-        """The same domain with other chair start poses (same ids, same assignment)."""
-        from dataclasses import replace
-
-        return replace(self, chairs=chairs)

@@ -17,7 +17,6 @@ from tamp_chairs.errors import ConfigError
 from tamp_chairs.robot.modes import GraspMode
 
 __all__ = [
-    "DEFAULT_CONFIG",
     "SIDES",
     "CollisionBox",
     "GraspSpec",
@@ -44,14 +43,11 @@ def default_config_path() -> Path:
     return Path(str(resources.files("tamp_chairs.robot") / "data" / "aero.yaml"))
 
 
-DEFAULT_CONFIG = "aero.yaml"
-
-
 @dataclass(frozen=True)
 class JointSpec:
-    """One joint: ``origin`` of the child frame in the parent link [m, rad (roll-pitch-yaw)],
-    unit ``axis``, position limits ``lower``..``upper`` [rad or m] and ``velocity`` [rad/s or
-    m/s]; a fixed joint has no axis or limits."""
+    """One joint: the child frame's origin in the parent link, ``xyz`` [m] and ``rpy``
+    (roll-pitch-yaw) [rad], unit ``axis``, position limits ``lower``..``upper`` [rad or m] and
+    ``velocity`` [rad/s or m/s]; a fixed joint has no axis or limits."""
 
     name: str
     type: str

@@ -68,9 +68,6 @@ class AeroRobot:
         self._grasp_frames = {
             side: self._frame_id(config.hands[side].grasp, "grasp frame") for side in SIDES
         }
-        self._hand_frames = {
-            side: self._frame_id(config.hands[side].hand, "hand link") for side in SIDES
-        }
         log.debug("built %s: nq=%d, groups=%s", config.name, self.model.nq, self.groups)
 
     def _frame_id(self, name: str, what: str) -> int:
@@ -139,10 +136,6 @@ class AeroRobot:
     def hand_frame(self, side: str) -> int:
         """The pinocchio frame id of the grasp (tool) frame of hand ``side`` (left, right)."""
         return self._grasp_frames[self._side(side)]
-
-    def hand_link_frame(self, side: str) -> int:
-        """The pinocchio frame id of the hand link of ``side``."""
-        return self._hand_frames[self._side(side)]
 
     @staticmethod
     def _side(side: str) -> str:

@@ -276,7 +276,7 @@ def solve(
     t0 = time.perf_counter()
     result = sequencer_obj.plan(dom, motion, Budget(cfg.time_limit_s))
     t_plan = time.perf_counter() - t0
-    timings = {"load": t_load, "plan": t_plan, **dict(motion.timings)}
+    timings = {"load": t_load, "plan": t_plan, **motion.timings.as_dict()}
     report = build_report(dom, result, cfg, timings)
     report["verified"] = verify
     phase = "plan.json"

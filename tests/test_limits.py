@@ -123,10 +123,10 @@ def test_a_motion_layer_uses_the_budget_of_its_block_only(tiny_domain: Path) -> 
     goal = start @ Pose2(0.5, 0.0, 0.0)
     with m.within(spent):
         assert m.out_of_time
-        res = m.plan(start, goal)
-        assert res.status is Status.TIMEOUT and m.planner_calls == 0
+        res = m.paths.plan(start, goal)
+        assert res.status is Status.TIMEOUT and m.paths.calls == 0
     assert not m.out_of_time
-    assert m.plan(start, goal)  # the answer cut short by the budget was not remembered
+    assert m.paths.plan(start, goal)  # the answer cut short by the budget was not remembered
 
 
 def test_a_solve_with_no_time_fails_every_chair_for_the_budget() -> None:

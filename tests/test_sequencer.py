@@ -142,7 +142,7 @@ def test_a_chair_held_with_one_hand_keeps_a_wider_margin() -> None:
     m = MotionLayer(d, d.robot.body(), SimilarityPlanner(), PaperScorer(), opts)
     base = d.chair_spec.body().parts[0].box
     for mode, margin in ((T, 0.05), (R, 0.08), (GraspMode.LEFT, 0.08)):
-        grown = m.held("c0", mode).body.parts[0].box
+        grown = m.bodies.held("c0", m.grasps.grasp(mode)).body.parts[0].box
         assert grown.length == pytest.approx(base.length + 2 * margin)
         assert grown.width == pytest.approx(base.width + 2 * margin)
     with pytest.raises(ValueError, match="one_arm_margin"):

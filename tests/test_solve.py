@@ -204,11 +204,11 @@ def test_every_selected_grasp_and_stow_converges(name: str, seed: int) -> None:
     )
     modes = set()
     for c in d.chairs:
-        sel = m.grasp_selection(c.id, d.robot.start)
+        sel = m.posture.grasp_selection(c.id, d.robot.start)
         modes |= {cand.mode for cand, _ in sel.ranked}
     assert modes
     for mode in modes | {GraspMode.TWO_ARM}:
-        for result in (m.grasp_joints(mode), m.stow_joints(mode)):
+        for result in (m.grasps.grasp(mode).joints, m.grasps.stow_push(mode)):
             assert result is not None and result
             assert result.pos_err_m < 5e-4 and result.rot_err_rad < math.radians(0.1)
 

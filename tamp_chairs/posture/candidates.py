@@ -4,18 +4,34 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Protocol
 
 from tamp_chairs.geometry import Pose2
 from tamp_chairs.posture.base import Candidate, GraspMode
 
-__all__ = ["CandidateOffsets", "grasp_candidates", "stow_candidates"]
+__all__ = ["CandidateOffsets", "Stances", "grasp_candidates", "stow_candidates"]
 
 _LABELS = {GraspMode.TWO_ARM: "p1", GraspMode.RIGHT: "p2", GraspMode.LEFT: "p3"}
 
 
+class Stances(Protocol):
+    """Where the robot's base stands relative to a chair it holds, per grasp mode (the robot
+    model, :class:`~tamp_chairs.robot.AeroRobot`, reads them from its config)."""
+
+    def base_in_chair(self, mode: str) -> Pose2:
+        """The nominal stance of grasp mode ``mode`` (p1, p2, p3) in the chair frame."""
+        ...
+
+    def extra_stances(self, mode: str) -> list[Pose2]:
+        """Further stances of grasp mode ``mode`` with the same hand targets (may be empty)."""
+        ...
+
+
 @dataclass(frozen=True)
 class CandidateOffsets:
-    """Base pose in the chair frame for each grasp mode, as ``(x [m], y [m], yaw [rad])``.
+    """Base pose in the chair frame for each grasp mode, as ``(x [m], y [m], yaw [rad])``;
+    :meth:`from_robot` reads them from the robot config (``grasp.base_in_chair`` and
+    ``grasp.extra_stances`` of ``configs/robots/aero.yaml``).
 
     p1 (two arms) stands behind the backrest; p2 (right arm) stands behind and to the chair's
     left so that its right hand is on the backrest; p3 (left arm) mirrors p2.  The same offsets
@@ -24,11 +40,30 @@ class CandidateOffsets:
     the same hand targets (variant 1, 2, ... of the mode; variant 0 is the nominal one).
     """
 
-    two_arm: tuple[float, float, float] = (-0.70, 0.0, 0.0)
-    right: tuple[float, float, float] = (-0.45, 0.50, 0.0)
-    left: tuple[float, float, float] = (-0.45, -0.50, 0.0)
-    push_distance: float = 0.40
+    two_arm: tuple[float, float, float]
+    right: tuple[float, float, float]
+    left: tuple[float, float, float]
+    push_distance: float
     extra: tuple[tuple[str, tuple[tuple[float, float, float], ...]], ...] = ()
+
+    @classmethod
+    def from_robot(cls, robot: Stances, push_distance: float) -> CandidateOffsets:
+        """The stances of ``robot`` (nominal and extra, every mode), with the final push
+        starting ``push_distance`` [m] in front of the slot."""
+
+        def xyz(p: Pose2) -> tuple[float, float, float]:
+            return (p.x, p.y, p.yaw)
+
+        extra = tuple(
+            (m.value, tuple(xyz(p) for p in robot.extra_stances(m.value))) for m in GraspMode
+        )
+        return cls(
+            two_arm=xyz(robot.base_in_chair("two_arm")),
+            right=xyz(robot.base_in_chair("right")),
+            left=xyz(robot.base_in_chair("left")),
+            push_distance=push_distance,
+            extra=extra,
+        )
 
     def __post_init__(self) -> None:
         stances = [(n, getattr(self, n)) for n in ("two_arm", "right", "left")]

@@ -54,14 +54,12 @@ def dependency_graph(
     ``kind`` and a ``why``."""
     graph = nx.DiGraph()
     graph.add_nodes_from(chairs)
-    offsets = motion.offsets
+    room, bodies = motion.room, motion.bodies
+    offsets = motion.grasps.offsets
     # only the chairs still to arrange can be blockers: query a world of just those (the walls
     # and tables of the room would only make every query slower)
-    world = CollisionWorld()
-    for name, body, pose in motion.world.collision.bodies():
-        if name in chairs:
-            world.add(name, body, pose)
-    carried = {mode: motion.carried_body(mode) for mode in GraspMode}
+    world = room.chairs_world(chairs)
+    carried = {mode: bodies.carried(motion.grasps.grasp(mode)) for mode in GraspMode}
 
     def blockers(body: Body, pose: Pose2) -> tuple[str, ...]:
         # the broadphase answers "any?" cheaply; only then are the chairs hit named
@@ -77,17 +75,17 @@ def dependency_graph(
     for b in chairs:
         if motion.out_of_time:  # the solve's budget is spent: no chair will be refined
             break
-        start = motion.chair_poses[b]
+        start = room.pose(b)
         for cand in grasp_candidates(start, offsets):
-            for a in blockers(motion.robot, cand.pose):
+            for a in blockers(bodies.robot, cand.pose):
                 edge(a, b, "grasp", f"{a} blocks grasp candidate {cand.label} of {b}")
-        slot = motion.domain.slot_of(b).pose
+        slot = room.slot(b)
         for cand in stow_candidates(slot, offsets):
             end = slot @ offsets.base_in_chair(cand.mode)
             for pose in (cand.pose, end):
                 for a in blockers(carried[cand.mode], pose):
                     edge(a, b, "slot", f"{a} blocks stow candidate {cand.label} of {b}")
-        pre = motion.pre_slot(b)
+        pre = room.pre_slot(b)
         heading = math.atan2(pre.y - start.y, pre.x - start.x)
         n = max(1, math.ceil(start.distance(pre) / corridor_step))
         held_in_base = offsets.chair_in_base(GraspMode.TWO_ARM)
@@ -101,11 +99,11 @@ def dependency_graph(
         if motion.out_of_time:
             break
         stowed = CollisionWorld()
-        stowed.add(a, motion.chair_body, motion.domain.slot_of(a).pose)
+        stowed.add(a, bodies.chair, room.slot(a))
         for b in chairs:
             if a == b:
                 continue
-            slot_b = motion.domain.slot_of(b).pose
+            slot_b = room.slot(b)
             for cand in stow_candidates(slot_b, offsets):
                 if stowed.in_collision(carried[cand.mode], cand.pose):
                     edge(b, a, "slot order", f"{a} in its slot would block {cand.label} of {b}")
@@ -139,7 +137,8 @@ class GraphSequencer(ChairByChair):
         """The nearest chair whose predecessors are all in their slots (else the nearest)."""
 
         def near(c: str) -> float:
-            return motion.chair_poses[c].distance(builder.pose)
+            return motion.room.pose(c).distance(builder.pose)
 
-        ready = [c for c in remaining if all(motion.in_slot(p) for p in self.graph.predecessors(c))]
+        room = motion.room
+        ready = [c for c in remaining if all(room.in_slot(p) for p in self.graph.predecessors(c))]
         return min(ready or remaining, key=near)

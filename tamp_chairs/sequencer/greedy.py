@@ -58,18 +58,11 @@ class ChairByChair(Sequencer):
         plan = Plan(
             domain=domain.name,
             seed=domain.seed,
-            planner=motion.planner.name,
+            planner=motion.paths.planner_name,
             initial_chairs={c.id: c.pose.as_list() for c in domain.chairs},
             domain_file=domain.source,
         )
-        names = None if motion.wholebody is None else list(motion.wholebody.robot.joint_names)
-        builder = PlanBuilder(
-            plan,
-            domain.robot.start,
-            joint_names=names,
-            joints=motion.reset_joints(),
-            joint_velocity=motion.joint_velocity_limits(),
-        )
+        builder = motion.builder(plan, domain.robot.start)
         refiner = ChairRefiner(
             motion,
             RefineOptions(
@@ -81,7 +74,7 @@ class ChairByChair(Sequencer):
         outcomes: dict[str, ChairOutcome] = {}
         todo = []
         for c in domain.chairs:
-            if motion.in_slot(c.id):
+            if motion.room.in_slot(c.id):
                 outcomes[c.id] = ChairOutcome(c.id, domain.assignment[c.id], "arranged", c.pose)
             else:
                 todo.append(c.id)
@@ -105,7 +98,7 @@ class ChairByChair(Sequencer):
                         cid,
                         domain.assignment[cid],
                         "arranged",
-                        motion.chair_poses[cid],
+                        motion.room.pose(cid),
                         modes=ref.modes,
                         regrasps=ref.regrasps,
                         fallbacks=ref.fallbacks,
@@ -116,7 +109,7 @@ class ChairByChair(Sequencer):
         for cid in todo:
             why = reasons.get(cid, f"{BUDGET_EXHAUSTED} before this chair was tried")
             outcomes[cid] = ChairOutcome(
-                cid, domain.assignment[cid], "failed", motion.chair_poses[cid], reason=why
+                cid, domain.assignment[cid], "failed", motion.room.pose(cid), reason=why
             )
         return SequenceResult(plan, {c.id: outcomes[c.id] for c in domain.chairs})
 
@@ -131,4 +124,4 @@ class GreedySequencer(ChairByChair):
 
     def choose(self, remaining: list[str], motion: MotionLayer, builder: PlanBuilder) -> str:
         """The chair nearest to the base."""
-        return min(remaining, key=lambda c: motion.chair_poses[c].distance(builder.pose))
+        return min(remaining, key=lambda c: motion.room.pose(c).distance(builder.pose))

@@ -12,15 +12,14 @@ plan and the room as they were.  Candidates and mode sequences are tried in pref
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 from tamp_chairs.geometry import Pose2
-from tamp_chairs.motion import MotionLayer
+from tamp_chairs.motion import BUDGET_EXHAUSTED, Lift, MotionLayer
 from tamp_chairs.plan import PlanBuilder
 from tamp_chairs.planning import Budget, MotionResult
-from tamp_chairs.posture import Candidate, GraspMode, regrasp_decision
+from tamp_chairs.posture import Candidate, GraspMode
 from tamp_chairs.sequencer.symbolic import SymbolicAction, SymbolicState, mode_sequences
 
 if TYPE_CHECKING:
@@ -29,9 +28,6 @@ if TYPE_CHECKING:
 __all__ = ["BUDGET_EXHAUSTED", "ChairRefiner", "RefineOptions", "Refinement", "Step"]
 
 _QP_DT = 0.1  # [s] per whole-body QP waypoint (stretched where a joint would be too fast)
-
-#: Why a chair failed when the solve's budget ran out while (or before) it was refined.
-BUDGET_EXHAUSTED = "planning budget exhausted"
 
 
 @dataclass(frozen=True)
@@ -132,43 +128,34 @@ class ChairRefiner:
     # -- refinement ----------------------------------------------------------------------------
     def refine(self, cid: str, robot: Pose2, budget: Budget) -> Refinement | str:
         """All steps for chair ``cid`` from base pose ``robot``, or why it cannot be arranged."""
-        t0 = time.perf_counter()
-        try:
+        with self.motion.timings.timed("sequencing"):
             return self._refine(cid, robot, budget)
-        finally:
-            self.motion.timings["sequencing"] += time.perf_counter() - t0
 
     def _refine(self, cid: str, robot: Pose2, budget: Budget) -> Refinement | str:
         m = self.motion
-        grasps = m.grasp_selection(cid, robot)
+        grasps = m.posture.grasp_selection(cid, robot)
         if not grasps.ranked:
             return f"no collision-free grasp candidate ({grasps.reason()})"
         reasons: list[str] = []
         for cand, _cost in grasps.ranked:
             if budget.expired() or m.out_of_time:
                 return BUDGET_EXHAUSTED
-            reach = m.grasp_joints(cand.mode, cand.variant)
+            reach = m.grasps.grasp(cand.mode, cand.variant).joints
             if reach is not None and not reach:
                 reasons.append(
                     f"grasp {cand.label}: whole-body QP {reach.status.value} "
                     f"(hand error {reach.pos_err_m * 1e3:.1f} mm, {reach.rot_err_rad:.3f} rad)"
                 )
                 continue
-            approach = m.plan(robot, cand.pose)
+            approach = m.paths.plan(robot, cand.pose)
             if not approach:
                 reasons.append(
                     f"approach to {cand.label}: {approach.status.value} ({approach.message})"
                 )
                 continue
-            start_pose = m.chair_poses[cid]
-            m.lift(cid)
-            try:
-                rest = self._carry_any(cid, cand)
-            except BaseException:
-                m.put(cid, start_pose)
-                raise
+            with m.room.lifted(cid) as lift:
+                rest = self._carry_any(lift, cand)
             if isinstance(rest, str):
-                m.put(cid, start_pose)
                 reasons.append(f"grasp {cand.label}: {rest}")
                 continue
             steps, stow = rest
@@ -184,9 +171,10 @@ class ChairRefiner:
             return ref
         return "; ".join(reasons)
 
-    def _carry_any(self, cid: str, grasp: Candidate) -> tuple[list[Step], Candidate] | str:
-        """Try the mode sequences from ``grasp.mode`` in preference order.  A chair taken from
-        an extra stance is re-grasped before the stow (into p1..p3 of any mode)."""
+    def _carry_any(self, lift: Lift, grasp: Candidate) -> tuple[list[Step], Candidate] | str:
+        """Try the mode sequences from ``grasp.mode`` in preference order for the lifted chair.
+        A chair taken from an extra stance is re-grasped before the stow (into p1..p3 of any
+        mode)."""
         seqs = mode_sequences(grasp.mode) if self.options.regrasp else [[grasp.mode]]
         if grasp.variant:
             if not self.options.regrasp:
@@ -197,28 +185,29 @@ class ChairRefiner:
             if self.motion.out_of_time:
                 return BUDGET_EXHAUSTED
             if len(seq) == 1:
-                out = self._stow_from(cid, seq[0], grasp.pose)
+                out = self._stow_from(lift, seq[0], grasp.pose)
             else:
-                out = self._carry_with_regrasp(cid, seq[0], seq[1], grasp.pose, grasp.variant)
+                out = self._carry_with_regrasp(lift, seq[0], seq[1], grasp.pose, grasp.variant)
             if not isinstance(out, str):
                 return out
             reasons.append(" -> ".join(m.value for m in seq) + ": " + out)
         return "; ".join(reasons)
 
     def _stow_from(
-        self, cid: str, mode: GraspMode, base: Pose2
+        self, lift: Lift, mode: GraspMode, base: Pose2
     ) -> tuple[list[Step], Candidate] | str:
-        """Transport, (turn,) push for the lifted chair ``cid`` held in ``mode`` at ``base``."""
-        m = self.motion
-        held = m.held(cid, mode)
-        stows = m.stow_selection(cid, base)
+        """Transport, (turn,) push for the lifted chair held in ``mode`` at ``base``; on
+        success the chair is set down in its slot when the lift ends."""
+        m, cid = self.motion, lift.chair
+        grasp = m.grasps.grasp(mode)
+        held = m.bodies.held(cid, grasp)
+        stows = m.posture.stow_selection(cid, base)
         same = [c for c, _ in stows.ranked if c.mode is mode]
         if not same:
             why = stows.reason() or "only other grasp modes are feasible"
             return f"no stow candidate for {mode.value} ({why})"
-        slot = m.domain.slot_of(cid).pose
-        pre = m.pre_slot(cid)
-        body = m.carried_body(mode)
+        slot = m.room.slot(cid)
+        pre = m.room.pre_slot(cid)
         reasons = []
         for stow in same:
             turns = [math.pi / 2, -math.pi / 2, 0.0] if mode.one_arm else [0.0]
@@ -226,7 +215,7 @@ class ChairRefiner:
                 if m.out_of_time:
                     return BUDGET_EXHAUSTED
                 chair_goal = pre @ Pose2(0.0, 0.0, turn)
-                transport = m.plan(base, held.base_for(chair_goal), held)
+                transport = m.paths.plan(base, held.base_for(chair_goal), held)
                 if not transport:
                     reasons.append(
                         f"transport to {stow.label}: {transport.status.value} ({transport.message})"
@@ -241,29 +230,29 @@ class ChairRefiner:
                     )
                 ]
                 if turn != 0.0:
-                    turned = m.straight(body, m.turn_path(held, chair_goal, pre))
+                    turned = m.paths.turn(held, chair_goal, pre)
                     if not turned:
                         reasons.append(f"turn at {stow.label}: {turned.message}")
                         continue
                     steps.append(Step("rotate", mode, list(turned.path)))
-                base_end = slot @ Pose2(-m.arm_push, 0.0, 0.0)
-                push = m.straight(body, m.push_path(held, pre, base_end))
+                base_end = slot @ Pose2(-m.grasps.arm_push, 0.0, 0.0)
+                push = m.paths.push(held, pre, base_end)
                 if not push:
                     reasons.append(f"push into the slot: {push.message}")
                     continue
                 steps.append(Step("stow", mode, list(push.path), {"candidate": stow.label}))
-                if m.arm_push > 0:
+                if m.grasps.arm_push > 0:
                     arm = self._arm_push(mode, base_end, slot)
                     if isinstance(arm, str):
                         reasons.append(arm)
                         continue
                     steps.append(arm)
-                m.put(cid, slot)
+                lift.set_down(slot)
                 return steps, stow
         return "; ".join(reasons)
 
     def _carry_with_regrasp(
-        self, cid: str, first: GraspMode, second: GraspMode, base: Pose2, variant: int = 0
+        self, lift: Lift, first: GraspMode, second: GraspMode, base: Pose2, variant: int = 0
     ) -> tuple[list[Step], Candidate] | str:
         """Carry in ``first`` (from stance ``variant``), re-grasp to ``second`` (nominal stance)
         where the clearance allows, then stow.
@@ -272,15 +261,16 @@ class ChairRefiner:
         ``regrasp_spacing``: from the start when switching to two arms (switch as soon as the
         clearance allows, the paper's rule) or from an extra stance, from the end otherwise (as
         late as possible)."""
-        m, o = self.motion, self.options
-        stows = m.stow_selection(cid, base)
+        m, o, cid = self.motion, self.options, lift.chair
+        stows = m.posture.stow_selection(cid, base)
         if not any(c.mode is second for c, _ in stows.ranked):
             return f"no stow candidate for {second.value}"
-        reach = m.grasp_joints(second)
-        if reach is not None and not reach:
+        regrasp = m.grasps.grasp(second)
+        reach = regrasp.joints
+        if not regrasp.reachable:
             return f"whole-body QP cannot grasp in {second.value}"
-        held = m.held(cid, first, variant)
-        toward = m.plan(base, held.base_for(m.pre_slot(cid)), held)
+        held = m.bodies.held(cid, m.grasps.grasp(first, variant))
+        toward = m.paths.plan(base, held.base_for(m.room.pre_slot(cid)), held)
         if not toward:
             return f"transport toward the slot: {toward.status.value} ({toward.message})"
         path = list(toward.path)
@@ -294,16 +284,15 @@ class ChairRefiner:
             if tried >= o.max_regrasp_points:
                 break
             chair = held.pose(path[k])
-            if not self._switch_allowed(first, second, chair):
+            if not m.posture.regrasp_allowed(first, second, chair, o.regrasp_clearance):
                 continue
             tried += 1
-            new_base = chair @ m.offsets.base_in_chair(second)
-            m.put(cid, chair)
-            reposition = m.plan(path[k], new_base)
-            m.lift(cid)
+            new_base = chair @ regrasp.base_in_chair
+            with lift.let_go(chair):
+                reposition = m.paths.plan(path[k], new_base)
             if not reposition:
                 continue
-            rest = self._stow_from(cid, second, new_base)
+            rest = self._stow_from(lift, second, new_base)
             if isinstance(rest, str):
                 continue
             steps, stow = rest
@@ -328,37 +317,17 @@ class ChairRefiner:
             return "the clearance never allows the re-grasp on the way"
         return f"no re-grasp point of {tried} led to a stow"
 
-    def _switch_allowed(self, first: GraspMode, second: GraspMode, chair: Pose2) -> bool:
-        """The re-grasp rule for a switch to two arms; for other switches, the new posture must
-        be collision-free with the same clearance."""
-        m = self.motion
-        if second is GraspMode.TWO_ARM:
-            return regrasp_decision(
-                m.world,
-                first,
-                chair,
-                m.robot,
-                m.chair_body,
-                m.offsets,
-                self.options.regrasp_clearance,
-            ).regrasp
-        base = chair @ m.offsets.base_in_chair(second)
-        return (
-            m.world.bounds_contain(m.robot, base)
-            and m.world.collision.clearance(m.robot, base) > self.options.regrasp_clearance
-        )
-
     def _arm_push(self, mode: GraspMode, chair_from: Pose2, chair_to: Pose2) -> Step | str:
         """The last ``arm_push`` of a stow: arms and waist extend (QP), the chair slides from
         ``chair_from`` to ``chair_to`` under the table top, the base stands still."""
         m = self.motion
-        qp = m.stow_joints(mode)
+        qp = m.grasps.stow_push(mode)
         if qp is None or not qp:
             status = "unavailable" if qp is None else f"{qp.status.value} ({qp.message})"
             return f"stow push with the arms: whole-body QP {status}"
         n = len(qp.waypoints)
         chair_path = [chair_from.interpolate(chair_to, k / max(n - 1, 1)) for k in range(n)]
-        check = m.straight(m.chair_body, chair_path)
+        check = m.paths.straight(m.bodies.chair, chair_path)
         if not check:
             return f"stow push with the arms: {check.message}"
         return Step(
@@ -384,7 +353,7 @@ class ChairRefiner:
                 builder.move(step.path)
             builder.end()
             if step.kind == "approach":
-                reach = m.grasp_joints(step.mode, step.variant)
+                reach = m.grasps.grasp(step.mode, step.variant).joints
                 builder.begin(
                     "grasp", cid, step.mode.value, **({} if reach is None else _qp_info(reach))
                 )
@@ -397,17 +366,17 @@ class ChairRefiner:
     def _close_hands(
         self, mode: GraspMode, cid: str, builder: PlanBuilder, variant: int = 0
     ) -> None:
-        reach = self.motion.grasp_joints(mode, variant)
-        if reach is not None:
-            builder.move_joints([list(map(float, q)) for q in reach.waypoints], _QP_DT)
+        grasp = self.motion.grasps.grasp(mode, variant)
+        if grasp.joints is not None:
+            builder.move_joints([list(map(float, q)) for q in grasp.joints.waypoints], _QP_DT)
         builder.wait(self.options.dwell_s)
-        builder.hold(cid, self.motion.held(cid, mode, variant).in_base)
+        builder.hold(cid, grasp.chair_in_base)
         builder.wait(0.0)
 
     def _open_hands(self, builder: PlanBuilder) -> None:
         builder.hold(None)
         builder.wait(self.options.dwell_s)
-        reset = self.motion.reset_joints()
+        reset = self.motion.grasps.reset_joints()
         if reset is not None and builder.joints is not None:
             q0 = builder.joints
             builder.move_joints(

@@ -1,0 +1,76 @@
+"""The options of the motion layer (plain data, read from a solve config's ``motion`` key)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+__all__ = ["MotionOptions"]
+
+
+@dataclass(frozen=True)
+class MotionOptions:
+    """Options of the motion layer.
+
+    Attributes:
+        resolution: largest motion of any body point between two collision checks when a path
+            is validated [m] (half the 5 cm of the smallest obstacle that must not be missed).
+        motion_time_s: safety cap on the wall time of one planner call [s] (cut shorter by what
+            remains of the solve's budget, see :meth:`PathService.within
+            <tamp_chairs.motion.paths.PathService.within>`).  The planners end by limits counted
+            in steps and iterations, so a plan does not depend on the machine's speed; this cap
+            is well above what they take (the hybrid's local part, then up to OMPL's ``time_s``)
+            and ends a call only on a very slow or overloaded machine, and the plan is then no
+            longer reproducible.
+        arm_push: the last part of a stow that the arms and waist push, the base standing
+            still [m] (0 without a whole-body solver).
+        push_distance: how far in front of its slot the chair starts the final push [m] (the
+            stow candidates stand there).
+        turn_step: heading increment of the in-place chair turn before a one-arm stow [rad].
+        element_spacing: spacing of obstacle elements on contours [m].
+        arranged_tolerance: (position [m], heading [rad]) within which a chair counts as in its
+            slot already.
+        chair_margin: the held chair's boxes are grown by this much on every side in plan view
+            for planning and checking [m], so that a chair that lags or swivels a little on its
+            casters still clears the obstacles (the base itself is driven exactly).
+        one_arm_margin: the held chair's margin while it is held with one hand [m]; larger,
+            because the chair swings more about a single hand (in physics up to 7 cm and
+            0.22 rad of tracking error, against 2 cm with both hands).
+        arm_margin: the same for the arm boxes, which sway a little on their drives [m].
+        extra_stances: after p1..p3, try the robot's extra grasp stances (a chair against a
+            wall or a table); off gives the paper's three candidates only.
+    """
+
+    resolution: float = 0.02
+    motion_time_s: float = 40.0
+    arm_push: float = 0.10
+    push_distance: float = 0.40
+    turn_step: float = math.radians(5.0)
+    element_spacing: float = 0.05
+    arranged_tolerance: tuple[float, float] = (0.05, math.radians(5.0))
+    chair_margin: float = 0.05
+    one_arm_margin: float = 0.08
+    arm_margin: float = 0.03
+    extra_stances: bool = True
+
+    def __post_init__(self) -> None:
+        if not 0 < self.resolution <= 0.025:
+            raise ValueError(
+                f"resolution must be in (0, 0.025] m so that a 5 cm obstacle cannot be missed, "
+                f"got {self.resolution}"
+            )
+        for name in ("chair_margin", "one_arm_margin", "arm_margin"):
+            if not 0 <= getattr(self, name) <= 0.2:
+                raise ValueError(f"{name} must be in [0, 0.2] m, got {getattr(self, name)}")
+        if not 0 <= self.arm_push <= 0.2:
+            raise ValueError(f"arm_push must be in [0, 0.2] m, got {self.arm_push}")
+        positive = (
+            "motion_time_s",
+            "turn_step",
+            "element_spacing",
+            "push_distance",
+        )
+        for name in positive:
+            value = getattr(self, name)
+            if not value > 0:
+                raise ValueError(f"{name} must be a positive number, got {value!r}")

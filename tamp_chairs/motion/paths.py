@@ -1,0 +1,153 @@
+"""Base paths: the planner plugin's answers, checked again with coal and kept, and the fixed
+paths (a turn in place, the final push) checked the same way.
+
+Every path a planner returns is checked again at ``resolution`` before it is accepted, so a
+planner bug cannot slip a collision into a plan.  Every planner call gets the smaller of
+``motion_time_s`` and what remains of the solve's budget (:meth:`PathService.within`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import Any
+
+from tamp_chairs.geometry import Body, Pose2
+from tamp_chairs.motion.bodies import BodyFactory, FactoryProblem
+from tamp_chairs.motion.room import RoomState
+from tamp_chairs.motion.timings import Timings
+from tamp_chairs.planning import BasePlanner, Budget, HeldChair, MotionResult, MotionStats, Status
+
+__all__ = ["BUDGET_EXHAUSTED", "PathService"]
+
+#: The message of a motion that was not planned because the solve's budget ran out.
+BUDGET_EXHAUSTED = "planning budget exhausted"
+
+
+class PathService:
+    """Plans, checks and keeps base paths in the current room.
+
+    Args:
+        room: the room (its obstacles now).
+        bodies: the bodies that move.
+        planner: the base-planner plugin.
+        resolution: largest motion of any body point between two collision checks [m].
+        motion_time_s: safety cap on one planner call [s].
+        turn_step: heading increment of a turn in place [rad].
+        timings: where the time goes (phases ``planning`` and ``validation``).
+
+    Attributes:
+        calls: how many times the planner was called.
+    """
+
+    def __init__(
+        self,
+        room: RoomState,
+        bodies: BodyFactory,
+        planner: BasePlanner,
+        resolution: float,
+        motion_time_s: float,
+        turn_step: float,
+        timings: Timings,
+    ) -> None:
+        self._room = room
+        self._bodies = bodies
+        self._planner = planner
+        self._resolution = resolution
+        self._motion_time_s = motion_time_s
+        self._turn_step = turn_step
+        self._timings = timings
+        self._cache: dict[Any, MotionResult] = {}
+        self._budget = Budget()  # the solve's budget (unlimited outside :meth:`within`)
+        self.calls = 0
+
+    @property
+    def planner_name(self) -> str:
+        """The name of the base-planner plugin."""
+        return self._planner.name
+
+    # -- the solve's budget ----------------------------------------------------------------------
+    @contextmanager
+    def within(self, budget: Budget) -> Iterator[None]:
+        """Every planner call inside the block gets the smaller of ``motion_time_s`` and what
+        remains of ``budget`` (the whole solve's); the previous budget is restored after it."""
+        outer, self._budget = self._budget, budget
+        try:
+            yield
+        finally:
+            self._budget = outer
+
+    @property
+    def out_of_time(self) -> bool:
+        """Whether the solve's budget has expired (the refinement loops stop then)."""
+        return self._budget.expired()
+
+    # -- planned paths ---------------------------------------------------------------------------
+    def plan(self, start: Pose2, goal: Pose2, held: HeldChair | None = None) -> MotionResult:
+        """A validated path from ``start`` to ``goal`` (carrying ``held``) with the planner.
+
+        Answers are kept for the same start, goal, held chair and room, so the backtracking of
+        a sequencer does not plan the same motion twice."""
+        key = (
+            tuple(round(v, 9) for v in (*start.as_list(), *goal.as_list())),
+            None if held is None else (held.id, *held.in_base.as_list(), held.body),
+            self._room.key(),
+        )
+        cached = self._cache.get(key)
+        if cached is not None:
+            return cached
+        result = self._plan(start, goal, held)
+        if not self.out_of_time:  # an answer cut short by the solve's budget is not kept
+            self._cache[key] = result
+        return result
+
+    def _plan(self, start: Pose2, goal: Pose2, held: HeldChair | None) -> MotionResult:
+        if self.out_of_time:
+            return MotionResult(Status.TIMEOUT, (start,), MotionStats(), BUDGET_EXHAUSTED)
+        body = self._bodies.moving(held)
+        robot = self._bodies.robot
+        problem = FactoryProblem(self._room.world, robot, start, goal, held, body=body)
+        t0 = time.perf_counter()
+        result = self._planner.solve(problem, Budget(self._motion_time_s) & self._budget)
+        self._timings.add("planning", time.perf_counter() - t0)
+        self.calls += 1
+        if not result:
+            return result
+        if self.out_of_time:  # solved as time ran out: not worth validating, never used
+            return MotionResult(Status.TIMEOUT, result.path, result.stats, BUDGET_EXHAUSTED)
+        return self.validate(body, result)
+
+    # -- checks ----------------------------------------------------------------------------------
+    def validate(self, body: Body, result: MotionResult) -> MotionResult:
+        """``result`` unchanged if its path is collision-free at ``resolution``, else the same
+        path as ``INFEASIBLE`` with the place and the obstacles in its message."""
+        t0 = time.perf_counter()
+        hit = self._room.world.collision.first_collision(body, result.path, self._resolution)
+        self._timings.add("validation", time.perf_counter() - t0)
+        if hit is None:
+            return result
+        msg = (
+            f"path collides with {', '.join(hit.obstacles)} at "
+            f"({hit.pose.x:.2f}, {hit.pose.y:.2f}) m"
+        )
+        return MotionResult(Status.INFEASIBLE, result.path, result.stats, msg)
+
+    def straight(self, body: Body, path: list[Pose2]) -> MotionResult:
+        """A fixed path of ``body`` checked at ``resolution``."""
+        return self.validate(body, MotionResult(Status.EXACT, tuple(path), MotionStats()))
+
+    def turn(self, held: HeldChair, chair_from: Pose2, chair_to: Pose2) -> MotionResult:
+        """The base turning the held chair about its centre from ``chair_from`` to ``chair_to``
+        (same position), ``turn_step`` at a time, checked."""
+        n = max(1, math.ceil(chair_from.yaw_error(chair_to) / self._turn_step))
+        path = [held.base_for(chair_from.interpolate(chair_to, k / n)) for k in range(n + 1)]
+        return self.straight(self._bodies.moving(held), path)
+
+    def push(self, held: HeldChair, chair_from: Pose2, chair_to: Pose2) -> MotionResult:
+        """The base pushing the held chair straight from ``chair_from`` to ``chair_to``,
+        checked."""
+        n = max(1, math.ceil(chair_from.distance(chair_to) / 0.05))
+        path = [held.base_for(chair_from.interpolate(chair_to, k / n)) for k in range(n + 1)]
+        return self.straight(self._bodies.moving(held), path)

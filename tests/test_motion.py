@@ -1,0 +1,109 @@
+"""The parts of the motion layer: the room state, the body factory, the grasp kinematics and the
+path service."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import pinocchio as pin
+import pytest
+
+from tamp_chairs.domain import load_domain
+from tamp_chairs.geometry import Pose2
+from tamp_chairs.motion import MotionLayer
+from tamp_chairs.planning import SimilarityPlanner
+from tamp_chairs.posture import GraspMode, PaperScorer
+from tamp_chairs.wholebody import ARMS, CasadiQP, WholeBodyResult
+
+from .conftest import DOMAINS
+
+
+class _CountingQP(CasadiQP):
+    """The QP, counting its solves."""
+
+    solves = 0
+
+    def solve(
+        self, q0: Any, targets: Mapping[str, pin.SE3], groups: Sequence[str] = ARMS
+    ) -> WholeBodyResult:
+        self.solves += 1
+        return super().solve(q0, targets, groups)
+
+
+def _layer(path: Path, wholebody: CasadiQP | None = None) -> MotionLayer:
+    d = load_domain(path)
+    return MotionLayer(d, d.robot.body(), SimilarityPlanner(), PaperScorer(), None, wholebody)
+
+
+def test_building_a_body_runs_no_qp() -> None:
+    from tamp_chairs.robot import default_robot
+
+    qp = _CountingQP(default_robot())
+    m = _layer(DOMAINS / "order_matters.yaml", qp)
+    assert qp.solves == 0  # the robot with its arms at the reset posture: forward kinematics
+    grasp = m.grasps.grasp(GraspMode.RIGHT)
+    assert qp.solves == 1 and grasp.reachable and grasp.arms
+    m.bodies.held("c0", grasp)
+    m.bodies.carried(grasp)
+    m.bodies.moving(m.bodies.held("c1", grasp))
+    assert qp.solves == 1
+    assert m.grasps.grasp(GraspMode.RIGHT) is grasp and qp.solves == 1  # kept
+    # the robot that drives is the base plus one box per arm, said so
+    assert len(m.bodies.robot.parts) == len(m.bodies.base.parts) + 2
+
+
+def test_the_same_body_value_is_the_same_object() -> None:
+    """So the collision world's store of query shapes (keyed by object) stops growing."""
+    m = _layer(DOMAINS / "order_matters.yaml")
+    grasp = m.grasps.grasp(GraspMode.TWO_ARM)
+    a, b = m.bodies.held("c0", grasp), m.bodies.held("c1", grasp)
+    assert a.body is b.body and a.id == "c0" and b.id == "c1"
+    assert m.bodies.carried(grasp) is m.bodies.carried(m.grasps.grasp(GraspMode.TWO_ARM))
+    assert m.bodies.moving(a) is m.bodies.moving(m.bodies.held("c0", grasp))
+    assert m.bodies.moving(None) is m.bodies.robot
+    n = m.bodies.count
+    for mode in GraspMode:
+        m.bodies.carried(m.grasps.grasp(mode))
+    for mode in GraspMode:
+        m.bodies.carried(m.grasps.grasp(mode))
+    # new: the chair held with one hand (the same for right and left without arms) and the
+    # robot carrying it from the right and from the left; two_arm was built already
+    assert m.bodies.count == n + 3
+
+
+def test_repeated_plans_with_a_held_chair_build_no_new_query_shapes(tiny_domain: Path) -> None:
+    m = _layer(tiny_domain)
+    start = m.room.pose("c0")
+    with m.room.lifted("c0"):
+        held = m.bodies.held("c0", m.grasps.grasp(GraspMode.TWO_ARM))
+        base = held.base_for(start)
+        m.paths.plan(base, base @ Pose2(0.2, 0.0, 0.0), held)
+        queries = m.room.world.collision._queries
+        n = len(queries)
+        for k in range(3):
+            m.paths.plan(base, base @ Pose2(0.3 + 0.1 * k, 0.0, 0.0), held)
+            m.paths.turn(held, start, start @ Pose2(0.0, 0.0, 0.3))
+        assert len(queries) == n  # the turn checks the planners' body
+        assert m.paths.calls == 4
+
+
+def test_a_lifted_chair_is_back_by_construction(tiny_domain: Path) -> None:
+    m = _layer(tiny_domain)
+    start = m.room.pose("c0")
+    key = m.room.key()
+    with pytest.raises(RuntimeError), m.room.lifted("c0"):
+        assert "c0" not in m.room.world.names()
+        raise RuntimeError("boom")
+    assert m.room.pose("c0") == start and m.room.key() == key
+    with m.room.lifted("c0") as lift:
+        pass
+    assert m.room.key() == key  # not set down: back where it stood
+    there = start @ Pose2(0.5, 0.0, 0.0)
+    with m.room.lifted("c0") as lift:
+        with lift.let_go(there):
+            assert "c0" in m.room.world.names() and m.room.pose("c0") == there
+        assert "c0" not in m.room.world.names()
+        lift.set_down(m.room.slot("c0"))
+    assert m.room.pose("c0") == m.room.slot("c0") and m.room.in_slot("c0")

@@ -93,10 +93,12 @@ class OmplOptions:
             tree).  Deterministic: a call that ends here ends the same way on any machine.
             The default is a little under what a 5 s RRTConnect call that finds no path made
             on one idle core of the development machine (5100-6300 iterations in an open room
-            with a walled-in goal, 4900-6800 in ``domains/dense.yaml``).
-        time_s: safety cap on one call's wall time [s] (the budget may cut it shorter); well
-            above what ``max_iterations`` takes, so it ends a call only on a very slow or
-            overloaded machine, and a plan is then no longer reproducible.
+            with a walled-in goal, 4900-6800 in ``domains/dense.yaml``; the slowest call seen,
+            robot and chair in ``school`` seed 1, took 7.3 s for 5000).
+        time_s: safety cap on one call's wall time [s] (the budget may cut it shorter); about
+            four times what ``max_iterations`` takes in the slowest call seen, so it ends a
+            call only on a very slow or overloaded machine, and a plan is then no longer
+            reproducible.
         resolution: largest motion of any point of the body between validity checks [m].
         simplify_passes: passes of vertex reduction and shortcutting over the solution path
             (0: keep the raw path).  Each pass costs about as many validity checks as the
@@ -109,7 +111,7 @@ class OmplOptions:
 
     planner: str = "RRTConnect"
     max_iterations: int = 5000
-    time_s: float = 20.0
+    time_s: float = 30.0
     resolution: float = 0.02
     simplify_passes: int = 1
     seed: int = 1

@@ -349,7 +349,7 @@ def build_report(
         entry: dict[str, Any] = {
             "id": o.chair,
             "slot": o.slot,
-            "status": o.status,
+            "status": o.status.value,
             "modes": o.modes,
             "regrasps": o.regrasps,
             "fallbacks": o.fallbacks,
@@ -358,8 +358,9 @@ def build_report(
             "position_error_m": round(o.final_pose.distance(slot), 6),
             "yaw_error_rad": round(o.final_pose.yaw_error(slot), 6),
         }
-        if o.reason:
-            entry["reason"] = o.reason
+        if o.failure is not None:
+            entry["reason"] = o.failure.line()
+            entry["failure"] = o.failure.to_json()
         chairs.append(entry)
     modes: dict[str, int] = {}
     for a in result.plan.actions:

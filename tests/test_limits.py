@@ -18,7 +18,6 @@ from tamp_chairs.plan import Plan, PlanBuilder
 from tamp_chairs.planning import BasePlanner, Budget, MotionProblem, SimilarityPlanner, Status
 from tamp_chairs.posture import PaperScorer
 from tamp_chairs.robot import default_robot
-from tamp_chairs.sequencer import BUDGET_EXHAUSTED
 from tamp_chairs.solve import SolveConfig, SolveResult, solve
 
 from .conftest import DOMAINS
@@ -69,7 +68,7 @@ def test_the_time_limit_reaches_every_planner_call() -> None:
     res = solve(DOMAINS / "dense.yaml", config=SolveConfig(time_limit_s=1.0))
     assert res.report["timings"]["plan"] <= 1.2
     failed = [c for c in res.report["chairs"] if c["status"] == "failed"]
-    assert all(c["reason"].startswith(BUDGET_EXHAUSTED) for c in failed)
+    assert all(c["failure"]["status"] == "budget_exhausted" for c in failed)
 
 
 def _penned_world() -> World:
@@ -132,7 +131,8 @@ def test_a_motion_layer_uses_the_budget_of_its_block_only(tiny_domain: Path) -> 
 def test_a_solve_with_no_time_fails_every_chair_for_the_budget() -> None:
     res = solve(DOMAINS / "order_matters.yaml", config=SolveConfig(time_limit_s=1e-6))
     assert not res.success and res.plan.actions == []
-    assert all(c["reason"].startswith(BUDGET_EXHAUSTED) for c in res.report["chairs"])
+    for c in res.report["chairs"]:
+        assert (c["failure"]["stage"], c["failure"]["status"]) == ("chair", "budget_exhausted")
 
 
 # -- the timing of joint motions ---------------------------------------------------------------

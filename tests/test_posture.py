@@ -91,8 +91,9 @@ def test_a_colliding_candidate_is_never_selected(seed: int) -> None:
         sel = m.posture.grasp_selection(c.id, d.robot.start)
         for cand, _ in sel.ranked:
             assert not world.in_collision(robot, cand.pose)
-        for cand, why in sel.excluded:
-            assert why == "outside the room" or world.in_collision(robot, cand.pose)
+        for ex in sel.excluded:
+            assert ex.outside_room or world.in_collision(robot, ex.candidate.pose)
+            assert ex.outside_room != bool(ex.blocking)
         extras = sum(len(m.grasps.offsets.extras(g)) for g in GraspMode)
         assert extras > 0 and len(sel.ranked) + len(sel.excluded) == 3 + extras
         # the paper's p1..p3 are tried before any extra stance

@@ -18,6 +18,7 @@ from tamp_chairs.sequencer import (
 from tamp_chairs.solve import SolveConfig, solve
 
 from .conftest import DOMAINS
+from .support.failures import blocking, leaves, nodes
 
 A = SymbolicAction
 R, T = GraspMode.RIGHT, GraspMode.TWO_ARM
@@ -71,7 +72,13 @@ def test_order_matters_naive_order_fails_the_graph_sequencer_succeeds() -> None:
     naive = solve(path, config=SolveConfig(sequencer="greedy"))
     assert not naive.success
     failed = [c for c in naive.report["chairs"] if c["status"] == "failed"]
-    assert [c["id"] for c in failed] == ["c0"] and "collides with c1" in failed[0]["reason"]
+    assert [c["id"] for c in failed] == ["c0"]
+    failure = failed[0]["failure"]
+    assert failure["stage"] == "chair" and failure["status"] == "all_failed"
+    assert blocking(failure) == {"c1"}  # c1 stands in front of c0's slot
+    stows = [f for f in leaves(failure) if f["stage"] == "stow selection"]
+    assert stows and all(f["status"] == "collides" and f["blocking"] == ["c1"] for f in stows)
+    assert "\n" not in failed[0]["reason"] and "c1" in failed[0]["reason"]
     smart = solve(path)  # the default sequencer is "graph"
     assert smart.success
     order = [a.chair for a in smart.plan.actions if a.type == "approach"]
@@ -102,7 +109,10 @@ def test_chair_against_a_wall_is_taken_from_an_extra_stance() -> None:
     path = DOMAINS / "against_wall.yaml"
     paper = solve(path, config=SolveConfig(motion=MotionOptions(extra_stances=False)))
     assert not paper.success
-    assert "no collision-free grasp candidate" in paper.report["chairs"][0]["reason"]
+    failure = paper.report["chairs"][0]["failure"]
+    assert (failure["stage"], failure["status"]) == ("grasp selection", "no_candidate")
+    assert [f["candidate"] for f in failure["children"]] == ["p1", "p2", "p3"]
+    assert all(f["status"] in ("outside_room", "collides") for f in failure["children"])
     res = solve(path)
     assert res.success
     chair = res.report["chairs"][0]
@@ -128,7 +138,7 @@ def test_dense_room_similarity_deadlocks_where_hybrid_succeeds() -> None:
     path = DOMAINS / "dense.yaml"
     local = solve(path, planner="similarity")
     failed = [c for c in local.report["chairs"] if c["status"] == "failed"]
-    assert failed and any("deadlock" in c["reason"] for c in failed)
+    assert failed and any(f["status"] == "deadlock" for c in failed for f in nodes(c["failure"]))
     hybrid = solve(path, planner="hybrid")
     assert hybrid.success
     assert sum(c["fallbacks"] for c in hybrid.report["chairs"]) > 0

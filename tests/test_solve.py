@@ -27,6 +27,7 @@ from tamp_chairs.planning import (
 from tamp_chairs.solve import SolveConfig, solve
 
 from .conftest import DOMAINS, TINY
+from .support.failures import nodes
 
 
 def _check_report(report: dict[str, Any], domain_file: Path, seed: int | None = None) -> None:
@@ -143,7 +144,10 @@ def test_a_colliding_path_fails_the_chair_with_its_reason(tmp_path: Path) -> Non
         registry.unregister("planner", "test_straight")
     chair = res.report["chairs"][0]
     assert not res.success and chair["status"] == "failed"
-    assert "path collides with" in chair["reason"] and "T0" in chair["reason"]
+    approaches = [f for f in nodes(chair["failure"]) if f["stage"] == "approach"]
+    assert approaches and all(f["status"] == "collides" for f in approaches)
+    assert any("T0" in f["blocking"] for f in approaches)
+    assert "T0" in chair["reason"]
     assert res.plan.actions == []
 
 
@@ -182,9 +186,10 @@ def test_a_grasp_the_qp_cannot_reach_rejects_the_candidate(tiny_domain: Path) ->
     res = solve(tiny_domain, config=cfg)
     chair = res.report["chairs"][0]
     assert chair["status"] == "failed"
-    items = chair["reason"].split("; ")
-    assert all("whole-body QP" in item for item in items)  # every candidate rejected by the QP
-    labels = {item.split(":")[0].removeprefix("grasp ") for item in items}
+    tried = chair["failure"]["children"]  # one per grasp candidate, each rejected by the QP
+    assert all(f["stage"] == "grasp" and not f["children"] for f in tried)
+    assert all(f["status"] in ("max_iterations", "unreachable") for f in tried)
+    labels = {f["candidate"] for f in tried}
     assert {"p1", "p2", "p3"} <= labels and any("." in label for label in labels)
 
 

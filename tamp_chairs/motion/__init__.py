@@ -19,7 +19,7 @@ from tamp_chairs.motion.bodies import BodyFactory
 from tamp_chairs.motion.kinematics import Grasp, GraspKinematics
 from tamp_chairs.motion.layer import MotionLayer
 from tamp_chairs.motion.options import MotionOptions
-from tamp_chairs.motion.paths import BUDGET_EXHAUSTED, PathService
+from tamp_chairs.motion.paths import BUDGET_EXHAUSTED, PathResult, PathService
 from tamp_chairs.motion.posture import PostureService
 from tamp_chairs.motion.room import Lift, RoomState
 from tamp_chairs.motion.timings import Timings
@@ -32,6 +32,7 @@ __all__ = [
     "Lift",
     "MotionLayer",
     "MotionOptions",
+    "PathResult",
     "PathService",
     "PostureService",
     "RoomState",

@@ -12,6 +12,7 @@ import math
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
 from typing import Any
 
 from tamp_chairs.geometry import Body, Pose2
@@ -20,10 +21,19 @@ from tamp_chairs.motion.room import RoomState
 from tamp_chairs.motion.timings import Timings
 from tamp_chairs.planning import BasePlanner, Budget, HeldChair, MotionResult, MotionStats, Status
 
-__all__ = ["BUDGET_EXHAUSTED", "PathService"]
+__all__ = ["BUDGET_EXHAUSTED", "PathResult", "PathService"]
 
 #: The message of a motion that was not planned because the solve's budget ran out.
 BUDGET_EXHAUSTED = "planning budget exhausted"
+
+
+@dataclass(frozen=True)
+class PathResult(MotionResult):
+    """A :class:`~tamp_chairs.planning.MotionResult` with the bodies in the way when it failed:
+    those a colliding step hits (``INFEASIBLE``), or those the start or the goal is in
+    (``INVALID_START``, ``INVALID_GOAL``); empty otherwise."""
+
+    blocking: tuple[str, ...] = ()
 
 
 class PathService:
@@ -59,7 +69,7 @@ class PathService:
         self._motion_time_s = motion_time_s
         self._turn_step = turn_step
         self._timings = timings
-        self._cache: dict[Any, MotionResult] = {}
+        self._cache: dict[Any, PathResult] = {}
         self._budget = Budget()  # the solve's budget (unlimited outside :meth:`within`)
         self.calls = 0
 
@@ -85,7 +95,7 @@ class PathService:
         return self._budget.expired()
 
     # -- planned paths ---------------------------------------------------------------------------
-    def plan(self, start: Pose2, goal: Pose2, held: HeldChair | None = None) -> MotionResult:
+    def plan(self, start: Pose2, goal: Pose2, held: HeldChair | None = None) -> PathResult:
         """A validated path from ``start`` to ``goal`` (carrying ``held``) with the planner.
 
         Answers are kept for the same start, goal, held chair and room, so the backtracking of
@@ -103,9 +113,9 @@ class PathService:
             self._cache[key] = result
         return result
 
-    def _plan(self, start: Pose2, goal: Pose2, held: HeldChair | None) -> MotionResult:
+    def _plan(self, start: Pose2, goal: Pose2, held: HeldChair | None) -> PathResult:
         if self.out_of_time:
-            return MotionResult(Status.TIMEOUT, (start,), MotionStats(), BUDGET_EXHAUSTED)
+            return PathResult(Status.TIMEOUT, (start,), MotionStats(), BUDGET_EXHAUSTED)
         body = self._bodies.moving(held)
         robot = self._bodies.robot
         problem = FactoryProblem(self._room.world, robot, start, goal, held, body=body)
@@ -114,38 +124,42 @@ class PathService:
         self._timings.add("planning", time.perf_counter() - t0)
         self.calls += 1
         if not result:
-            return result
+            ends = {Status.INVALID_START: start, Status.INVALID_GOAL: goal}
+            at = ends.get(result.status)
+            hits = () if at is None else self._room.world.collision.collisions(body, at)
+            return PathResult(result.status, result.path, result.stats, result.message, hits)
         if self.out_of_time:  # solved as time ran out: not worth validating, never used
-            return MotionResult(Status.TIMEOUT, result.path, result.stats, BUDGET_EXHAUSTED)
+            return PathResult(Status.TIMEOUT, result.path, result.stats, BUDGET_EXHAUSTED)
         return self.validate(body, result)
 
     # -- checks ----------------------------------------------------------------------------------
-    def validate(self, body: Body, result: MotionResult) -> MotionResult:
+    def validate(self, body: Body, result: MotionResult) -> PathResult:
         """``result`` unchanged if its path is collision-free at ``resolution``, else the same
-        path as ``INFEASIBLE`` with the place and the obstacles in its message."""
+        path as ``INFEASIBLE`` with the obstacles hit (``blocking``, and with the place in its
+        message)."""
         t0 = time.perf_counter()
         hit = self._room.world.collision.first_collision(body, result.path, self._resolution)
         self._timings.add("validation", time.perf_counter() - t0)
         if hit is None:
-            return result
+            return PathResult(result.status, result.path, result.stats, result.message)
         msg = (
             f"path collides with {', '.join(hit.obstacles)} at "
             f"({hit.pose.x:.2f}, {hit.pose.y:.2f}) m"
         )
-        return MotionResult(Status.INFEASIBLE, result.path, result.stats, msg)
+        return PathResult(Status.INFEASIBLE, result.path, result.stats, msg, hit.obstacles)
 
-    def straight(self, body: Body, path: list[Pose2]) -> MotionResult:
+    def straight(self, body: Body, path: list[Pose2]) -> PathResult:
         """A fixed path of ``body`` checked at ``resolution``."""
         return self.validate(body, MotionResult(Status.EXACT, tuple(path), MotionStats()))
 
-    def turn(self, held: HeldChair, chair_from: Pose2, chair_to: Pose2) -> MotionResult:
+    def turn(self, held: HeldChair, chair_from: Pose2, chair_to: Pose2) -> PathResult:
         """The base turning the held chair about its centre from ``chair_from`` to ``chair_to``
         (same position), ``turn_step`` at a time, checked."""
         n = max(1, math.ceil(chair_from.yaw_error(chair_to) / self._turn_step))
         path = [held.base_for(chair_from.interpolate(chair_to, k / n)) for k in range(n + 1)]
         return self.straight(self._bodies.moving(held), path)
 
-    def push(self, held: HeldChair, chair_from: Pose2, chair_to: Pose2) -> MotionResult:
+    def push(self, held: HeldChair, chair_from: Pose2, chair_to: Pose2) -> PathResult:
         """The base pushing the held chair straight from ``chair_from`` to ``chair_to``,
         checked."""
         n = max(1, math.ceil(chair_from.distance(chair_to) / 0.05))

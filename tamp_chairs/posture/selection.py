@@ -12,26 +12,26 @@ from tamp_chairs.geometry import Body, Pose2, World
 from tamp_chairs.posture.base import Candidate, GraspMode, PostureScorer, ScoringContext
 from tamp_chairs.posture.candidates import CandidateOffsets
 
-__all__ = ["RegraspDecision", "Selection", "regrasp_decision", "select_candidates"]
+__all__ = ["Exclusion", "RegraspDecision", "Selection", "regrasp_decision", "select_candidates"]
+
+
+@dataclass(frozen=True)
+class Exclusion:
+    """A candidate left out of a selection: it reaches ``outside_room``, or its body collides
+    with the ``blocking`` obstacles (their ids, sorted)."""
+
+    candidate: Candidate
+    outside_room: bool = False
+    blocking: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
 class Selection:
     """The outcome of posture selection: ``ranked`` feasible candidates with their costs, best
-    first, and ``excluded`` candidates with the reason."""
+    first, and the ``excluded`` candidates with why."""
 
     ranked: tuple[tuple[Candidate, float], ...]
-    excluded: tuple[tuple[Candidate, str], ...]
-
-    @property
-    def best(self) -> Candidate | None:
-        """The winning candidate, or ``None`` when every candidate was excluded."""
-        return self.ranked[0][0] if self.ranked else None
-
-    def reason(self) -> str:
-        """Why nothing is feasible, for reports."""
-        parts = [f"{c.label} ({c.mode.value}): {why}" for c, why in self.excluded]
-        return "; ".join(parts)
+    excluded: tuple[Exclusion, ...]
 
 
 def select_candidates(
@@ -54,15 +54,15 @@ def select_candidates(
         exclude_obstacles: obstacles that are not obstacles for the score (the chair itself).
     """
     feasible: list[Candidate] = []
-    excluded: list[tuple[Candidate, str]] = []
+    excluded: list[Exclusion] = []
     for c in candidates:
         body = bodies[c.mode]
         if not world.bounds_contain(body, c.pose):
-            excluded.append((c, "outside the room"))
+            excluded.append(Exclusion(c, outside_room=True))
             continue
         hits = world.collision.collisions(body, c.pose)
         if hits:
-            excluded.append((c, "collides with " + ", ".join(hits)))
+            excluded.append(Exclusion(c, blocking=hits))
         else:
             feasible.append(c)
     if not feasible:

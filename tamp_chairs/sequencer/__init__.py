@@ -1,30 +1,38 @@
 """Sequencers: which chair next, which grasp mode, when to re-grasp; built-ins register on
 import."""
 
-from tamp_chairs.sequencer.base import ChairOutcome, Sequencer, SequenceResult
+from tamp_chairs.sequencer.base import ChairOutcome, ChairStatus, Sequencer, SequenceResult
+from tamp_chairs.sequencer.failures import FailureStatus, RefineFailure, Stage
 from tamp_chairs.sequencer.graph import GraphOptions, GraphSequencer, dependency_graph
 from tamp_chairs.sequencer.greedy import ChairByChair, GreedyOptions, GreedySequencer
-from tamp_chairs.sequencer.refine import BUDGET_EXHAUSTED, ChairRefiner, Refinement, RefineOptions
+from tamp_chairs.sequencer.refine import ChairRefiner, RefineOptions
+from tamp_chairs.sequencer.steps import Refinement, Step
 from tamp_chairs.sequencer.symbolic import (
     SymbolicAction,
     SymbolicError,
     SymbolicState,
     mode_sequences,
 )
+from tamp_chairs.sequencer.writer import PlanWriter
 
 __all__ = [
-    "BUDGET_EXHAUSTED",
     "ChairByChair",
     "ChairOutcome",
     "ChairRefiner",
+    "ChairStatus",
+    "FailureStatus",
     "GraphOptions",
     "GraphSequencer",
     "GreedyOptions",
     "GreedySequencer",
+    "PlanWriter",
+    "RefineFailure",
     "RefineOptions",
     "Refinement",
     "SequenceResult",
     "Sequencer",
+    "Stage",
+    "Step",
     "SymbolicAction",
     "SymbolicError",
     "SymbolicState",

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import abc
+import enum
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
@@ -11,20 +12,29 @@ from tamp_chairs.geometry import Pose2
 from tamp_chairs.motion import MotionLayer
 from tamp_chairs.plan import Plan
 from tamp_chairs.planning import Budget
+from tamp_chairs.sequencer.failures import RefineFailure
 
-__all__ = ["ChairOutcome", "SequenceResult", "Sequencer"]
+__all__ = ["ChairOutcome", "ChairStatus", "SequenceResult", "Sequencer"]
+
+
+class ChairStatus(enum.Enum):
+    """Whether a chair ends in its slot."""
+
+    ARRANGED = "arranged"
+    FAILED = "failed"
 
 
 @dataclass
 class ChairOutcome:
-    """What happened to one chair: ``status`` ``arranged`` or ``failed`` with its ``reason``,
-    the grasp ``modes`` used, ``regrasps``, planner ``fallbacks`` and its ``final_pose``."""
+    """What happened to one chair: its ``status``, the ``failure`` that stopped it (when
+    failed), the grasp ``modes`` used, ``regrasps``, planner ``fallbacks``, the grasp and stow
+    ``candidates`` and its ``final_pose``."""
 
     chair: str
     slot: str
-    status: str
+    status: ChairStatus
     final_pose: Pose2
-    reason: str | None = None
+    failure: RefineFailure | None = None
     modes: list[str] = field(default_factory=list)
     regrasps: int = 0
     fallbacks: int = 0
@@ -41,7 +51,7 @@ class SequenceResult:
     @property
     def success(self) -> bool:
         """Whether every chair is arranged."""
-        return all(o.status == "arranged" for o in self.outcomes.values())
+        return all(o.status is ChairStatus.ARRANGED for o in self.outcomes.values())
 
 
 class Sequencer(abc.ABC):

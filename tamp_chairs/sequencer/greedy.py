@@ -11,8 +11,10 @@ from tamp_chairs.motion import MotionLayer
 from tamp_chairs.plan import Plan, PlanBuilder
 from tamp_chairs.planning import Budget
 from tamp_chairs.registry import register
-from tamp_chairs.sequencer.base import ChairOutcome, Sequencer, SequenceResult
-from tamp_chairs.sequencer.refine import BUDGET_EXHAUSTED, ChairRefiner, RefineOptions
+from tamp_chairs.sequencer.base import ChairOutcome, ChairStatus, Sequencer, SequenceResult
+from tamp_chairs.sequencer.failures import FailureStatus, RefineFailure, Stage
+from tamp_chairs.sequencer.refine import ChairRefiner, RefineOptions
+from tamp_chairs.sequencer.writer import PlanWriter
 
 __all__ = ["ChairByChair", "GreedyOptions", "GreedySequencer"]
 
@@ -37,7 +39,9 @@ class GreedyOptions:
     def __post_init__(self) -> None:
         if self.max_passes < 1:
             raise ValueError(f"max_passes must be >= 1, got {self.max_passes}")
-        RefineOptions(regrasp_clearance=self.regrasp_clearance, dwell_s=self.dwell_s)
+        if self.dwell_s < 0:
+            raise ValueError(f"dwell_s must be >= 0, got {self.dwell_s}")
+        RefineOptions(regrasp_clearance=self.regrasp_clearance)
 
 
 class ChairByChair(Sequencer):
@@ -66,19 +70,19 @@ class ChairByChair(Sequencer):
         refiner = ChairRefiner(
             motion,
             RefineOptions(
-                regrasp=self.options.regrasp,
-                regrasp_clearance=self.options.regrasp_clearance,
-                dwell_s=self.options.dwell_s,
+                regrasp=self.options.regrasp, regrasp_clearance=self.options.regrasp_clearance
             ),
         )
+        writer = PlanWriter(motion, self.options.dwell_s)
         outcomes: dict[str, ChairOutcome] = {}
         todo = []
+        arranged = ChairStatus.ARRANGED
         for c in domain.chairs:
             if motion.room.in_slot(c.id):
-                outcomes[c.id] = ChairOutcome(c.id, domain.assignment[c.id], "arranged", c.pose)
+                outcomes[c.id] = ChairOutcome(c.id, domain.assignment[c.id], arranged, c.pose)
             else:
                 todo.append(c.id)
-        reasons: dict[str, str] = {}
+        failures: dict[str, RefineFailure] = {}
         with motion.within(budget):  # every planner call inside gets what remains of it
             self.prepare(todo, motion)
             for _ in range(self.options.max_passes):
@@ -88,16 +92,16 @@ class ChairByChair(Sequencer):
                     cid = self.choose(remaining, motion, builder)
                     remaining.remove(cid)
                     ref = refiner.refine(cid, builder.pose, budget)
-                    if isinstance(ref, str):
-                        reasons[cid] = BUDGET_EXHAUSTED if motion.out_of_time else ref
+                    if isinstance(ref, RefineFailure):
+                        failures[cid] = _budget(ref) if motion.out_of_time else ref
                         continue
-                    refiner.commit(ref, builder)
+                    writer.write(ref, builder)
                     todo.remove(cid)
                     progress = True
                     outcomes[cid] = ChairOutcome(
                         cid,
                         domain.assignment[cid],
-                        "arranged",
+                        arranged,
                         motion.room.pose(cid),
                         modes=ref.modes,
                         regrasps=ref.regrasps,
@@ -107,11 +111,27 @@ class ChairByChair(Sequencer):
                 if not todo or not progress:
                     break
         for cid in todo:
-            why = reasons.get(cid, f"{BUDGET_EXHAUSTED} before this chair was tried")
             outcomes[cid] = ChairOutcome(
-                cid, domain.assignment[cid], "failed", motion.room.pose(cid), reason=why
+                cid,
+                domain.assignment[cid],
+                ChairStatus.FAILED,
+                motion.room.pose(cid),
+                failure=failures.get(cid, _NOT_TRIED),
             )
         return SequenceResult(plan, {c.id: outcomes[c.id] for c in domain.chairs})
+
+
+#: A chair the solve's budget ran out before.
+_NOT_TRIED = RefineFailure(
+    Stage.CHAIR, FailureStatus.BUDGET_EXHAUSTED, detail="before this chair was tried"
+)
+
+
+def _budget(failure: RefineFailure) -> RefineFailure:
+    """``failure`` of a chair whose refinement the solve's budget cut short."""
+    if failure.stage is Stage.CHAIR and failure.status is FailureStatus.BUDGET_EXHAUSTED:
+        return failure
+    return RefineFailure(Stage.CHAIR, FailureStatus.BUDGET_EXHAUSTED, children=(failure,))
 
 
 @register("sequencer")

@@ -6,28 +6,26 @@ other mode), transport on, for a one-arm stow a turn of the chair toward the tab
 into the slot (the base, then the arms and waist), release.  A chair is refined completely, and
 its symbolic action sequence checked, before any of it enters a plan, so a failure leaves the
 plan and the room as they were.  Candidates and mode sequences are tried in preference order
-(backtracking over grasp candidate x mode sequence x stow candidate x turn direction).
+(backtracking over grasp candidate x mode sequence x stow candidate x turn direction); each
+alternative that fails leaves a :class:`~tamp_chairs.sequencer.failures.RefineFailure`.
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from dataclasses import dataclass
 
 from tamp_chairs.geometry import Pose2
-from tamp_chairs.motion import BUDGET_EXHAUSTED, Lift, MotionLayer
-from tamp_chairs.plan import PlanBuilder
-from tamp_chairs.planning import Budget, MotionResult
+from tamp_chairs.motion import Lift, MotionLayer
+from tamp_chairs.planning import Budget
 from tamp_chairs.posture import Candidate, GraspMode
-from tamp_chairs.sequencer.symbolic import SymbolicAction, SymbolicState, mode_sequences
+from tamp_chairs.sequencer.failures import FailureStatus, RefineFailure, Stage
+from tamp_chairs.sequencer.steps import Refinement, Step
+from tamp_chairs.sequencer.stow import StowSearch, fallback_info, qp_info
+from tamp_chairs.sequencer.symbolic import SymbolicState, mode_sequences
 
-if TYPE_CHECKING:
-    from tamp_chairs.wholebody import WholeBodyResult
+__all__ = ["ChairRefiner", "RefineOptions"]
 
-__all__ = ["BUDGET_EXHAUSTED", "ChairRefiner", "RefineOptions", "Refinement", "Step"]
-
-_QP_DT = 0.1  # [s] per whole-body QP waypoint (stretched where a joint would be too fast)
+_Carry = tuple[list[Step], Candidate]
 
 
 @dataclass(frozen=True)
@@ -39,221 +37,109 @@ class RefineOptions:
         regrasp_clearance: the re-grasp rule's clearance threshold [m] (Sec. IV-B).
         regrasp_spacing: distance between re-grasp points tried along the transport [m].
         max_regrasp_points: how many re-grasp points to try per chair and mode switch.
-        dwell_s: duration of closing or opening the hands [s].
     """
 
     regrasp: bool = True
     regrasp_clearance: float = 0.25
     regrasp_spacing: float = 0.30
     max_regrasp_points: int = 6
-    dwell_s: float = 1.0
 
     def __post_init__(self) -> None:
         if self.regrasp_clearance < 0 or not self.regrasp_spacing > 0:
             raise ValueError("regrasp_clearance must be >= 0 and regrasp_spacing > 0")
-        if self.max_regrasp_points < 1 or self.dwell_s < 0:
-            raise ValueError("max_regrasp_points must be >= 1 and dwell_s >= 0")
+        if self.max_regrasp_points < 1:
+            raise ValueError("max_regrasp_points must be >= 1")
 
 
-@dataclass
-class Step:
-    """One refined action: ``kind``, the grasp ``mode`` and stance ``variant`` it is done in,
-    the base ``path``, plan ``info``, and for joint-only motions the ``joints`` waypoints (with
-    the ``chair_path`` the arms push the chair along)."""
-
-    kind: str
-    mode: GraspMode
-    path: list[Pose2] = field(default_factory=list)
-    info: dict[str, Any] = field(default_factory=dict)
-    joints: list[list[float]] | None = None
-    chair_path: list[Pose2] | None = None
-    from_mode: GraspMode | None = None
-    variant: int = 0
-
-
-@dataclass
-class Refinement:
-    """The steps of one chair, with the grasp and stow candidates used."""
-
-    chair: str
-    steps: list[Step]
-    grasp: Candidate
-    stow: Candidate
-
-    @property
-    def fallbacks(self) -> int:
-        """Global-planner fallbacks in the steps."""
-        return sum(len(s.info.get("fallbacks_at", [])) for s in self.steps)
-
-    @property
-    def modes(self) -> list[str]:
-        """Grasp modes in the order they were used."""
-        out = [self.grasp.mode.value]
-        out += [s.mode.value for s in self.steps if s.kind == "regrasp"]
-        return out
-
-    @property
-    def regrasps(self) -> int:
-        """Number of re-grasps."""
-        return sum(1 for s in self.steps if s.kind == "regrasp")
-
-    def symbolic(self) -> list[SymbolicAction]:
-        """The symbolic action sequence of the steps."""
-        out: list[SymbolicAction] = []
-        for s in self.steps:
-            if s.kind == "approach":
-                out += [
-                    SymbolicAction("approach", self.chair),
-                    SymbolicAction("grasp", self.chair, s.mode, variant=s.variant),
-                ]
-            elif s.kind == "regrasp":
-                out.append(
-                    SymbolicAction("regrasp", self.chair, s.mode, s.from_mode, variant=s.variant)
-                )
-            elif s.kind == "stow" and s.info.get("phase") == "arm_push":
-                continue
-            else:
-                out.append(SymbolicAction(s.kind, self.chair, s.mode, variant=s.variant))
-        out.append(SymbolicAction("release", self.chair))
-        return out
+def _exhausted(
+    stage: Stage,
+    failures: list[RefineFailure],
+    candidate: str | None = None,
+    mode: str | None = None,
+) -> RefineFailure:
+    """``stage`` stopped because the solve's budget ran out, after ``failures``."""
+    return RefineFailure.of_all(stage, failures, candidate, mode, FailureStatus.BUDGET_EXHAUSTED)
 
 
 class ChairRefiner:
-    """Refines chairs with a :class:`MotionLayer` and writes them into a plan."""
+    """Refines chairs with a :class:`MotionLayer`."""
 
     def __init__(self, motion: MotionLayer, options: RefineOptions | None = None) -> None:
         self.motion = motion
         self.options = options or RefineOptions()
+        self._stows = StowSearch(motion)
 
-    # -- refinement ----------------------------------------------------------------------------
-    def refine(self, cid: str, robot: Pose2, budget: Budget) -> Refinement | str:
-        """All steps for chair ``cid`` from base pose ``robot``, or why it cannot be arranged."""
+    def refine(self, cid: str, robot: Pose2, budget: Budget) -> Refinement | RefineFailure:
+        """All steps for chair ``cid`` from base pose ``robot``, or why it cannot be arranged
+        (a :attr:`Stage.CHAIR` failure with one child per grasp candidate tried)."""
         with self.motion.timings.timed("sequencing"):
             return self._refine(cid, robot, budget)
 
-    def _refine(self, cid: str, robot: Pose2, budget: Budget) -> Refinement | str:
+    def _refine(self, cid: str, robot: Pose2, budget: Budget) -> Refinement | RefineFailure:
         m = self.motion
         grasps = m.posture.grasp_selection(cid, robot)
         if not grasps.ranked:
-            return f"no collision-free grasp candidate ({grasps.reason()})"
-        reasons: list[str] = []
+            return RefineFailure.of_selection(Stage.GRASP_SELECTION, grasps)
+        failures: list[RefineFailure] = []
         for cand, _cost in grasps.ranked:
             if budget.expired() or m.out_of_time:
-                return BUDGET_EXHAUSTED
-            reach = m.grasps.grasp(cand.mode, cand.variant).joints
-            if reach is not None and not reach:
-                reasons.append(
-                    f"grasp {cand.label}: whole-body QP {reach.status.value} "
-                    f"(hand error {reach.pos_err_m * 1e3:.1f} mm, {reach.rot_err_rad:.3f} rad)"
-                )
+                return _exhausted(Stage.CHAIR, failures)
+            reach = m.grasps.grasp(cand.mode, cand.variant)
+            if not reach.reachable:
+                failures.append(RefineFailure.of_qp(Stage.GRASP, reach.joints, cand.label))
                 continue
             approach = m.paths.plan(robot, cand.pose)
             if not approach:
-                reasons.append(
-                    f"approach to {cand.label}: {approach.status.value} ({approach.message})"
-                )
+                failures.append(RefineFailure.of_motion(Stage.APPROACH, approach, cand.label))
                 continue
             with m.room.lifted(cid) as lift:
                 rest = self._carry_any(lift, cand)
-            if isinstance(rest, str):
-                reasons.append(f"grasp {cand.label}: {rest}")
+            if isinstance(rest, RefineFailure):
+                failures.append(rest)
                 continue
             steps, stow = rest
             first = Step(
                 "approach",
                 cand.mode,
                 list(approach.path),
-                {"candidate": cand.label, **_fallback_info(approach)},
+                {"candidate": cand.label, **fallback_info(approach)},
                 variant=cand.variant,
             )
             ref = Refinement(cid, [first, *steps], cand, stow)
             SymbolicState().run(ref.symbolic())  # raises on an inconsistent sequence
             return ref
-        return "; ".join(reasons)
+        return RefineFailure.of_all(Stage.CHAIR, failures)
 
-    def _carry_any(self, lift: Lift, grasp: Candidate) -> tuple[list[Step], Candidate] | str:
+    def _carry_any(self, lift: Lift, grasp: Candidate) -> _Carry | RefineFailure:
         """Try the mode sequences from ``grasp.mode`` in preference order for the lifted chair.
         A chair taken from an extra stance is re-grasped before the stow (into p1..p3 of any
         mode)."""
+        label, mode = grasp.label, grasp.mode.value
         seqs = mode_sequences(grasp.mode) if self.options.regrasp else [[grasp.mode]]
         if grasp.variant:
             if not self.options.regrasp:
-                return "an extra stance needs a re-grasp before the stow (regrasp is off)"
+                why = "an extra stance needs a re-grasp before the stow (regrasp is off)"
+                return RefineFailure(
+                    Stage.GRASP, FailureStatus.NOT_ALLOWED, label, mode, detail=why
+                )
             seqs = [seq if len(seq) > 1 else seq * 2 for seq in seqs]
-        reasons = []
+        failures: list[RefineFailure] = []
         for seq in seqs:
             if self.motion.out_of_time:
-                return BUDGET_EXHAUSTED
+                return _exhausted(Stage.GRASP, failures, candidate=label, mode=mode)
             if len(seq) == 1:
-                out = self._stow_from(lift, seq[0], grasp.pose)
+                out = self._stows.stow(lift, seq[0], grasp.pose)
             else:
                 out = self._carry_with_regrasp(lift, seq[0], seq[1], grasp.pose, grasp.variant)
-            if not isinstance(out, str):
+            if not isinstance(out, RefineFailure):
                 return out
-            reasons.append(" -> ".join(m.value for m in seq) + ": " + out)
-        return "; ".join(reasons)
-
-    def _stow_from(
-        self, lift: Lift, mode: GraspMode, base: Pose2
-    ) -> tuple[list[Step], Candidate] | str:
-        """Transport, (turn,) push for the lifted chair held in ``mode`` at ``base``; on
-        success the chair is set down in its slot when the lift ends."""
-        m, cid = self.motion, lift.chair
-        grasp = m.grasps.grasp(mode)
-        held = m.bodies.held(cid, grasp)
-        stows = m.posture.stow_selection(cid, base)
-        same = [c for c, _ in stows.ranked if c.mode is mode]
-        if not same:
-            why = stows.reason() or "only other grasp modes are feasible"
-            return f"no stow candidate for {mode.value} ({why})"
-        slot = m.room.slot(cid)
-        pre = m.room.pre_slot(cid)
-        reasons = []
-        for stow in same:
-            turns = [math.pi / 2, -math.pi / 2, 0.0] if mode.one_arm else [0.0]
-            for turn in turns:
-                if m.out_of_time:
-                    return BUDGET_EXHAUSTED
-                chair_goal = pre @ Pose2(0.0, 0.0, turn)
-                transport = m.paths.plan(base, held.base_for(chair_goal), held)
-                if not transport:
-                    reasons.append(
-                        f"transport to {stow.label}: {transport.status.value} ({transport.message})"
-                    )
-                    continue
-                steps = [
-                    Step(
-                        "transport",
-                        mode,
-                        list(transport.path),
-                        {"candidate": stow.label, **_fallback_info(transport)},
-                    )
-                ]
-                if turn != 0.0:
-                    turned = m.paths.turn(held, chair_goal, pre)
-                    if not turned:
-                        reasons.append(f"turn at {stow.label}: {turned.message}")
-                        continue
-                    steps.append(Step("rotate", mode, list(turned.path)))
-                base_end = slot @ Pose2(-m.grasps.arm_push, 0.0, 0.0)
-                push = m.paths.push(held, pre, base_end)
-                if not push:
-                    reasons.append(f"push into the slot: {push.message}")
-                    continue
-                steps.append(Step("stow", mode, list(push.path), {"candidate": stow.label}))
-                if m.grasps.arm_push > 0:
-                    arm = self._arm_push(mode, base_end, slot)
-                    if isinstance(arm, str):
-                        reasons.append(arm)
-                        continue
-                    steps.append(arm)
-                lift.set_down(slot)
-                return steps, stow
-        return "; ".join(reasons)
+            names = " -> ".join(m.value for m in seq)
+            failures.append(RefineFailure.of_all(Stage.CARRY, [out], mode=names))
+        return RefineFailure.of_all(Stage.GRASP, failures, label, mode)
 
     def _carry_with_regrasp(
         self, lift: Lift, first: GraspMode, second: GraspMode, base: Pose2, variant: int = 0
-    ) -> tuple[list[Step], Candidate] | str:
+    ) -> _Carry | RefineFailure:
         """Carry in ``first`` (from stance ``variant``), re-grasp to ``second`` (nominal stance)
         where the clearance allows, then stow.
 
@@ -264,23 +150,23 @@ class ChairRefiner:
         m, o, cid = self.motion, self.options, lift.chair
         stows = m.posture.stow_selection(cid, base)
         if not any(c.mode is second for c, _ in stows.ranked):
-            return f"no stow candidate for {second.value}"
+            return RefineFailure.of_selection(Stage.STOW_SELECTION, stows, second.value)
         regrasp = m.grasps.grasp(second)
-        reach = regrasp.joints
         if not regrasp.reachable:
-            return f"whole-body QP cannot grasp in {second.value}"
+            return RefineFailure.of_qp(Stage.REGRASP, regrasp.joints, mode=second.value)
         held = m.bodies.held(cid, m.grasps.grasp(first, variant))
         toward = m.paths.plan(base, held.base_for(m.room.pre_slot(cid)), held)
         if not toward:
-            return f"transport toward the slot: {toward.status.value} ({toward.message})"
+            return RefineFailure.of_motion(Stage.TRANSPORT, toward)
         path = list(toward.path)
         points = _spaced_indices(path, o.regrasp_spacing)
         if second is not GraspMode.TWO_ARM and not variant:
             points = points[::-1]
+        failures: list[RefineFailure] = []
         tried = 0
         for k in points:
             if m.out_of_time:
-                return BUDGET_EXHAUSTED
+                return _exhausted(Stage.REGRASP, failures, mode=second.value)
             if tried >= o.max_regrasp_points:
                 break
             chair = held.pose(path[k])
@@ -291,108 +177,28 @@ class ChairRefiner:
             with lift.let_go(chair):
                 reposition = m.paths.plan(path[k], new_base)
             if not reposition:
+                failures.append(RefineFailure.of_motion(Stage.REGRASP, reposition))
                 continue
-            rest = self._stow_from(lift, second, new_base)
-            if isinstance(rest, str):
+            rest = self._stows.stow(lift, second, new_base)
+            if isinstance(rest, RefineFailure):
+                failures.append(rest)
                 continue
             steps, stow = rest
+            info = {
+                "from": first.value,
+                "to": second.value,
+                **({"from_stance": variant} if variant else {}),
+                **fallback_info(reposition),
+                **({} if regrasp.joints is None else qp_info(regrasp.joints)),
+            }
             head = [
-                Step("transport", first, path[: k + 1], _fallback_info(toward), variant=variant),
-                Step(
-                    "regrasp",
-                    second,
-                    list(reposition.path),
-                    {
-                        "from": first.value,
-                        "to": second.value,
-                        **({"from_stance": variant} if variant else {}),
-                        **_fallback_info(reposition),
-                        **({} if reach is None else _qp_info(reach)),
-                    },
-                    from_mode=first,
-                ),
+                Step("transport", first, path[: k + 1], fallback_info(toward), variant=variant),
+                Step("regrasp", second, list(reposition.path), info, from_mode=first),
             ]
             return head + steps, stow
         if tried == 0:
-            return "the clearance never allows the re-grasp on the way"
-        return f"no re-grasp point of {tried} led to a stow"
-
-    def _arm_push(self, mode: GraspMode, chair_from: Pose2, chair_to: Pose2) -> Step | str:
-        """The last ``arm_push`` of a stow: arms and waist extend (QP), the chair slides from
-        ``chair_from`` to ``chair_to`` under the table top, the base stands still."""
-        m = self.motion
-        qp = m.grasps.stow_push(mode)
-        if qp is None or not qp:
-            status = "unavailable" if qp is None else f"{qp.status.value} ({qp.message})"
-            return f"stow push with the arms: whole-body QP {status}"
-        n = len(qp.waypoints)
-        chair_path = [chair_from.interpolate(chair_to, k / max(n - 1, 1)) for k in range(n)]
-        check = m.paths.straight(m.bodies.chair, chair_path)
-        if not check:
-            return f"stow push with the arms: {check.message}"
-        return Step(
-            "stow",
-            mode,
-            info={"phase": "arm_push", **_qp_info(qp)},
-            joints=[list(map(float, q)) for q in qp.waypoints],
-            chair_path=chair_path,
-        )
-
-    # -- into the plan -------------------------------------------------------------------------
-    def commit(self, ref: Refinement, builder: PlanBuilder) -> None:
-        """Append the refined chair to the plan."""
-        m, cid = self.motion, ref.chair
-        for step in ref.steps:
-            if step.kind == "regrasp":
-                self._regrasp(step, builder)
-                continue
-            builder.begin(step.kind, cid, step.mode.value, **step.info)
-            if step.joints is not None:
-                builder.move_joints(step.joints, _QP_DT, step.chair_path)
-            else:
-                builder.move(step.path)
-            builder.end()
-            if step.kind == "approach":
-                reach = m.grasps.grasp(step.mode, step.variant).joints
-                builder.begin(
-                    "grasp", cid, step.mode.value, **({} if reach is None else _qp_info(reach))
-                )
-                self._close_hands(step.mode, cid, builder, step.variant)
-                builder.end()
-        builder.begin("release", cid, ref.steps[-1].mode.value)
-        self._open_hands(builder)
-        builder.end()
-
-    def _close_hands(
-        self, mode: GraspMode, cid: str, builder: PlanBuilder, variant: int = 0
-    ) -> None:
-        grasp = self.motion.grasps.grasp(mode, variant)
-        if grasp.joints is not None:
-            builder.move_joints([list(map(float, q)) for q in grasp.joints.waypoints], _QP_DT)
-        builder.wait(self.options.dwell_s)
-        builder.hold(cid, grasp.chair_in_base)
-        builder.wait(0.0)
-
-    def _open_hands(self, builder: PlanBuilder) -> None:
-        builder.hold(None)
-        builder.wait(self.options.dwell_s)
-        reset = self.motion.grasps.reset_joints()
-        if reset is not None and builder.joints is not None:
-            q0 = builder.joints
-            builder.move_joints(
-                [[a + (b - a) * k / 10 for a, b in zip(q0, reset, strict=True)] for k in range(11)],
-                _QP_DT,
-            )
-
-    def _regrasp(self, step: Step, builder: PlanBuilder) -> None:
-        """Release, reposition the base, grasp in the new mode: one ``regrasp`` action."""
-        cid = builder.held
-        assert cid is not None
-        builder.begin("regrasp", cid, step.mode.value, **step.info)
-        self._open_hands(builder)
-        builder.move(step.path)
-        self._close_hands(step.mode, cid, builder)
-        builder.end()
+            return RefineFailure(Stage.REGRASP, FailureStatus.NO_ROOM, mode=second.value)
+        return RefineFailure.of_all(Stage.REGRASP, failures, mode=second.value)
 
 
 def _spaced_indices(path: list[Pose2], spacing: float) -> list[int]:
@@ -404,21 +210,3 @@ def _spaced_indices(path: list[Pose2], spacing: float) -> list[int]:
             out.append(i)
             run = 0.0
     return out
-
-
-def _fallback_info(result: MotionResult) -> dict[str, Any]:
-    """Where the planner fell back to global planning, for the plan's action info."""
-    at = result.stats.extra.get("fallback_at")
-    return {"fallbacks_at": [at]} if at is not None else {}
-
-
-def _qp_info(result: WholeBodyResult) -> dict[str, Any]:
-    """Whole-body QP figures for the plan's action info."""
-    return {
-        "qp": {
-            "status": result.status.value,
-            "iterations": result.iterations,
-            "pos_err_m": float(result.pos_err_m),
-            "rot_err_rad": float(result.rot_err_rad),
-        }
-    }

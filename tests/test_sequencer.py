@@ -5,13 +5,21 @@ from __future__ import annotations
 import pytest
 
 from tamp_chairs.domain import load_domain
+from tamp_chairs.geometry import Pose2
 from tamp_chairs.motion import MotionLayer, MotionOptions
 from tamp_chairs.planning import SimilarityPlanner
-from tamp_chairs.posture import GraspMode, PaperScorer
+from tamp_chairs.posture import Candidate, GraspMode, PaperScorer
 from tamp_chairs.sequencer import (
+    Approach,
+    ArmPush,
+    BasePush,
+    Refinement,
+    Regrasp,
+    Rotate,
     SymbolicAction,
     SymbolicError,
     SymbolicState,
+    Transport,
     dependency_graph,
     mode_sequences,
 )
@@ -51,6 +59,41 @@ def test_symbolic_sequence_with_a_regrasp() -> None:
 def test_symbolic_preconditions(seq: list[SymbolicAction]) -> None:
     with pytest.raises(SymbolicError):
         SymbolicState().run(seq)
+
+
+def test_typed_steps_give_the_symbolic_sequence_and_the_figures() -> None:
+    p = (Pose2(), Pose2(0.1, 0.0, 0.0))
+    steps = (
+        Approach(R, 1, p, "p2.1", fallback_at=[1.0, 2.0, 0.0]),
+        Transport(R, 1, p),
+        Regrasp(T, R, 1, p, qp={"status": "success"}),
+        Transport(T, 0, p, "p1", fallback_at=[3.0, 2.0, 0.0]),
+        BasePush(T, p, "p1"),
+        ArmPush(T, ((0.0,), (0.1,)), p, {"status": "success"}),
+    )
+    grasp = Candidate("p2.1", R, "grasp", Pose2(), 1)
+    ref = Refinement("c", steps, grasp, Candidate("p1", T, "stow", Pose2()))
+    kinds = [a.kind for a in ref.symbolic()]
+    assert kinds == ["approach", "grasp", "transport", "regrasp", "transport", "stow", "release"]
+    assert SymbolicState().run(ref.symbolic()).in_slot == {"c"}
+    assert (ref.fallbacks, ref.regrasps, ref.modes) == (2, 1, ["right", "two_arm"])
+    assert steps[2].info() == {
+        "from": "right",
+        "to": "two_arm",
+        "from_stance": 1,
+        "qp": steps[2].qp,
+    }
+    assert [s.action for s in steps] == [
+        "approach",
+        "transport",
+        "regrasp",
+        "transport",
+        "stow",
+        "stow",
+    ]
+    two_arm_turn = [*steps[0].symbolic("c"), A("regrasp", "c", T, R), *Rotate(T, p).symbolic("c")]
+    with pytest.raises(SymbolicError, match="only a one-arm stow turns"):
+        SymbolicState().run(two_arm_turn)
 
 
 def test_mode_sequences_prefer_switching_to_two_arms() -> None:

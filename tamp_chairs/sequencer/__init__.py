@@ -6,7 +6,16 @@ from tamp_chairs.sequencer.failures import FailureStatus, RefineFailure, Stage
 from tamp_chairs.sequencer.graph import GraphOptions, GraphSequencer, dependency_graph
 from tamp_chairs.sequencer.greedy import ChairByChair, GreedyOptions, GreedySequencer
 from tamp_chairs.sequencer.refine import ChairRefiner, RefineOptions
-from tamp_chairs.sequencer.steps import Refinement, Step
+from tamp_chairs.sequencer.steps import (
+    Approach,
+    ArmPush,
+    BasePush,
+    Refinement,
+    Regrasp,
+    Rotate,
+    Step,
+    Transport,
+)
 from tamp_chairs.sequencer.symbolic import (
     SymbolicAction,
     SymbolicError,
@@ -16,6 +25,9 @@ from tamp_chairs.sequencer.symbolic import (
 from tamp_chairs.sequencer.writer import PlanWriter
 
 __all__ = [
+    "Approach",
+    "ArmPush",
+    "BasePush",
     "ChairByChair",
     "ChairOutcome",
     "ChairRefiner",
@@ -29,6 +41,8 @@ __all__ = [
     "RefineFailure",
     "RefineOptions",
     "Refinement",
+    "Regrasp",
+    "Rotate",
     "SequenceResult",
     "Sequencer",
     "Stage",
@@ -36,6 +50,7 @@ __all__ = [
     "SymbolicAction",
     "SymbolicError",
     "SymbolicState",
+    "Transport",
     "dependency_graph",
     "mode_sequences",
 ]

@@ -19,8 +19,8 @@ from tamp_chairs.motion import Lift, MotionLayer
 from tamp_chairs.planning import Budget
 from tamp_chairs.posture import Candidate, GraspMode
 from tamp_chairs.sequencer.failures import FailureStatus, RefineFailure, Stage
-from tamp_chairs.sequencer.steps import Refinement, Step
-from tamp_chairs.sequencer.stow import StowSearch, fallback_info, qp_info
+from tamp_chairs.sequencer.steps import Approach, Refinement, Regrasp, Step, Transport
+from tamp_chairs.sequencer.stow import StowSearch, fallback_at, qp_figures
 from tamp_chairs.sequencer.symbolic import SymbolicState, mode_sequences
 
 __all__ = ["ChairRefiner", "RefineOptions"]
@@ -98,14 +98,10 @@ class ChairRefiner:
                 failures.append(rest)
                 continue
             steps, stow = rest
-            first = Step(
-                "approach",
-                cand.mode,
-                list(approach.path),
-                {"candidate": cand.label, **fallback_info(approach)},
-                variant=cand.variant,
+            first = Approach(
+                cand.mode, cand.variant, approach.path, cand.label, fallback_at(approach)
             )
-            ref = Refinement(cid, [first, *steps], cand, stow)
+            ref = Refinement(cid, (first, *steps), cand, stow)
             SymbolicState().run(ref.symbolic())  # raises on an inconsistent sequence
             return ref
         return RefineFailure.of_all(Stage.CHAIR, failures)
@@ -158,7 +154,7 @@ class ChairRefiner:
         toward = m.paths.plan(base, held.base_for(m.room.pre_slot(cid)), held)
         if not toward:
             return RefineFailure.of_motion(Stage.TRANSPORT, toward)
-        path = list(toward.path)
+        path = toward.path
         points = _spaced_indices(path, o.regrasp_spacing)
         if second is not GraspMode.TWO_ARM and not variant:
             points = points[::-1]
@@ -184,16 +180,10 @@ class ChairRefiner:
                 failures.append(rest)
                 continue
             steps, stow = rest
-            info = {
-                "from": first.value,
-                "to": second.value,
-                **({"from_stance": variant} if variant else {}),
-                **fallback_info(reposition),
-                **({} if regrasp.joints is None else qp_info(regrasp.joints)),
-            }
-            head = [
-                Step("transport", first, path[: k + 1], fallback_info(toward), variant=variant),
-                Step("regrasp", second, list(reposition.path), info, from_mode=first),
+            qp = None if regrasp.joints is None else qp_figures(regrasp.joints)
+            head: list[Step] = [
+                Transport(first, variant, path[: k + 1], None, fallback_at(toward)),
+                Regrasp(second, first, variant, reposition.path, fallback_at(reposition), qp),
             ]
             return head + steps, stow
         if tried == 0:
@@ -201,7 +191,7 @@ class ChairRefiner:
         return RefineFailure.of_all(Stage.REGRASP, failures, mode=second.value)
 
 
-def _spaced_indices(path: list[Pose2], spacing: float) -> list[int]:
+def _spaced_indices(path: tuple[Pose2, ...], spacing: float) -> list[int]:
     """Indices of ``path`` about ``spacing`` [m] apart along it, the start excluded."""
     out, run = [], 0.0
     for i in range(1, len(path)):

@@ -1,75 +1,210 @@
-"""The refined steps of one chair and their symbolic actions."""
+"""The refined steps of one chair, one type per kind of motion, and their symbolic actions.
+
+A chair's refinement is a sequence of steps: :class:`Approach` (the base to the grasp
+candidate; the hands close after it), :class:`Transport`, :class:`Regrasp` (release,
+reposition, grasp in another mode), :class:`Rotate` (a one-arm stow turns the chair toward the
+table), :class:`BasePush` (the base pushes the chair into its slot) and :class:`ArmPush` (the
+arms and waist push its last part, the base standing still).  Each step knows the plan action
+it becomes (``action``, ``info()``) and the symbolic actions it stands for (``symbolic()``).
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, ClassVar
 
 from tamp_chairs.geometry import Pose2
 from tamp_chairs.posture import Candidate, GraspMode
 from tamp_chairs.sequencer.symbolic import SymbolicAction
 
-__all__ = ["Refinement", "Step"]
+__all__ = [
+    "Approach",
+    "ArmPush",
+    "BasePush",
+    "Refinement",
+    "Regrasp",
+    "Rotate",
+    "Step",
+    "Transport",
+]
 
 
-@dataclass
-class Step:
-    """One refined action: ``kind``, the grasp ``mode`` and stance ``variant`` it is done in,
-    the base ``path``, plan ``info``, and for joint-only motions the ``joints`` waypoints (with
-    the ``chair_path`` the arms push the chair along)."""
+def _fallbacks(at: list[float] | None) -> dict[str, Any]:
+    return {} if at is None else {"fallbacks_at": [at]}
 
-    kind: str
+
+@dataclass(frozen=True)
+class Approach:
+    """The base from where it stands to grasp candidate ``candidate`` (mode ``mode``, stance
+    ``variant``), the hands free; ``fallback_at``: the base pose where the planner fell back to
+    global planning, if it did."""
+
+    action: ClassVar[str] = "approach"
     mode: GraspMode
-    path: list[Pose2] = field(default_factory=list)
-    info: dict[str, Any] = field(default_factory=dict)
-    joints: list[list[float]] | None = None
-    chair_path: list[Pose2] | None = None
-    from_mode: GraspMode | None = None
-    variant: int = 0
+    variant: int
+    path: tuple[Pose2, ...]
+    candidate: str
+    fallback_at: list[float] | None = None
+
+    def info(self) -> dict[str, Any]:
+        """The plan action's ``info``."""
+        return {"candidate": self.candidate, **_fallbacks(self.fallback_at)}
+
+    def symbolic(self, chair: str) -> list[SymbolicAction]:
+        """Approach, then grasp in ``mode`` from stance ``variant``."""
+        return [
+            SymbolicAction("approach", chair),
+            SymbolicAction("grasp", chair, self.mode, variant=self.variant),
+        ]
 
 
-@dataclass
+@dataclass(frozen=True)
+class Transport:
+    """The base carrying the chair held in ``mode`` (stance ``variant``) to the front of stow
+    candidate ``candidate``, or toward the slot up to a re-grasp (``candidate`` ``None``)."""
+
+    action: ClassVar[str] = "transport"
+    mode: GraspMode
+    variant: int
+    path: tuple[Pose2, ...]
+    candidate: str | None = None
+    fallback_at: list[float] | None = None
+
+    def info(self) -> dict[str, Any]:
+        """The plan action's ``info``."""
+        head = {} if self.candidate is None else {"candidate": self.candidate}
+        return {**head, **_fallbacks(self.fallback_at)}
+
+    def symbolic(self, chair: str) -> list[SymbolicAction]:
+        """Transport in ``mode``."""
+        return [SymbolicAction("transport", chair, self.mode, variant=self.variant)]
+
+
+@dataclass(frozen=True)
+class Regrasp:
+    """Release the chair held in ``from_mode`` (stance ``from_variant``), move the base along
+    ``path`` and grasp it in ``mode`` (nominal stance); ``qp``: the whole-body QP's figures of
+    the new grasp (empty without a solver)."""
+
+    action: ClassVar[str] = "regrasp"
+    mode: GraspMode
+    from_mode: GraspMode
+    from_variant: int
+    path: tuple[Pose2, ...]
+    fallback_at: list[float] | None = None
+    qp: dict[str, Any] | None = None
+
+    def info(self) -> dict[str, Any]:
+        """The plan action's ``info``."""
+        return {
+            "from": self.from_mode.value,
+            "to": self.mode.value,
+            **({"from_stance": self.from_variant} if self.from_variant else {}),
+            **_fallbacks(self.fallback_at),
+            **({} if self.qp is None else {"qp": self.qp}),
+        }
+
+    def symbolic(self, chair: str) -> list[SymbolicAction]:
+        """Re-grasp from ``from_mode`` to ``mode``."""
+        return [SymbolicAction("regrasp", chair, self.mode, self.from_mode)]
+
+
+@dataclass(frozen=True)
+class Rotate:
+    """The base turning the chair held in ``mode`` about its centre toward the table."""
+
+    action: ClassVar[str] = "rotate"
+    mode: GraspMode
+    path: tuple[Pose2, ...]
+
+    def info(self) -> dict[str, Any]:
+        """The plan action's ``info`` (none)."""
+        return {}
+
+    def symbolic(self, chair: str) -> list[SymbolicAction]:
+        """Rotate in ``mode``."""
+        return [SymbolicAction("rotate", chair, self.mode)]
+
+
+@dataclass(frozen=True)
+class BasePush:
+    """The base pushing the chair held in ``mode`` straight into the slot of stow candidate
+    ``candidate`` (a ``stow`` action of the plan)."""
+
+    action: ClassVar[str] = "stow"
+    mode: GraspMode
+    path: tuple[Pose2, ...]
+    candidate: str
+
+    def info(self) -> dict[str, Any]:
+        """The plan action's ``info``."""
+        return {"candidate": self.candidate}
+
+    def symbolic(self, chair: str) -> list[SymbolicAction]:
+        """Stow in ``mode``."""
+        return [SymbolicAction("stow", chair, self.mode)]
+
+
+@dataclass(frozen=True)
+class ArmPush:
+    """The arms, waist and lift pushing the chair held in ``mode`` through ``joints`` (one row
+    per QP waypoint) along ``chair_path`` under the table top, the base standing still (the
+    last part of the ``stow`` action; its own action with ``phase: arm_push``); ``qp``: the
+    whole-body QP's figures."""
+
+    action: ClassVar[str] = "stow"
+    mode: GraspMode
+    joints: tuple[tuple[float, ...], ...]
+    chair_path: tuple[Pose2, ...]
+    qp: dict[str, Any]
+
+    def info(self) -> dict[str, Any]:
+        """The plan action's ``info``."""
+        return {"phase": "arm_push", "qp": self.qp}
+
+    def symbolic(self, chair: str) -> list[SymbolicAction]:
+        """Nothing more: the :class:`BasePush` before it is the stow."""
+        return []
+
+
+#: One refined step.
+Step = Approach | Transport | Regrasp | Rotate | BasePush | ArmPush
+
+
+@dataclass(frozen=True)
 class Refinement:
     """The steps of one chair, with the grasp and stow candidates used."""
 
     chair: str
-    steps: list[Step]
+    steps: tuple[Step, ...]
     grasp: Candidate
     stow: Candidate
 
     @property
     def fallbacks(self) -> int:
         """Global-planner fallbacks in the steps."""
-        return sum(len(s.info.get("fallbacks_at", [])) for s in self.steps)
+        return sum(
+            1
+            for s in self.steps
+            if isinstance(s, Approach | Transport | Regrasp) and s.fallback_at is not None
+        )
 
     @property
     def modes(self) -> list[str]:
         """Grasp modes in the order they were used."""
-        out = [self.grasp.mode.value]
-        out += [s.mode.value for s in self.steps if s.kind == "regrasp"]
-        return out
+        return [self.grasp.mode.value] + [s.mode.value for s in self._regrasps]
 
     @property
     def regrasps(self) -> int:
         """Number of re-grasps."""
-        return sum(1 for s in self.steps if s.kind == "regrasp")
+        return len(self._regrasps)
+
+    @property
+    def _regrasps(self) -> Sequence[Regrasp]:
+        return [s for s in self.steps if isinstance(s, Regrasp)]
 
     def symbolic(self) -> list[SymbolicAction]:
-        """The symbolic action sequence of the steps."""
-        out: list[SymbolicAction] = []
-        for s in self.steps:
-            if s.kind == "approach":
-                out += [
-                    SymbolicAction("approach", self.chair),
-                    SymbolicAction("grasp", self.chair, s.mode, variant=s.variant),
-                ]
-            elif s.kind == "regrasp":
-                out.append(
-                    SymbolicAction("regrasp", self.chair, s.mode, s.from_mode, variant=s.variant)
-                )
-            elif s.kind == "stow" and s.info.get("phase") == "arm_push":
-                continue
-            else:
-                out.append(SymbolicAction(s.kind, self.chair, s.mode, variant=s.variant))
-        out.append(SymbolicAction("release", self.chair))
-        return out
+        """The symbolic action sequence of the steps, with the release at the end."""
+        out = [a for s in self.steps for a in s.symbolic(self.chair)]
+        return [*out, SymbolicAction("release", self.chair)]

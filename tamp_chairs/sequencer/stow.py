@@ -14,12 +14,12 @@ from tamp_chairs.geometry import Pose2
 from tamp_chairs.motion import Lift, MotionLayer, PathResult
 from tamp_chairs.posture import Candidate, GraspMode
 from tamp_chairs.sequencer.failures import FailureStatus, RefineFailure, Stage
-from tamp_chairs.sequencer.steps import Step
+from tamp_chairs.sequencer.steps import ArmPush, BasePush, Rotate, Step, Transport
 
 if TYPE_CHECKING:
     from tamp_chairs.wholebody import WholeBodyResult
 
-__all__ = ["StowSearch", "fallback_info", "qp_info"]
+__all__ = ["StowSearch", "fallback_at", "qp_figures"]
 
 
 class StowSearch:
@@ -52,20 +52,20 @@ class StowSearch:
                 if not transport:
                     failures.append(RefineFailure.of_motion(Stage.TRANSPORT, transport, stow.label))
                     continue
-                info = {"candidate": stow.label, **fallback_info(transport)}
-                steps = [Step("transport", mode, list(transport.path), info)]
+                at = fallback_at(transport)
+                steps: list[Step] = [Transport(mode, 0, transport.path, stow.label, at)]
                 if turn != 0.0:
                     turned = m.paths.turn(held, chair_goal, pre)
                     if not turned:
                         failures.append(RefineFailure.of_motion(Stage.TURN, turned, stow.label))
                         continue
-                    steps.append(Step("rotate", mode, list(turned.path)))
+                    steps.append(Rotate(mode, turned.path))
                 base_end = slot @ Pose2(-m.grasps.arm_push, 0.0, 0.0)
                 push = m.paths.push(held, pre, base_end)
                 if not push:
                     failures.append(RefineFailure.of_motion(Stage.PUSH, push, stow.label))
                     continue
-                steps.append(Step("stow", mode, list(push.path), {"candidate": stow.label}))
+                steps.append(BasePush(mode, push.path, stow.label))
                 if m.grasps.arm_push > 0:
                     arm = self._arm_push(mode, base_end, slot)
                     if isinstance(arm, RefineFailure):
@@ -78,7 +78,7 @@ class StowSearch:
 
     def _arm_push(
         self, mode: GraspMode, chair_from: Pose2, chair_to: Pose2
-    ) -> Step | RefineFailure:
+    ) -> ArmPush | RefineFailure:
         """The last ``arm_push`` of a stow: arms and waist extend (QP), the chair slides from
         ``chair_from`` to ``chair_to`` under the table top, the base stands still."""
         m = self.motion
@@ -90,13 +90,8 @@ class StowSearch:
         check = m.paths.straight(m.bodies.chair, chair_path)
         if not check:
             return RefineFailure.of_motion(Stage.ARM_PUSH, check)
-        return Step(
-            "stow",
-            mode,
-            info={"phase": "arm_push", **qp_info(qp)},
-            joints=[list(map(float, q)) for q in qp.waypoints],
-            chair_path=chair_path,
-        )
+        joints = tuple(tuple(float(v) for v in q) for q in qp.waypoints)
+        return ArmPush(mode, joints, tuple(chair_path), qp_figures(qp))
 
 
 def _exhausted(failures: list[RefineFailure]) -> RefineFailure:
@@ -105,19 +100,17 @@ def _exhausted(failures: list[RefineFailure]) -> RefineFailure:
     )
 
 
-def fallback_info(result: PathResult) -> dict[str, Any]:
-    """Where the planner fell back to global planning, for the plan's action info."""
-    at = result.stats.extra.get("fallback_at")
-    return {"fallbacks_at": [at]} if at is not None else {}
+def fallback_at(result: PathResult) -> list[float] | None:
+    """The base pose [x, y, yaw] where the planner fell back to global planning, if it did."""
+    at: list[float] | None = result.stats.extra.get("fallback_at")
+    return at
 
 
-def qp_info(result: WholeBodyResult) -> dict[str, Any]:
-    """Whole-body QP figures for the plan's action info."""
+def qp_figures(result: WholeBodyResult) -> dict[str, Any]:
+    """Whole-body QP figures for the plan's action info (``qp``)."""
     return {
-        "qp": {
-            "status": result.status.value,
-            "iterations": result.iterations,
-            "pos_err_m": float(result.pos_err_m),
-            "rot_err_rad": float(result.rot_err_rad),
-        }
+        "status": result.status.value,
+        "iterations": result.iterations,
+        "pos_err_m": float(result.pos_err_m),
+        "rot_err_rad": float(result.rot_err_rad),
     }

@@ -6,8 +6,8 @@ from __future__ import annotations
 from tamp_chairs.motion import MotionLayer
 from tamp_chairs.plan import PlanBuilder
 from tamp_chairs.posture import GraspMode
-from tamp_chairs.sequencer.steps import Refinement, Step
-from tamp_chairs.sequencer.stow import qp_info
+from tamp_chairs.sequencer.steps import Approach, ArmPush, Refinement, Regrasp
+from tamp_chairs.sequencer.stow import qp_figures
 
 __all__ = ["PlanWriter"]
 
@@ -27,23 +27,24 @@ class PlanWriter:
         self.dwell_s = dwell_s
 
     def write(self, ref: Refinement, builder: PlanBuilder) -> None:
-        """Append the refined chair to the plan."""
-        m, cid = self.motion, ref.chair
+        """Append the refined chair to the plan: one action per step, a ``grasp`` after the
+        approach, a ``release`` at the end."""
+        cid = ref.chair
         for step in ref.steps:
-            if step.kind == "regrasp":
-                self._regrasp(step, builder)
-                continue
-            builder.begin(step.kind, cid, step.mode.value, **step.info)
-            if step.joints is not None:
+            builder.begin(step.action, cid, step.mode.value, **step.info())
+            if isinstance(step, Regrasp):  # release, reposition, grasp in the new mode
+                self._open_hands(builder)
+                builder.move(step.path)
+                self._close_hands(step.mode, cid, builder)
+            elif isinstance(step, ArmPush):
                 builder.move_joints(step.joints, _QP_DT, step.chair_path)
             else:
                 builder.move(step.path)
             builder.end()
-            if step.kind == "approach":
-                reach = m.grasps.grasp(step.mode, step.variant).joints
-                builder.begin(
-                    "grasp", cid, step.mode.value, **({} if reach is None else qp_info(reach))
-                )
+            if isinstance(step, Approach):
+                reach = self.motion.grasps.grasp(step.mode, step.variant).joints
+                qp = {} if reach is None else {"qp": qp_figures(reach)}
+                builder.begin("grasp", cid, step.mode.value, **qp)
                 self._close_hands(step.mode, cid, builder, step.variant)
                 builder.end()
         builder.begin("release", cid, ref.steps[-1].mode.value)
@@ -70,13 +71,3 @@ class PlanWriter:
                 [[a + (b - a) * k / 10 for a, b in zip(q0, reset, strict=True)] for k in range(11)],
                 _QP_DT,
             )
-
-    def _regrasp(self, step: Step, builder: PlanBuilder) -> None:
-        """Release, reposition the base, grasp in the new mode: one ``regrasp`` action."""
-        cid = builder.held
-        assert cid is not None
-        builder.begin("regrasp", cid, step.mode.value, **step.info)
-        self._open_hands(builder)
-        builder.move(step.path)
-        self._close_hands(step.mode, cid, builder)
-        builder.end()

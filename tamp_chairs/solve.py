@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import itertools
 import json
 import logging
 import math
@@ -28,15 +27,13 @@ from tamp_chairs.motion import MotionLayer, MotionOptions
 from tamp_chairs.outputs import atomic_path, prepare_out_dir
 from tamp_chairs.plan import Plan
 from tamp_chairs.planning import Budget
-from tamp_chairs.sequencer import SequenceResult
+from tamp_chairs.report import SolveReport
 
 __all__ = [
     "PLUGIN_ROLES",
     "SOLVE_KEYS",
     "SolveConfig",
     "SolveResult",
-    "attach_verification",
-    "build_report",
     "config_from_fields",
     "load_config",
     "solve",
@@ -196,17 +193,19 @@ def load_config(path: str | Path) -> SolveConfig:
 
 @dataclass
 class SolveResult:
-    """The outcome of :func:`solve`: the plan, the report (``report.json`` content) and where
-    the files went."""
+    """The outcome of :func:`solve`: the plan, the report as :class:`SolveReport` (``summary``)
+    and as the ``report.json`` content (``report``, its :meth:`~SolveReport.to_json`), and
+    where the files went."""
 
     plan: Plan
     report: dict[str, Any]
     out_dir: Path | None
+    summary: SolveReport
 
     @property
     def success(self) -> bool:
-        """Whether every chair was arranged."""
-        return bool(self.report["success"])
+        """Whether every chair was arranged (and verified, when verification ran)."""
+        return self.summary.success
 
 
 def solve(
@@ -225,7 +224,7 @@ def solve(
 
     Args:
         domain: a :class:`Domain` or the path of a domain file.
-        config: plugins and options (defaults: hybrid planner, paper scorer, greedy sequencer).
+        config: plugins and options (defaults: hybrid planner, paper scorer, graph sequencer).
         planner: overrides ``config.planner``.
         seed: overrides the domain file's seed (random chair placement).
         out_dir: where to write the outputs; nothing is written when ``None``.
@@ -277,8 +276,9 @@ def solve(
     result = sequencer_obj.plan(dom, motion, Budget(cfg.time_limit_s))
     t_plan = time.perf_counter() - t0
     timings = {"load": t_load, "plan": t_plan, **motion.timings.as_dict()}
-    report = build_report(dom, result, cfg, timings)
-    report["verified"] = verify
+    plugins = {"planner": cfg.planner, "scorer": cfg.scorer, "sequencer": cfg.sequencer}
+    report = SolveReport.of(dom, result, plugins, timings)
+    report.verified = verify
     phase = "plan.json"
     try:
         if out is not None:
@@ -290,16 +290,16 @@ def solve(
             phase = "verification"
             t0 = time.perf_counter()
             verification = verify_plan(dom, result.plan, v_opts)
-            report["timings"]["verify"] = round(time.perf_counter() - t0, 4)
-            attach_verification(report, verification.to_json())
+            report.timings["verify"] = round(time.perf_counter() - t0, 4)
+            report.attach_verification(verification.to_json())
         if out is not None and topview:
             from tamp_chairs.viz.topview import draw_topview
 
             phase = "topview.png"
             t0 = time.perf_counter()
             with atomic_path(out / "topview.png") as tmp:
-                draw_topview(dom, result.plan, tmp, report=report)
-            report["timings"]["topview"] = time.perf_counter() - t0
+                draw_topview(dom, result.plan, tmp, report=report.to_json())
+            report.timings["topview"] = time.perf_counter() - t0
         if out is not None and html:
             from tamp_chairs.viz.meshcat import write_html
 
@@ -307,83 +307,22 @@ def solve(
             t0 = time.perf_counter()
             with atomic_path(out / "plan.html") as tmp:
                 write_html(dom, result.plan, tmp)
-            report["timings"]["html"] = time.perf_counter() - t0
+            report.timings["html"] = time.perf_counter() - t0
     except BaseException:
         if out is not None:  # the outputs so far, marked: this run did not finish
-            report.update(complete=False, interrupted_in=phase, success=False)
+            report.interrupted(phase)
             _write_report(out, report, t_start)
         raise
-    report["complete"] = True
+    report.complete = True
     if out is not None:
         _write_report(out, report, t_start)
     else:
-        report["timings"]["total"] = time.perf_counter() - t_start
-    return SolveResult(result.plan, report, out)
+        report.timings["total"] = time.perf_counter() - t_start
+    return SolveResult(result.plan, report.to_json(), out, report)
 
 
-def _write_report(out: Path, report: dict[str, Any], t_start: float) -> None:
+def _write_report(out: Path, report: SolveReport, t_start: float) -> None:
     """Write ``report.json`` (last of the outputs, atomically) with the total time."""
-    report["timings"]["total"] = time.perf_counter() - t_start
+    report.timings["total"] = time.perf_counter() - t_start
     with atomic_path(out / "report.json") as tmp:
-        tmp.write_text(json.dumps(report, indent=1) + "\n", encoding="utf-8")
-
-
-def attach_verification(report: dict[str, Any], verification: dict[str, Any]) -> None:
-    """Put a verification (``Verification.to_json()``) into ``report``: each chair's
-    ``verification`` object, the summary, and ``success`` = planned and verified."""
-    for chair in report["chairs"]:
-        chair["verification"] = verification["chairs"].get(chair["id"])
-    summary = {k: v for k, v in verification.items() if k != "chairs"}
-    report["verification"] = summary
-    report["verified"] = True
-    report["success"] = bool(report["success"] and verification["success"])
-
-
-def build_report(
-    domain: Domain, result: SequenceResult, config: SolveConfig, timings: Mapping[str, float]
-) -> dict[str, Any]:
-    """The ``report.json`` content for a sequencing result."""
-    chairs = []
-    for o in result.outcomes.values():
-        slot = domain.slots[o.slot].pose
-        entry: dict[str, Any] = {
-            "id": o.chair,
-            "slot": o.slot,
-            "status": o.status.value,
-            "modes": o.modes,
-            "regrasps": o.regrasps,
-            "fallbacks": o.fallbacks,
-            "candidates": o.candidates,
-            "final_pose": [round(v, 6) for v in o.final_pose.as_list()],
-            "position_error_m": round(o.final_pose.distance(slot), 6),
-            "yaw_error_rad": round(o.final_pose.yaw_error(slot), 6),
-        }
-        if o.failure is not None:
-            entry["reason"] = o.failure.line()
-            entry["failure"] = o.failure.to_json()
-        chairs.append(entry)
-    modes: dict[str, int] = {}
-    for a in result.plan.actions:
-        if a.type == "grasp" and a.mode:
-            modes[a.mode] = modes.get(a.mode, 0) + 1
-    traj = result.plan.trajectory
-    return {
-        "success": result.success,
-        "domain": domain.name,
-        "domain_file": domain.source,
-        "planner": config.planner,
-        "scorer": config.scorer,
-        "sequencer": config.sequencer,
-        "seed": domain.seed,
-        "chairs_total": len(chairs),
-        "chairs_arranged": sum(1 for c in chairs if c["status"] == "arranged"),
-        "grasp_modes": modes,
-        "plan_duration_s": round(traj.t[-1], 3) if traj.t else 0.0,
-        "base_path_length_m": round(_path_length(traj.base), 3),
-        "chairs": chairs,
-        "timings": {k: round(v, 4) for k, v in timings.items()},
-    }
-
-
-def _path_length(base: list[list[float]]) -> float:
-    return sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in itertools.pairwise(base))
+        tmp.write_text(json.dumps(report.to_json(), indent=1) + "\n", encoding="utf-8")

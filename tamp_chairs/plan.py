@@ -609,8 +609,10 @@ class PlanBuilder:
     Args:
         plan: the plan to extend (its trajectory must be empty or end at ``start``).
         start: the base pose at time 0.
-        speed: base speed [m/s]; ``speed_held`` while holding a chair; ``turn_rate`` [rad/s].
-        sample: largest motion of the base between two samples [m].
+        speed: base speed [m/s]; ``speed_held`` while holding a chair; ``turn_rate`` [rad/s]
+            (the motion layer's options give them: ``base_speed``, ``base_speed_held``,
+            ``turn_rate``).
+        sample: largest motion of the base between two samples [m] (``sample_step``).
         joint_names: the joints of the trajectory's ``joints`` (``None``: base only).
         joints: their configuration at the start [rad or m].
         joint_velocity: the joints' velocity limits [rad/s or m/s], in ``joint_names`` order;
@@ -628,10 +630,10 @@ class PlanBuilder:
         plan: Plan,
         start: Pose2,
         *,
-        speed: float = 0.30,
-        speed_held: float = 0.20,
-        turn_rate: float = 0.6,
-        sample: float = 0.05,
+        speed: float,
+        speed_held: float,
+        turn_rate: float,
+        sample: float,
         joint_names: Sequence[str] | None = None,
         joints: Sequence[float] | None = None,
         joint_velocity: Sequence[float] | None = None,

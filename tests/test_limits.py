@@ -136,12 +136,16 @@ def test_a_solve_with_no_time_fails_every_chair_for_the_budget() -> None:
 
 
 # -- the timing of joint motions ---------------------------------------------------------------
+_TIMING = {"speed": 0.3, "speed_held": 0.2, "turn_rate": 0.6, "sample": 0.05}
+
+
 def _builder(limits: list[float], fraction: float = 0.95) -> PlanBuilder:
     names = [f"j{i}" for i in range(len(limits))]
     plan = Plan("t", 0, "none", {})
     return PlanBuilder(
         plan,
         Pose2(),
+        **_TIMING,
         joint_names=names,
         joints=[0.0] * len(limits),
         joint_velocity=limits,
@@ -192,6 +196,7 @@ def test_bad_velocity_limits_are_refused(limits: list[float], fraction: float) -
         PlanBuilder(
             plan,
             Pose2(),
+            **_TIMING,
             joint_names=["a", "b"],
             joints=[0.0, 0.0],
             joint_velocity=limits,

@@ -12,7 +12,7 @@ import pytest
 
 from tamp_chairs.domain import load_domain
 from tamp_chairs.geometry import Pose2
-from tamp_chairs.motion import MotionLayer
+from tamp_chairs.motion import MotionLayer, MotionOptions
 from tamp_chairs.planning import SimilarityPlanner
 from tamp_chairs.posture import GraspMode, PaperScorer
 from tamp_chairs.wholebody import ARMS, CasadiQP, WholeBodyResult
@@ -107,3 +107,22 @@ def test_a_lifted_chair_is_back_by_construction(tiny_domain: Path) -> None:
         assert "c0" not in m.room.world.names()
         lift.set_down(m.room.slot("c0"))
     assert m.room.pose("c0") == m.room.slot("c0") and m.room.in_slot("c0")
+
+
+def test_the_plan_timing_comes_from_the_motion_options(tiny_domain: Path) -> None:
+    from tamp_chairs.plan import Plan
+    from tamp_chairs.robot import default_robot
+    from tamp_chairs.wholebody import QPOptions
+
+    d = load_domain(tiny_domain)
+    opts = MotionOptions(base_speed=0.5, base_speed_held=0.25, turn_rate=0.9, sample_step=0.04)
+    qp = CasadiQP(default_robot(), QPOptions(dt=0.05))
+    m = MotionLayer(d, d.robot.body(), SimilarityPlanner(), PaperScorer(), opts, qp)
+    b = m.builder(Plan("tiny", 0, "similarity", {}), d.robot.start)
+    assert (b.speed, b.speed_held, b.turn_rate, b.sample) == (0.5, 0.25, 0.9, 0.04)
+    assert m.grasps.step_s == 0.05  # a QP waypoint lasts the QP's step
+    assert _layer(tiny_domain).grasps.step_s == 0.0  # no solver, no joint motions
+    with pytest.raises(ValueError, match="one_arm_turns"):
+        MotionOptions(one_arm_turns=())
+    with pytest.raises(ValueError, match="base_speed"):
+        MotionOptions(base_speed=0.0)

@@ -71,6 +71,10 @@ class GraspKinematics:
         chair: the chair's geometry the hand targets are placed on.
         offsets: the candidate base poses relative to a chair, from the robot config.
         arm_push: the last part of a stow that the arms push [m] (0 without a solver).
+        step_s: the time of one step of the solver [s] (``QPOptions.dt``: no joint moves
+            further than its velocity limit times it per step), so the time of one waypoint
+            of its answers; 0 for a solver that names none (its waypoints are then timed by
+            the joint velocity limits alone).
     """
 
     def __init__(
@@ -90,6 +94,8 @@ class GraspKinematics:
         )
         self.offsets = CandidateOffsets.from_robot(self.robot, push_distance)
         self.arm_push = arm_push if wholebody is not None else 0.0
+        step_s = getattr(getattr(wholebody, "options", None), "dt", None)
+        self.step_s = float(step_s) if isinstance(step_s, int | float) else 0.0
         self._timings = timings
         self._grasps: dict[tuple[GraspMode, int], Grasp] = {}
         self._pushes: dict[GraspMode, WholeBodyResult | None] = {}

@@ -84,6 +84,7 @@ class MotionLayer:
             o.resolution,
             o.motion_time_s,
             o.turn_step,
+            o.push_step,
             self.timings,
         )
         self.posture = PostureService(
@@ -103,11 +104,17 @@ class MotionLayer:
         return self.paths.out_of_time
 
     def builder(self, plan: Plan, start: Pose2) -> PlanBuilder:
-        """A :class:`PlanBuilder` for ``plan`` from base pose ``start``, with this robot's
-        joints (their reset configuration and velocity limits)."""
+        """A :class:`PlanBuilder` for ``plan`` from base pose ``start``: the base timed by the
+        options' speeds, turn rate and sample step, the joints of this robot (their reset
+        configuration and velocity limits)."""
+        o = self.options
         return PlanBuilder(
             plan,
             start,
+            speed=o.base_speed,
+            speed_held=o.base_speed_held,
+            turn_rate=o.turn_rate,
+            sample=o.sample_step,
             joint_names=self.grasps.joint_names,
             joints=self.grasps.reset_joints(),
             joint_velocity=self.grasps.joint_velocity_limits(),

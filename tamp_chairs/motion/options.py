@@ -26,7 +26,11 @@ class MotionOptions:
             still [m] (0 without a whole-body solver).
         push_distance: how far in front of its slot the chair starts the final push [m] (the
             stow candidates stand there).
+        push_step: largest chair motion between two poses of the final push [m].
         turn_step: heading increment of the in-place chair turn before a one-arm stow [rad].
+        one_arm_turns: the chair headings [rad] relative to the slot at which a chair held with
+            one hand arrives in front of it, in the order tried (it is then turned in place
+            toward the table; 0: no turn).  A chair held with both hands arrives at 0.
         element_spacing: spacing of obstacle elements on contours [m].
         arranged_tolerance: (position [m], heading [rad]) within which a chair counts as in its
             slot already.
@@ -39,19 +43,29 @@ class MotionOptions:
         arm_margin: the same for the arm boxes, which sway a little on their drives [m].
         extra_stances: after p1..p3, try the robot's extra grasp stances (a chair against a
             wall or a table); off gives the paper's three candidates only.
+        base_speed: the base's speed in the plan's timing [m/s]; ``base_speed_held`` while it
+            holds a chair.
+        turn_rate: the base's turn rate in the plan's timing [rad/s].
+        sample_step: largest base motion between two trajectory samples [m].
     """
 
     resolution: float = 0.02
     motion_time_s: float = 40.0
     arm_push: float = 0.10
     push_distance: float = 0.40
+    push_step: float = 0.05
     turn_step: float = math.radians(5.0)
+    one_arm_turns: tuple[float, ...] = (math.pi / 2, -math.pi / 2, 0.0)
     element_spacing: float = 0.05
     arranged_tolerance: tuple[float, float] = (0.05, math.radians(5.0))
     chair_margin: float = 0.05
     one_arm_margin: float = 0.08
     arm_margin: float = 0.03
     extra_stances: bool = True
+    base_speed: float = 0.30
+    base_speed_held: float = 0.20
+    turn_rate: float = 0.6
+    sample_step: float = 0.05
 
     def __post_init__(self) -> None:
         if not 0 < self.resolution <= 0.025:
@@ -64,13 +78,18 @@ class MotionOptions:
                 raise ValueError(f"{name} must be in [0, 0.2] m, got {getattr(self, name)}")
         if not 0 <= self.arm_push <= 0.2:
             raise ValueError(f"arm_push must be in [0, 0.2] m, got {self.arm_push}")
-        positive = (
-            "motion_time_s",
-            "turn_step",
-            "element_spacing",
-            "push_distance",
-        )
-        for name in positive:
+        for name in ("motion_time_s", "turn_step", "element_spacing"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be positive, got {getattr(self, name)!r}")
+        finite = ("push_distance", "push_step", "base_speed", "base_speed_held", "turn_rate")
+        for name in (*finite, "sample_step"):
             value = getattr(self, name)
-            if not value > 0:
-                raise ValueError(f"{name} must be a positive number, got {value!r}")
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+        if not self.one_arm_turns or not all(
+            math.isfinite(t) and abs(t) <= math.pi for t in self.one_arm_turns
+        ):
+            raise ValueError(
+                f"one_arm_turns must be one or more headings in [-pi, pi] rad, "
+                f"got {self.one_arm_turns}"
+            )

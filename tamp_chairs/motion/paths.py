@@ -46,6 +46,7 @@ class PathService:
         resolution: largest motion of any body point between two collision checks [m].
         motion_time_s: safety cap on one planner call [s].
         turn_step: heading increment of a turn in place [rad].
+        push_step: largest chair motion between two poses of a push [m].
         timings: where the time goes (phases ``planning`` and ``validation``).
 
     Attributes:
@@ -60,6 +61,7 @@ class PathService:
         resolution: float,
         motion_time_s: float,
         turn_step: float,
+        push_step: float,
         timings: Timings,
     ) -> None:
         self._room = room
@@ -68,6 +70,7 @@ class PathService:
         self._resolution = resolution
         self._motion_time_s = motion_time_s
         self._turn_step = turn_step
+        self._push_step = push_step
         self._timings = timings
         self._cache: dict[Any, PathResult] = {}
         self._budget = Budget()  # the solve's budget (unlimited outside :meth:`within`)
@@ -161,7 +164,7 @@ class PathService:
 
     def push(self, held: HeldChair, chair_from: Pose2, chair_to: Pose2) -> PathResult:
         """The base pushing the held chair straight from ``chair_from`` to ``chair_to``,
-        checked."""
-        n = max(1, math.ceil(chair_from.distance(chair_to) / 0.05))
+        ``push_step`` at a time, checked."""
+        n = max(1, math.ceil(chair_from.distance(chair_to) / self._push_step))
         path = [held.base_for(chair_from.interpolate(chair_to, k / n)) for k in range(n + 1)]
         return self.straight(self._bodies.moving(held), path)

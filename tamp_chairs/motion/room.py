@@ -7,9 +7,8 @@ chair is back in the obstacles when it ends, where the block set it down or else
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from types import MappingProxyType
 
 from tamp_chairs.domain import Domain, build_world
 from tamp_chairs.geometry import Body, CollisionWorld, Pose2, World
@@ -79,11 +78,6 @@ class RoomState:
         self._poses: dict[str, Pose2] = {c.id: c.pose for c in domain.chairs}
 
     # -- what stands where -----------------------------------------------------------------------
-    @property
-    def chair_poses(self) -> Mapping[str, Pose2]:
-        """Chair id -> its pose now (read-only)."""
-        return MappingProxyType(self._poses)
-
     def pose(self, chair: str) -> Pose2:
         """The pose of ``chair`` now."""
         return self._poses[chair]

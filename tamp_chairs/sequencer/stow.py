@@ -7,7 +7,6 @@ directions; the first that works sets the chair down in its slot when the lift e
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING, Any
 
 from tamp_chairs.geometry import Pose2
@@ -43,7 +42,7 @@ class StowSearch:
         slot, pre = m.room.slot(cid), m.room.pre_slot(cid)
         failures: list[RefineFailure] = []
         for stow in same:
-            turns = [math.pi / 2, -math.pi / 2, 0.0] if mode.one_arm else [0.0]
+            turns = m.options.one_arm_turns if mode.one_arm else (0.0,)
             for turn in turns:
                 if m.out_of_time:
                     return _exhausted(failures)

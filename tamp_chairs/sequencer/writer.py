@@ -11,11 +11,17 @@ from tamp_chairs.sequencer.stow import qp_figures
 
 __all__ = ["PlanWriter"]
 
-_QP_DT = 0.1  # [s] per whole-body QP waypoint (stretched where a joint would be too fast)
+#: The steps of the hands' return to the reset posture after a release.
+_RESET_STEPS = 10
 
 
 class PlanWriter:
     """Appends refined chairs to a plan.
+
+    Every joint motion is timed by the whole-body solver's step time
+    (:attr:`GraspKinematics.step_s <tamp_chairs.motion.GraspKinematics>`) per waypoint, stretched
+    where a joint would exceed its velocity limit (:meth:`PlanBuilder.move_joints`); the hands'
+    return to the reset posture takes ``_RESET_STEPS`` such steps.
 
     Args:
         motion: the motion layer the chairs were refined with (their grasp postures).
@@ -37,7 +43,7 @@ class PlanWriter:
                 builder.move(step.path)
                 self._close_hands(step.mode, cid, builder)
             elif isinstance(step, ArmPush):
-                builder.move_joints(step.joints, _QP_DT, step.chair_path)
+                builder.move_joints(step.joints, self.motion.grasps.step_s, step.chair_path)
             else:
                 builder.move(step.path)
             builder.end()
@@ -54,9 +60,10 @@ class PlanWriter:
     def _close_hands(
         self, mode: GraspMode, cid: str, builder: PlanBuilder, variant: int = 0
     ) -> None:
-        grasp = self.motion.grasps.grasp(mode, variant)
+        kin = self.motion.grasps
+        grasp = kin.grasp(mode, variant)
         if grasp.joints is not None:
-            builder.move_joints([list(map(float, q)) for q in grasp.joints.waypoints], _QP_DT)
+            builder.move_joints([list(map(float, q)) for q in grasp.joints.waypoints], kin.step_s)
         builder.wait(self.dwell_s)
         builder.hold(cid, grasp.chair_in_base)
         builder.wait(0.0)
@@ -64,10 +71,11 @@ class PlanWriter:
     def _open_hands(self, builder: PlanBuilder) -> None:
         builder.hold(None)
         builder.wait(self.dwell_s)
-        reset = self.motion.grasps.reset_joints()
+        kin = self.motion.grasps
+        reset = kin.reset_joints()
         if reset is not None and builder.joints is not None:
-            q0 = builder.joints
-            builder.move_joints(
-                [[a + (b - a) * k / 10 for a, b in zip(q0, reset, strict=True)] for k in range(11)],
-                _QP_DT,
-            )
+            q0, n = builder.joints, _RESET_STEPS
+            path = [
+                [a + (b - a) * k / n for a, b in zip(q0, reset, strict=True)] for k in range(n + 1)
+            ]
+            builder.move_joints(path, kin.step_s)

@@ -32,7 +32,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
 
     robot = default_robot()
-    qp = CasadiQP(robot)
+    qp = CasadiQP(robot=robot)
     spec = ChairSpec()
     geometry = ChairGeometry(
         spec.width, spec.depth, spec.height, spec.seat_height, spec.backrest_thickness

@@ -262,9 +262,9 @@ def solve(
     if cfg.wholebody is not None:
         from tamp_chairs.robot import default_robot
 
-        wb_cls = registry.get("wholebody", cfg.wholebody)
-        wb_opts = registry.options_for("wholebody", cfg.wholebody, cfg.wholebody_options)
-        wholebody = wb_cls(default_robot(), wb_opts)
+        wholebody = registry.create(
+            "wholebody", cfg.wholebody, cfg.wholebody_options, robot=default_robot()
+        )
     v_opts = None
     if verify:
         from tamp_chairs.verify import VerifyOptions

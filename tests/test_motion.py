@@ -40,7 +40,7 @@ def _layer(path: Path, wholebody: CasadiQP | None = None) -> MotionLayer:
 def test_building_a_body_runs_no_qp() -> None:
     from tamp_chairs.robot import default_robot
 
-    qp = _CountingQP(default_robot())
+    qp = _CountingQP(robot=default_robot())
     m = _layer(DOMAINS / "order_matters.yaml", qp)
     assert qp.solves == 0  # the robot with its arms at the reset posture: forward kinematics
     grasp = m.grasps.grasp(GraspMode.RIGHT)
@@ -116,7 +116,7 @@ def test_the_plan_timing_comes_from_the_motion_options(tiny_domain: Path) -> Non
 
     d = load_domain(tiny_domain)
     opts = MotionOptions(base_speed=0.5, base_speed_held=0.25, turn_rate=0.9, sample_step=0.04)
-    qp = CasadiQP(default_robot(), QPOptions(dt=0.05))
+    qp = CasadiQP(robot=default_robot(), options=QPOptions(dt=0.05))
     m = MotionLayer(d, d.robot.body(), SimilarityPlanner(), PaperScorer(), opts, qp)
     b = m.builder(Plan("tiny", 0, "similarity", {}), d.robot.start)
     assert (b.speed, b.speed_held, b.turn_rate, b.sample) == (0.5, 0.25, 0.9, 0.04)

@@ -205,7 +205,7 @@ def test_every_selected_grasp_and_stow_converges(name: str, seed: int) -> None:
     from tamp_chairs.wholebody import CasadiQP
 
     m = MotionLayer(
-        d, d.robot.body(), SimilarityPlanner(), PaperScorer(), None, CasadiQP(default_robot())
+        d, d.robot.body(), SimilarityPlanner(), PaperScorer(), None, CasadiQP(robot=default_robot())
     )
     modes = set()
     for c in d.chairs:

@@ -52,7 +52,7 @@ def robot() -> AeroRobot:
 
 @pytest.fixture(scope="module")
 def solver(robot: AeroRobot) -> CasadiQP:
-    return CasadiQP(robot)
+    return CasadiQP(robot=robot)
 
 
 def _random_q(robot: AeroRobot, rng: np.random.Generator) -> np.ndarray:
@@ -111,7 +111,7 @@ def test_the_qp_solves_with_the_jacobian_and_error_of_the_task(
     dual-arm Jacobian (against finite differences) and the task error, over the active
     columns, for random q0 and targets."""
     rng = np.random.default_rng(17)
-    solver = CasadiQP(robot, QPOptions(max_iterations=1, stop_at_tolerance=False))
+    solver = CasadiQP(robot=robot, options=QPOptions(max_iterations=1, stop_at_tolerance=False))
     for _ in range(3):
         q0 = _random_q(robot, rng)
         reach = robot.hand_poses(_random_q(robot, rng))
@@ -197,10 +197,10 @@ def test_options_are_checked(robot: AeroRobot) -> None:
     with pytest.raises(ValueError, match="max_iterations"):
         QPOptions(max_iterations=0)
     with pytest.raises(ConfigError, match="nope"):
-        CasadiQP(robot, {"nope": 1})
+        CasadiQP(robot=robot, options={"nope": 1})
     with pytest.raises(ConfigError, match="daqp"):
-        CasadiQP(robot, {"solver": "unknown"})
-    assert CasadiQP(robot, {"solver": "qpoases"}).options.solver == "qpoases"
+        CasadiQP(robot=robot, options={"solver": "unknown"})
+    assert CasadiQP(robot=robot, options={"solver": "qpoases"}).options.solver == "qpoases"
 
 
 @pytest.mark.parametrize("mode", GraspMode)
@@ -266,7 +266,7 @@ def test_joint_and_step_limits_hold_over_random_targets(robot: AeroRobot) -> Non
     out of reach): no waypoint leaves the limits and no step exceeds velocity x dt."""
     rng = np.random.default_rng(11)
     opts = QPOptions(max_iterations=120)
-    solver = CasadiQP(robot, opts)
+    solver = CasadiQP(robot=robot, options=opts)
     q0 = robot.reset_configuration()
     step = robot.velocity * opts.dt
     for k in range(24):
@@ -311,17 +311,17 @@ def test_unreachable_target_is_a_status_with_its_residual(
 def test_iteration_cap_and_invalid_start(robot: AeroRobot) -> None:
     q0 = robot.reset_configuration()
     targets = robot.grasp_targets("two_arm")
-    res = CasadiQP(robot, {"max_iterations": 3}).solve(q0, targets, ARMS)
+    res = CasadiQP(robot=robot, options={"max_iterations": 3}).solve(q0, targets, ARMS)
     assert res.status is WholeBodyStatus.MAX_ITERATIONS and res.iterations == 3
     assert len(res.waypoints) == 4
     bad = q0.copy()
     bad[robot.q_index("l_elbow_joint")] = 1.0
-    res = CasadiQP(robot).solve(bad, targets, ARMS)
+    res = CasadiQP(robot=robot).solve(bad, targets, ARMS)
     assert res.status is WholeBodyStatus.INVALID_START and not res
     with pytest.raises(ConfigError, match="unknown hand"):
-        CasadiQP(robot).solve(q0, {"middle": targets["left"]}, ARMS)
+        CasadiQP(robot=robot).solve(q0, {"middle": targets["left"]}, ARMS)
     with pytest.raises(ConfigError, match="unknown joint group"):
-        CasadiQP(robot).solve(q0, targets, ["tail"])
+        CasadiQP(robot=robot).solve(q0, targets, ["tail"])
 
 
 def test_fixed_length_run_and_reference_agree(robot: AeroRobot) -> None:
@@ -329,11 +329,11 @@ def test_fixed_length_run_and_reference_agree(robot: AeroRobot) -> None:
     ipopt reference on the same problem (fewer iterations here to stay fast)."""
     q0 = robot.reset_configuration()
     targets = robot.grasp_targets("two_arm")
-    qp = CasadiQP(robot, QPOptions(max_iterations=500, stop_at_tolerance=False))
+    qp = CasadiQP(robot=robot, options=QPOptions(max_iterations=500, stop_at_tolerance=False))
     res = qp.solve(q0, targets, ARMS)
     assert res.iterations == 500 and res
     assert len(qp.last_iteration_times) == 500
-    ref = CasadiQP(robot, QPOptions(solver="ipopt", max_iterations=30))
+    ref = CasadiQP(robot=robot, options=QPOptions(solver="ipopt", max_iterations=30))
     res_ref = ref.solve(q0, targets, ARMS)
     assert res_ref
     assert np.allclose(res_ref.q, qp.solve(q0, targets, ARMS).q, atol=1e-3)

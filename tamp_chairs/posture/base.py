@@ -7,12 +7,12 @@ from __future__ import annotations
 
 import abc
 from dataclasses import dataclass
-from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
 
 from tamp_chairs.geometry import Pose2
+from tamp_chairs.plugin import Plugin
 from tamp_chairs.robot.modes import GraspMode
 
 __all__ = ["Candidate", "GraspMode", "PostureScorer", "ScoringContext"]
@@ -41,16 +41,8 @@ class ScoringContext:
     robot_position: NDArray[np.float64]
 
 
-class PostureScorer(abc.ABC):
+class PostureScorer(Plugin, abc.ABC):
     """A posture-scorer plugin (role ``posture_scorer``): lower cost is better."""
-
-    name: ClassVar[str]
-    Options: ClassVar[type[Any] | None] = None
-
-    def __init__(self, options: Any = None) -> None:
-        if self.Options is not None and options is None:
-            options = self.Options()
-        self.options = options
 
     @abc.abstractmethod
     def score(self, candidates: list[Candidate], context: ScoringContext) -> NDArray[np.float64]:

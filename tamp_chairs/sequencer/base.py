@@ -5,13 +5,13 @@ from __future__ import annotations
 import abc
 import enum
 from dataclasses import dataclass, field
-from typing import Any, ClassVar
 
 from tamp_chairs.domain import Domain
 from tamp_chairs.geometry import Pose2
 from tamp_chairs.motion import MotionLayer
 from tamp_chairs.plan import Plan
 from tamp_chairs.planning import Budget
+from tamp_chairs.plugin import Plugin
 from tamp_chairs.sequencer.failures import RefineFailure
 
 __all__ = ["ChairOutcome", "ChairStatus", "SequenceResult", "Sequencer"]
@@ -54,16 +54,8 @@ class SequenceResult:
         return all(o.status is ChairStatus.ARRANGED for o in self.outcomes.values())
 
 
-class Sequencer(abc.ABC):
+class Sequencer(Plugin, abc.ABC):
     """A sequencer plugin (role ``sequencer``)."""
-
-    name: ClassVar[str]
-    Options: ClassVar[type[Any] | None] = None
-
-    def __init__(self, options: Any = None) -> None:
-        if self.Options is not None and options is None:
-            options = self.Options()
-        self.options = options
 
     @abc.abstractmethod
     def plan(self, domain: Domain, motion: MotionLayer, budget: Budget) -> SequenceResult:

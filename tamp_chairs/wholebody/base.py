@@ -11,12 +11,13 @@ import abc
 import enum
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, ClassVar
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from tamp_chairs.plugin import Plugin
 from tamp_chairs.robot import AeroRobot
 
 __all__ = [
@@ -98,15 +99,20 @@ class WholeBodyResult:
         }
 
 
-class WholeBodySolver(abc.ABC):
+class WholeBodySolver(Plugin, abc.ABC):
     """A solver that drives the hands' grasp frames to targets (the plugin role ``wholebody``).
 
-    Subclasses set ``name`` and register with ``@register("wholebody")``.
+    Subclasses set ``name`` (and optionally ``Options``) and register with
+    ``@register("wholebody")``; they are built like every plugin, ``cls(options, robot=...)``
+    (:func:`tamp_chairs.registry.create`).
+
+    Args:
+        options: see :class:`~tamp_chairs.plugin.Plugin`.
+        robot: the robot model whose hands it drives.
     """
 
-    name: ClassVar[str]
-
-    def __init__(self, robot: AeroRobot, options: Any = None) -> None:
+    def __init__(self, options: Any = None, *, robot: AeroRobot) -> None:
+        super().__init__(options)
         self.robot = robot
 
     @abc.abstractmethod

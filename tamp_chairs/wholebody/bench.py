@@ -61,7 +61,7 @@ def measure(
     q0 = robot.reset_configuration()
     targets = robot.grasp_targets("two_arm")
     fixed = QPOptions(solver=solver, max_iterations=iterations, stop_at_tolerance=False)
-    qp = CasadiQP(robot, fixed)
+    qp = CasadiQP(robot=robot, options=fixed)
     qp.solve(q0, targets, ARMS)  # builds the QP once
     t = time.perf_counter()
     run500 = qp.solve(q0, targets, ARMS)
@@ -69,7 +69,8 @@ def measure(
     us = float(np.median(qp.last_iteration_times) * 1e6)
 
     ref = CasadiQP(
-        robot, QPOptions(solver=reference, max_iterations=iterations, stop_at_tolerance=False)
+        robot=robot,
+        options=QPOptions(solver=reference, max_iterations=iterations, stop_at_tolerance=False),
     )
     ref.solve(q0, targets, ARMS)
     t = time.perf_counter()
@@ -81,7 +82,7 @@ def measure(
         float(np.linalg.norm(hands_a[s].translation - hands_b[s].translation)) for s in targets
     )
 
-    default = CasadiQP(robot, QPOptions(solver=solver))
+    default = CasadiQP(robot=robot, options=QPOptions(solver=solver))
     summaries: list[dict[str, Any]] = []
     pos, rot = run500.pos_err_m, run500.rot_err_rad
     for label, tgt, groups in _targets(robot):

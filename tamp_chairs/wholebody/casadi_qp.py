@@ -31,7 +31,6 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from tamp_chairs.config import options_from_mapping
 from tamp_chairs.errors import ConfigError
 from tamp_chairs.registry import register
 from tamp_chairs.robot import SIDES, AeroRobot
@@ -172,8 +171,8 @@ class CasadiQP(WholeBodySolver):
     """The paper's whole-body QP (Eq. 6–11) iterated to hand pose targets, solved by CasADi.
 
     Args:
-        robot: the robot model.
         options: a :class:`QPOptions`, a mapping of its fields, or ``None`` for the defaults.
+        robot: the robot model.
 
     Attributes:
         last_iteration_times: wall time [s] of each iteration (Jacobian, bounds and QP solve)
@@ -183,14 +182,12 @@ class CasadiQP(WholeBodySolver):
     name: ClassVar[str] = "casadi_qp"
     Options: ClassVar[type[QPOptions]] = QPOptions
 
+    options: QPOptions
+
     def __init__(
-        self, robot: AeroRobot, options: QPOptions | Mapping[str, Any] | None = None
+        self, options: QPOptions | Mapping[str, Any] | None = None, *, robot: AeroRobot
     ) -> None:
-        super().__init__(robot, options)
-        if isinstance(options, QPOptions):
-            self.options = options
-        else:
-            self.options = options_from_mapping(QPOptions, options, "wholebody")
+        super().__init__(options, robot=robot)
         self._qps: dict[tuple[int, int], StepQP] = {}
         self.last_iteration_times: FloatArray = np.zeros(0)
 

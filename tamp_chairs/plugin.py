@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any, ClassVar
 
-from tamp_chairs.config import options_from_mapping
+from tamp_chairs.options import options_from_mapping
 
 __all__ = ["Plugin"]
 

@@ -362,8 +362,8 @@ def options_for(role: str, name: str, options: Any = None) -> Any:
         ConfigError: an unknown option or a value of the wrong type, or options for a plugin
             that takes none.
     """
-    from tamp_chairs.config import options_from_mapping
     from tamp_chairs.errors import ConfigError
+    from tamp_chairs.options import options_from_mapping
 
     cls = get(role, name)
     where = f"{role}_options"

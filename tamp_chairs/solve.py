@@ -13,17 +13,11 @@ from pathlib import Path
 from typing import Any
 
 from tamp_chairs import registry
-from tamp_chairs.config import (
-    YNode,
-    is_null,
-    options_from_mapping,
-    options_from_node,
-    plain,
-    read_yaml,
-)
+from tamp_chairs.config import YNode, read_yaml
 from tamp_chairs.domain import Domain, load_domain
 from tamp_chairs.errors import ConfigError, PluginNotFound
 from tamp_chairs.motion import MotionLayer, MotionOptions
+from tamp_chairs.options import is_null, options_from_mapping, options_from_node, plain
 from tamp_chairs.outputs import atomic_path, prepare_out_dir
 from tamp_chairs.plan import Plan
 from tamp_chairs.planning import Budget

@@ -41,16 +41,10 @@ from pathlib import Path
 from typing import Any
 
 from tamp_chairs import registry
-from tamp_chairs.config import (
-    YNode,
-    options_from_mapping,
-    options_from_node,
-    plain,
-    read_input,
-    read_yaml,
-)
+from tamp_chairs.config import YNode, read_input, read_yaml
 from tamp_chairs.errors import ConfigError, InputError, PluginNotFound
 from tamp_chairs.experiments.rooms import GENERATORS, generated_room
+from tamp_chairs.options import options_from_mapping, options_from_node, plain
 from tamp_chairs.solve import PLUGIN_ROLES, SOLVE_KEYS, SolveConfig, solve_fields
 
 __all__ = ["ExperimentConfig", "LayoutSpec", "PlannerSpec", "Trial", "load_experiment"]

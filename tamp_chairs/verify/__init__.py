@@ -67,6 +67,7 @@ def load_verify_options(path: str | Path) -> VerifyOptions:
     Raises:
         ConfigError: unknown key, wrong type or out-of-range value (file, key and line named).
     """
-    from tamp_chairs.config import options_from_node, read_yaml
+    from tamp_chairs.config import read_yaml
+    from tamp_chairs.options import options_from_node
 
     return options_from_node(VerifyOptions, read_yaml(path))

@@ -47,7 +47,8 @@ class SolveConfig:
         planner_options, scorer_options, sequencer_options: their options as mappings.
         motion: options of the motion layer.
         verify_options: options of the physics verification (:class:`VerifyOptions` fields).
-        time_limit_s: wall-time budget of the whole plan [s].
+        time_limit_s: safety cap on the wall time of the whole plan [s]: every planner call
+            gets at most what remains (the planners' own limits are counted, not timed).
     """
 
     planner: str = "hybrid"

@@ -6,11 +6,12 @@ from __future__ import annotations
 
 import time
 from dataclasses import replace
+from typing import ClassVar
 
 import pytest
 
 from tamp_chairs import registry
-from tamp_chairs.geometry import Pose2
+from tamp_chairs.geometry import Body, Pose2, World
 from tamp_chairs.planning import (
     BasePlanner,
     Budget,
@@ -30,7 +31,8 @@ def test_every_registered_planner_keeps_the_contract(name: str) -> None:
 
 
 class StraightLine(BasePlanner):
-    """A planner that keeps the contract: the straight segment, if it is free."""
+    """A planner that keeps the contract: the straight segment, if it is free.  It overrides
+    ``solve`` itself, as planners written before the template method did."""
 
     name = "straight_line_test"
 
@@ -102,8 +104,63 @@ class NoName(StraightLine):
     name = ""
 
 
+class StraightSearch(BasePlanner):
+    """The same planner on the template method: only the search; ``solve`` checks the ends."""
+
+    name = "straight_search_test"
+    searched: ClassVar[list[Pose2]] = []
+
+    def search(self, problem: MotionProblem, budget: Budget, run: PlannerRun) -> MotionResult:
+        self.searched.append(problem.start)
+        if budget.expired():
+            return run.end(Status.TIMEOUT, [problem.start], "budget expired")
+        coll, body = problem.world.collision, problem.moving_body()
+        if coll.first_collision(body, [problem.start, problem.goal], 0.02) is None:
+            return run.end(Status.EXACT, [problem.start, problem.goal])
+        return run.end(Status.INFEASIBLE, [problem.start], "the straight line is blocked")
+
+
+class NoSearch(BasePlanner):
+    name = "no_search_test"
+
+
 def test_a_planner_that_keeps_the_contract_passes() -> None:
     check_planner(StraightLine)
+
+
+def test_a_planner_that_implements_only_the_search_keeps_the_contract() -> None:
+    check_planner(StraightSearch)
+
+
+def test_the_template_checks_the_endpoints_before_the_search() -> None:
+    world = World((0.0, 0.0, 8.0, 6.0))
+    world.add("table", Body.box("table", 1.0, 1.0, 0.75), Pose2(4.0, 3.0, 0.0))
+    robot = Body.box("robot", 0.6, 0.5, 1.2)
+    StraightSearch.searched.clear()
+    planner = StraightSearch()
+    bad_start = planner.solve(MotionProblem(world, robot, Pose2(4, 3, 0), Pose2(1, 1, 0)), Budget())
+    bad_goal = planner.solve(MotionProblem(world, robot, Pose2(1, 1, 0), Pose2(4, 3, 0)), Budget())
+    assert bad_start.status is Status.INVALID_START and "table" in bad_start.message
+    assert bad_start.path == (Pose2(4, 3, 0),)
+    assert bad_goal.status is Status.INVALID_GOAL
+    assert bad_start.stats.collision_checks > 0 and bad_start.stats.time_s >= 0
+    assert StraightSearch.searched == []
+    assert planner.solve(MotionProblem(world, robot, Pose2(1, 1, 0), Pose2(1, 5, 0)), Budget())
+    assert StraightSearch.searched == [Pose2(1, 1, 0)]
+
+
+def test_a_planner_with_neither_search_nor_solve_is_refused() -> None:
+    with pytest.raises(TypeError, match=r"NoSearch implements neither search\(\) nor solve"):
+        NoSearch()
+
+
+def test_a_prebuilt_moving_body_is_the_one_queried() -> None:
+    world = World((0.0, 0.0, 8.0, 6.0))
+    robot = Body.box("robot", 0.6, 0.5, 1.2)
+    body = Body.box("robot+big", 2.0, 2.0, 1.2)
+    problem = MotionProblem(world, robot, Pose2(1, 1, 0), Pose2(5, 3, 0), body=body)
+    assert problem.moving_body() is body
+    assert MotionProblem(world, robot, Pose2(1, 1, 0), Pose2(5, 3, 0)).moving_body() is robot
 
 
 @pytest.mark.parametrize(

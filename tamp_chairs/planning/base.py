@@ -69,6 +69,9 @@ class MotionProblem:
     Attributes:
         robot: the robot's body (base frame).
         goal_tolerance: position [m] and heading [rad] tolerances of the goal.
+        body: the moving body, pre-built (the robot, or the robot and ``held`` as one), so that
+            the same object is queried on every call and the collision world reuses its
+            shapes; ``None`` builds it from ``robot`` and ``held``.
     """
 
     world: World
@@ -77,9 +80,13 @@ class MotionProblem:
     goal: Pose2
     held: HeldChair | None = None
     goal_tolerance: tuple[float, float] = (0.005, math.radians(0.5))
+    body: Body | None = None
 
     def moving_body(self) -> Body:
-        """The body that moves: the robot, or the robot and its held chair as one."""
+        """The body that moves: ``body`` when given, else the robot, or the robot and its held
+        chair as one."""
+        if self.body is not None:
+            return self.body
         if self.held is None:
             return self.robot
         return self.robot.merged(self.held.body, self.held.in_base, f"robot+{self.held.id}")
@@ -208,18 +215,48 @@ class PlannerRun:
 class BasePlanner(abc.ABC):
     """A base-motion planner plugin (role ``planner``).
 
-    Subclasses set ``name`` and optionally ``Options`` (a frozen dataclass); register with
-    ``@tamp_chairs.registry.register("planner")``.
+    Subclasses set ``name`` and optionally ``Options`` (a frozen dataclass), implement
+    :meth:`search` and register with ``@tamp_chairs.registry.register("planner")``.
+
+    :meth:`solve` is a template method: it starts a :class:`PlannerRun` (the time and the
+    collision checks), answers ``INVALID_START``/``INVALID_GOAL`` when an endpoint fails
+    :meth:`validity`, and otherwise hands the problem to :meth:`search`, which does only the
+    planner's own search and ends with ``run.end(...)``.  A planner that overrides ``solve``
+    itself (the API before the template) keeps working; it then needs no ``search``.
     """
 
     name: ClassVar[str]
     Options: ClassVar[type[Any] | None] = None
 
     def __init__(self, options: Any = None) -> None:
+        cls = type(self)
+        if cls.solve is BasePlanner.solve and cls.search is BasePlanner.search:
+            raise TypeError(
+                f"planner {cls.__qualname__} implements neither search() nor solve(); "
+                "implement search(problem, budget, run)"
+            )
         if self.Options is not None and options is None:
             options = self.Options()
         self.options = options
 
-    @abc.abstractmethod
     def solve(self, problem: MotionProblem, budget: Budget) -> MotionResult:
-        """Plan a path for ``problem`` within ``budget``; never raise on planning failure."""
+        """Plan a path for ``problem`` within ``budget``; never raise on planning failure.
+
+        Checks the start and the goal with :meth:`validity`, then calls :meth:`search`.
+        """
+        run = PlannerRun(problem)
+        bad = run.check_endpoints(self.validity(problem))
+        if bad is not None:
+            return bad
+        return self.search(problem, budget, run)
+
+    def validity(self, problem: MotionProblem) -> Callable[[Pose2], bool]:
+        """The test a start or a goal must pass: the moving body is free of collisions.
+        Override it to test more (the room bounds, say)."""
+        coll, body = problem.world.collision, problem.moving_body()
+        return lambda pose: not coll.in_collision(body, pose)
+
+    def search(self, problem: MotionProblem, budget: Budget, run: PlannerRun) -> MotionResult:
+        """The planner's search from a valid start to a valid goal, within ``budget``; its
+        answer is ``run.end(status, path, message)`` (the stats are ``run.stats``)."""
+        raise NotImplementedError(f"planner {type(self).__qualname__} implements no search()")

@@ -9,6 +9,7 @@ resolution then follows from ``resolution`` [m] and cannot step over thin obstac
 from __future__ import annotations
 
 import logging
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -140,24 +141,26 @@ class OmplPlanner(BasePlanner):
     Options = OmplOptions
     options: OmplOptions
 
-    def solve(self, problem: MotionProblem, budget: Budget) -> MotionResult:
+    def validity(self, problem: MotionProblem) -> Callable[[Pose2], bool]:
+        """A pose is valid when the moving body is inside the room bounds and free of
+        collisions (the endpoints' test and OMPL's state validity checker)."""
+        world, coll, body = problem.world, problem.world.collision, problem.moving_body()
+
+        def valid_pose(p: Pose2) -> bool:
+            return world.bounds_contain(body, p) and not coll.in_collision(body, p)
+
+        return valid_pose
+
+    def search(self, problem: MotionProblem, budget: Budget, run: PlannerRun) -> MotionResult:
         """Plan with OMPL within ``max_iterations``, or ``min(time_s, budget)`` as a safety cap;
         never raises on planning failure."""
         ob, og, _ou = _ompl()
         o = self.options
         seed_ompl(o.seed)
-        run = PlannerRun(problem)
         stats = run.stats
-        coll = problem.world.collision
         body = problem.moving_body()
         world = problem.world
-
-        def valid_pose(p: Pose2) -> bool:
-            return world.bounds_contain(body, p) and not coll.in_collision(body, p)
-
-        bad = run.check_endpoints(valid_pose)
-        if bad is not None:
-            return bad
+        valid_pose = self.validity(problem)
 
         space = ob.SE2StateSpace()
         bounds = ob.RealVectorBounds(2)

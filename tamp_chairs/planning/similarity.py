@@ -175,18 +175,13 @@ class SimilarityPlanner(BasePlanner):
     Options = SimilarityOptions
     options: SimilarityOptions
 
-    def solve(self, problem: MotionProblem, budget: Budget) -> MotionResult:
+    def search(self, problem: MotionProblem, budget: Budget, run: PlannerRun) -> MotionResult:
         """Step toward the goal with Eq. (2)-(5) until it is reached or the method deadlocks."""
         o = self.options
-        run = PlannerRun(problem)
         stats = run.stats
         coll = problem.world.collision
         body = problem.moving_body()
         held = problem.held
-        bad = run.check_endpoints(lambda p: not coll.in_collision(body, p))
-        if bad is not None:
-            return bad
-
         g = observation_points(o.observation_points)
         elements = problem.world.elements().points
         goal = problem.goal

@@ -5,6 +5,9 @@ obstacle elements within rho_0 of the base (rho_k their distances [m]), a fixed 
 facing its motion; near the goal it moves straight to the exact goal pose.  Steps that collide
 are turned aside (up to 86 degrees), then rejected; no progress ends with DEADLOCK (local
 minima are the classic weakness of potential fields).
+
+The plugin implements only the search (``BasePlanner.search``): ``BasePlanner.solve`` checks
+the start and the goal, times the call and counts its collision checks.
 """
 
 from __future__ import annotations
@@ -66,17 +69,14 @@ class PotentialFieldPlanner(BasePlanner):
     Options = PotentialFieldOptions
     options: PotentialFieldOptions
 
-    def solve(self, problem: MotionProblem, budget: Budget) -> MotionResult:
-        """Descend the potential from ``problem.start`` toward ``problem.goal``."""
+    def search(self, problem: MotionProblem, budget: Budget, run: PlannerRun) -> MotionResult:
+        """Descend the potential from ``problem.start`` toward ``problem.goal`` (the base
+        class has checked both)."""
         o = self.options
-        run = PlannerRun(problem)
         stats = run.stats
         coll = problem.world.collision
         body = problem.moving_body()
         held = problem.held
-        bad = run.check_endpoints(lambda p: not coll.in_collision(body, p))
-        if bad is not None:
-            return bad
         elements = problem.world.elements().points
         pose, path = problem.start, [problem.start]
         best, since = math.inf, 0

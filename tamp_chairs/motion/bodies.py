@@ -12,14 +12,13 @@ Nothing here runs a whole-body QP: a held chair's body takes the arm boxes of a
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import TypeVar
 
 from tamp_chairs.geometry import Body, Box2, Part
 from tamp_chairs.motion.kinematics import Grasp
-from tamp_chairs.planning import HeldChair, MotionProblem
+from tamp_chairs.planning import HeldChair
 
-__all__ = ["BodyFactory", "FactoryProblem"]
+__all__ = ["BodyFactory"]
 
 T = TypeVar("T")
 
@@ -43,19 +42,6 @@ def grow_parts(parts: tuple[Part, ...], margin: float) -> tuple[Part, ...]:
 def with_parts(body: Body, parts: tuple[Part, ...]) -> Body:
     """``body`` with more boxes; the plan-view outline (for the 2D methods) is kept."""
     return Body(body.name, body.parts + parts, body.outline)
-
-
-@dataclass(frozen=True)
-class FactoryProblem(MotionProblem):
-    """A :class:`~tamp_chairs.planning.MotionProblem` whose moving body is the factory's
-    (the same object for the same robot and held chair), so that a planner's collision queries
-    reuse the shapes of earlier calls instead of building new ones."""
-
-    body: Body | None = None
-
-    def moving_body(self) -> Body:
-        """The robot, or the robot and its held chair as one (the factory's object)."""
-        return self.body if self.body is not None else super().moving_body()
 
 
 class BodyFactory:

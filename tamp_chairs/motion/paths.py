@@ -16,10 +16,18 @@ from dataclasses import dataclass
 from typing import Any
 
 from tamp_chairs.geometry import Body, Pose2
-from tamp_chairs.motion.bodies import BodyFactory, FactoryProblem
+from tamp_chairs.motion.bodies import BodyFactory
 from tamp_chairs.motion.room import RoomState
 from tamp_chairs.motion.timings import Timings
-from tamp_chairs.planning import BasePlanner, Budget, HeldChair, MotionResult, MotionStats, Status
+from tamp_chairs.planning import (
+    BasePlanner,
+    Budget,
+    HeldChair,
+    MotionProblem,
+    MotionResult,
+    MotionStats,
+    Status,
+)
 
 __all__ = ["BUDGET_EXHAUSTED", "PathResult", "PathService"]
 
@@ -121,7 +129,7 @@ class PathService:
             return PathResult(Status.TIMEOUT, (start,), MotionStats(), BUDGET_EXHAUSTED)
         body = self._bodies.moving(held)
         robot = self._bodies.robot
-        problem = FactoryProblem(self._room.world, robot, start, goal, held, body=body)
+        problem = MotionProblem(self._room.world, robot, start, goal, held, body=body)
         t0 = time.perf_counter()
         result = self._planner.solve(problem, Budget(self._motion_time_s) & self._budget)
         self._timings.add("planning", time.perf_counter() - t0)

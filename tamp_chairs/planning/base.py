@@ -9,9 +9,10 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, ClassVar
+from typing import Any
 
 from tamp_chairs.geometry import Body, Pose2, World
+from tamp_chairs.plugin import Plugin
 
 __all__ = [
     "BasePlanner",
@@ -212,7 +213,7 @@ class PlannerRun:
         return None if bad is None else self.end(bad[0], [self.problem.start], bad[1])
 
 
-class BasePlanner(abc.ABC):
+class BasePlanner(Plugin, abc.ABC):
     """A base-motion planner plugin (role ``planner``).
 
     Subclasses set ``name`` and optionally ``Options`` (a frozen dataclass), implement
@@ -225,9 +226,6 @@ class BasePlanner(abc.ABC):
     itself (the API before the template) keeps working; it then needs no ``search``.
     """
 
-    name: ClassVar[str]
-    Options: ClassVar[type[Any] | None] = None
-
     def __init__(self, options: Any = None) -> None:
         cls = type(self)
         if cls.solve is BasePlanner.solve and cls.search is BasePlanner.search:
@@ -235,9 +233,7 @@ class BasePlanner(abc.ABC):
                 f"planner {cls.__qualname__} implements neither search() nor solve(); "
                 "implement search(problem, budget, run)"
             )
-        if self.Options is not None and options is None:
-            options = self.Options()
-        self.options = options
+        super().__init__(options)
 
     def solve(self, problem: MotionProblem, budget: Budget) -> MotionResult:
         """Plan a path for ``problem`` within ``budget``; never raise on planning failure.

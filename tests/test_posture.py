@@ -12,6 +12,7 @@ from tamp_chairs.geometry import Body, Pose2, World
 from tamp_chairs.motion import MotionLayer
 from tamp_chairs.planning import SimilarityPlanner
 from tamp_chairs.posture import (
+    Candidate,
     CandidateOffsets,
     GraspMode,
     PaperScorer,
@@ -115,3 +116,42 @@ def test_regrasp_rule_switches_to_two_arms_only_with_clearance() -> None:
     assert not tight.regrasp and tight.mode is GraspMode.RIGHT
     two = regrasp_decision(world, GraspMode.TWO_ARM, chair, robot, chair_body, offsets, 0.3)
     assert not two.regrasp
+
+
+def _candidate(mode: GraspMode, x: float, y: float) -> Candidate:
+    return Candidate("p", mode, "grasp", Pose2(x, y, 0.0))
+
+
+def test_paper_scorer_counts_only_elements_within_its_radius_and_weights_one_arm() -> None:
+    """PaperScorer.score is Eq. (1) over the elements within ``influence_radius``, with w_m by
+    the candidate's mode."""
+    from tamp_chairs.posture import PaperScorerOptions, ScoringContext
+
+    o = PaperScorerOptions(w_two_arm=0.05, w_one_arm=0.15, influence_radius=1.0)
+    scorer = PaperScorer(o)
+    near, far = np.array([0.8, 0.0]), np.array([3.0, 0.0])
+    ctx = ScoringContext(np.array([near, far]), np.array([0.0, -2.0]))
+    two, one = _candidate(GraspMode.TWO_ARM, 0.0, 0.0), _candidate(GraspMode.RIGHT, 0.0, 0.0)
+    got = scorer.score([two, one], ctx)
+    d_rob = 2.0
+    want_two = 1.0 / (0.8 - 0.05 / d_rob)  # the far element lies outside the radius
+    want_one = 1.0 / (0.8 - 0.15 / d_rob)
+    assert got == pytest.approx([want_two, want_one])
+    assert got[0] < got[1]  # the smaller two-arm weight favours two arms, as the paper intends
+    wide = PaperScorer(PaperScorerOptions(influence_radius=5.0)).score([two], ctx)
+    assert wide[0] == pytest.approx(1.0 / (0.8 - 0.05 / d_rob) + 1.0 / (3.0 - 0.05 / d_rob))
+
+
+def test_clearance_scorer_is_crowding_plus_one_arm_penalty_plus_travel() -> None:
+    from tamp_chairs.posture import ClearanceScorer, ClearanceScorerOptions, ScoringContext
+
+    o = ClearanceScorerOptions(
+        clearance_weight=2.0, clearance_scale=0.25, one_arm_penalty=0.5, travel_weight=0.05
+    )
+    ctx = ScoringContext(np.array([[1.0, 0.0], [0.0, 3.0]]), np.array([0.0, -4.0]))
+    two, one = _candidate(GraspMode.TWO_ARM, 0.0, 0.0), _candidate(GraspMode.LEFT, 0.0, 0.0)
+    got = ClearanceScorer(o).score([two, one], ctx)
+    base = 2.0 * math.exp(-1.0 / 0.25) + 0.05 * 4.0  # nearest element 1 m away; 4 m of travel
+    assert got == pytest.approx([base, base + 0.5])
+    empty = ClearanceScorer(o).score([two], ScoringContext(np.zeros((0, 2)), np.array([0.0, -4.0])))
+    assert empty[0] == pytest.approx(0.05 * 4.0)  # no obstacle: no crowding cost, bounded

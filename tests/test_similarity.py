@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -47,7 +48,7 @@ def test_open_room_reaches_the_exact_goal() -> None:
     res = SimilarityPlanner().solve(MotionProblem(world, ROBOT, Pose2(1, 1, 0), goal), Budget(5))
     assert res.status is Status.EXACT and res
     assert res.path[-1].is_close(goal, 1e-9, 1e-9)
-    steps = [a.distance(b) for a, b in zip(res.path, res.path[1:], strict=False)]
+    steps = [a.distance(b) for a, b in itertools.pairwise(res.path)]
     assert max(steps[:-1]) <= SimilarityOptions().alpha + 1e-9
 
 
@@ -93,3 +94,47 @@ def test_budget_composes_and_cancels() -> None:
     assert not both.expired(3) and both.expired(5)
     a.cancel()
     assert both.expired(0)
+
+
+def test_eq5_steps_the_held_chair_by_beta_and_keeps_it_rigid() -> None:
+    """With a chair, Eq. (4) looks around the chair and Eq. (5) moves the chair's control point
+    by beta per step (alpha is the base's step without a chair, Eq. 3); the base follows the
+    chair rigidly through ``in_base``."""
+    from tamp_chairs.planning import HeldChair
+
+    world = World((0, 0, 10, 8))
+    world.add("table", Body.box("table", 0.7, 1.2, 0.7), Pose2(5.0, 4.0, 0.0))
+    held = HeldChair("c", Body.box("c", 0.5, 0.5, 0.9), Pose2(0.6, 0.0, 0.0))
+    start, goal = Pose2(1.5, 4.0, 0.0), Pose2(8.0, 4.6, 0.0)
+    problem = MotionProblem(world, ROBOT, start, goal, held)
+    res = SimilarityPlanner().solve(problem, Budget(30))
+    assert res.status is Status.EXACT, res.message
+    chair = [held.pose(p) for p in res.path]
+    beta = SimilarityOptions().beta
+    steps = [a.distance(b) for a, b in itertools.pairwise(chair)]
+    assert max(steps[:-1]) <= beta + 1e-9  # the last step is the straight final approach
+    assert min(steps[:-1]) > 0.5 * beta  # it moves by beta, it does not creep
+    for p, c in zip(res.path, chair, strict=True):  # rigid: the base is where the chair says
+        assert held.base_for(c).is_close(p, 1e-9, 1e-9)
+    body = problem.moving_body()
+    assert all(not world.collision.in_collision(body, p) for p in res.path)
+
+
+def test_eq3_turns_toward_the_step_direction_by_at_most_max_yaw_step() -> None:
+    world = World((0, 0, 10, 8))
+    start, goal = Pose2(1.0, 1.0, 0.0), Pose2(8.0, 6.0, math.pi / 2)
+    res = SimilarityPlanner().solve(MotionProblem(world, ROBOT, start, goal), Budget(10))
+    assert res.status is Status.EXACT
+    o = SimilarityOptions()
+    turns = [
+        abs(math.remainder(b.yaw - a.yaw, 2 * math.pi))
+        for a, b in zip(res.path, res.path[1:], strict=False)
+    ]
+    assert max(turns[:-1]) <= o.max_yaw_step + 1e-9
+    # far from the goal the base heads where it steps (atan2 of the step direction)
+    a, b = res.path[5], res.path[6]
+    heading = math.atan2(b.y - a.y, b.x - a.x)
+    assert (
+        abs(math.remainder(b.yaw - heading, 2 * math.pi))
+        <= abs(math.remainder(a.yaw - heading, 2 * math.pi)) + 1e-9
+    )

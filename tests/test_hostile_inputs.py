@@ -399,14 +399,16 @@ def test_experiment_files_that_ask_too_much_are_refused_at_once(
     assert time.perf_counter() - t0 < 10.0
 
 
+def _experiment(tmp_path: Path) -> Path:
+    """A valid experiment file: the school room, one seed, one planner entry."""
+    text = f"seeds: [0]\nlayouts: [{DOMAINS / 'school.yaml'}]\nplanners: [{{name: a}}]\n"
+    return _write(tmp_path, "exp.yaml", text)
+
+
 def test_a_summary_of_nothing_is_an_input_error(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    cfg = _write(
-        tmp_path,
-        "exp.yaml",
-        f"seeds: [0]\nlayouts: [{DOMAINS / 'school.yaml'}]\nplanners: [{{name: a}}]\n",
-    )
+    cfg = _experiment(tmp_path)
     rc, err = _run(
         capsys, "experiment", str(cfg), "--out", str(tmp_path / "none"), "--summary-only"
     )
@@ -416,11 +418,7 @@ def test_a_summary_of_nothing_is_an_input_error(
 def test_an_experiment_out_that_is_a_file_is_refused(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    cfg = _write(
-        tmp_path,
-        "exp.yaml",
-        f"seeds: [0]\nlayouts: [{DOMAINS / 'school.yaml'}]\nplanners: [{{name: a}}]\n",
-    )
+    cfg = _experiment(tmp_path)
     f = _write(tmp_path, "a_file", "x")
     rc, err = _run(capsys, "experiment", str(cfg), "--out", str(f), "--no-progress")
     assert rc == 2 and "is a file" in err

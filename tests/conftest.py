@@ -6,6 +6,8 @@ from pathlib import Path
 
 import pytest
 
+from tamp_chairs.geometry import Body, Pose2, World
+
 ROOT = Path(__file__).resolve().parents[1]
 DOMAINS = ROOT / "domains"
 
@@ -44,3 +46,14 @@ def arranged_tiny(folder: Path) -> Path:
     path = folder / "arranged.yaml"
     path.write_text(TINY.replace("[1.5, 3.8, 30]", f"[{x:.6f}, {y:.6f}, {math.degrees(yaw):.6f}]"))
     return path
+
+
+def walled_world(
+    size: tuple[float, float], walls: dict[str, tuple[float, float, float, float]]
+) -> World:
+    """A ``size`` = (width, depth) [m] world with 2 m high boxes ``name -> (length, width, x,
+    y)`` [m] as obstacles (rooms for planner tests)."""
+    world = World((0, 0, size[0], size[1]))
+    for name, (lx, ly, x, y) in walls.items():
+        world.add(name, Body.box(name, lx, ly, 2.0), Pose2(x, y, 0))
+    return world

@@ -17,7 +17,7 @@ import pytest
 from tamp_chairs.geometry import Body, Pose2, World
 from tamp_chairs.planning import Budget, MotionProblem, OmplOptions, OmplPlanner, Status
 
-from .conftest import DOMAINS, ROOT
+from .conftest import DOMAINS, ROOT, walled_world
 
 ROBOT = Body.box("robot", 0.7, 0.45, 1.3)
 
@@ -28,7 +28,6 @@ OPEN_GOAL = Pose2(4.5, 1.5, 1.0)
 def room() -> World:
     """An 8.5 x 6 m room: from (1.5, 1.5), ``OPEN_GOAL`` lies behind a wall and
     ``PENNED_GOAL`` is walled in (no path)."""
-    world = World((0, 0, 8.5, 6))
     walls = {
         "south": (8.7, 0.1, 4.25, -0.05),
         "north": (8.7, 0.1, 4.25, 6.05),
@@ -40,9 +39,7 @@ def room() -> World:
         "pen_w": (0.1, 2.2, 5.15, 4.5),
         "pen_e": (0.1, 2.2, 7.85, 4.5),
     }
-    for name, (lx, ly, x, y) in walls.items():
-        world.add(name, Body.box(name, lx, ly, 2.0), Pose2(x, y, 0))
-    return world
+    return walled_world((8.5, 6), walls)
 
 
 def _problem(goal: Pose2) -> MotionProblem:

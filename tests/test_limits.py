@@ -20,7 +20,7 @@ from tamp_chairs.posture import PaperScorer
 from tamp_chairs.robot import default_robot
 from tamp_chairs.solve import SolveConfig, SolveResult, solve
 
-from .conftest import DOMAINS
+from .conftest import DOMAINS, walled_world
 
 PAPER_ROOMS = ("school", "face_to_face", "u_shape")
 ROBOT = Body.box("robot", 0.7, 0.45, 1.3)
@@ -73,7 +73,6 @@ def test_the_time_limit_reaches_every_planner_call() -> None:
 
 def _penned_world() -> World:
     """An 8 x 6 m room whose goal at (6.5, 4.5) is walled in: no planner can reach it."""
-    world = World((0, 0, 8, 6))
     walls = {
         "south": (8.2, 0.1, 4, -0.05),
         "north": (8.2, 0.1, 4, 6.05),
@@ -84,9 +83,7 @@ def _penned_world() -> World:
         "pen_w": (0.1, 1.6, 5.75, 4.5),
         "pen_e": (0.1, 1.6, 7.25, 4.5),
     }
-    for name, (lx, ly, x, y) in walls.items():
-        world.add(name, Body.box(name, lx, ly, 2.0), Pose2(x, y, 0))
-    return world
+    return walled_world((8, 6), walls)
 
 
 @pytest.fixture(params=registry.known("planner"))

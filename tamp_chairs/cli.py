@@ -117,8 +117,12 @@ def _parser() -> argparse.ArgumentParser:
     )
     e.add_argument("--plugin", action="append", default=[], metavar="MODULE")
 
-    b = sub.add_parser("bench", help="run a benchmark (wholebody: the 500-iteration QP run)")
-    b.add_argument("name", nargs="?", default="wholebody", choices=["wholebody"])
+    b = sub.add_parser(
+        "bench",
+        help="run a benchmark (wholebody: the 500-iteration QP run; planning: the motion "
+        "queries and moves of every room in domains/)",
+    )
+    b.add_argument("name", nargs="?", default="wholebody", choices=["wholebody", "planning"])
     b.add_argument("--json", action="store_true", help="last line: a JSON object of the figures")
 
     vf = sub.add_parser("verify", help="re-check a saved plan in SAPIEN physics")
@@ -282,6 +286,11 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
+    if args.name == "planning":
+        from tamp_chairs import planning_bench
+
+        planning_bench.run(json_out=args.json)
+        return 0
     from tamp_chairs.wholebody import bench
 
     bench.run(json_out=args.json)

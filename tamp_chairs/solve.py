@@ -51,7 +51,7 @@ class SolveConfig:
             gets at most what remains (the planners' own limits are counted, not timed).
     """
 
-    planner: str = "hybrid"
+    planner: str = "lattice"
     planner_options: Mapping[str, Any] = field(default_factory=dict)
     scorer: str = "paper"
     scorer_options: Mapping[str, Any] = field(default_factory=dict)

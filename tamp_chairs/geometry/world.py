@@ -30,17 +30,30 @@ class World:
         self.collision = CollisionWorld()
         self._outlines: dict[str, Box2] = {}
         self._elements: ObstacleElements | None = None
+        self._journal: list[str] = []  # the obstacle each change touched, oldest first
+
+    @property
+    def revision(self) -> int:
+        """How many times an obstacle was added, moved or removed (a map built at one revision
+        is brought up to date from :meth:`changed_since`)."""
+        return len(self._journal)
+
+    def changed_since(self, revision: int) -> set[str]:
+        """The names of the obstacles added, moved or removed after ``revision``."""
+        return set(self._journal[revision:])
 
     def add(self, name: str, body: Body, pose: Pose2) -> None:
         """Add (or move) obstacle ``name``."""
         self.collision.add(name, body, pose)
         self._outlines[name] = body.placed_outline(pose)
         self._elements = None
+        self._journal.append(name)
 
     def remove(self, name: str) -> None:
         """Remove obstacle ``name`` (for example a chair the robot picks up)."""
         self.collision.remove(name)
-        self._outlines.pop(name, None)
+        if self._outlines.pop(name, None) is not None:
+            self._journal.append(name)
         self._elements = None
 
     def names(self) -> tuple[str, ...]:

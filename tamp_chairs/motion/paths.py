@@ -38,8 +38,9 @@ BUDGET_EXHAUSTED = "planning budget exhausted"
 @dataclass(frozen=True)
 class PathResult(MotionResult):
     """A :class:`~tamp_chairs.planning.MotionResult` with the bodies in the way when it failed:
-    those a colliding step hits (``INFEASIBLE``), or those the start or the goal is in
-    (``INVALID_START``, ``INVALID_GOAL``); empty otherwise."""
+    those a colliding step hits (``INFEASIBLE``), those the start or the goal is in
+    (``INVALID_START``, ``INVALID_GOAL``), or those that enclose the start or the goal
+    (``UNREACHABLE``); empty otherwise."""
 
     blocking: tuple[str, ...] = ()
 
@@ -138,6 +139,8 @@ class PathService:
             ends = {Status.INVALID_START: start, Status.INVALID_GOAL: goal}
             at = ends.get(result.status)
             hits = () if at is None else self._room.world.collision.collisions(body, at)
+            if result.status is Status.UNREACHABLE:
+                hits = tuple(result.stats.extra.get("enclosing", ()))
             return PathResult(result.status, result.path, result.stats, result.message, hits)
         if self.out_of_time:  # solved as time ran out: not worth validating, never used
             return PathResult(Status.TIMEOUT, result.path, result.stats, BUDGET_EXHAUSTED)

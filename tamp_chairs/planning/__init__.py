@@ -12,6 +12,7 @@ from tamp_chairs.planning.base import (
     endpoint_failure,
 )
 from tamp_chairs.planning.hybrid import HybridOptions, HybridPlanner
+from tamp_chairs.planning.lattice import LatticeOptions, LatticePlanner
 from tamp_chairs.planning.ompl_planner import OMPL_PLANNERS, OmplOptions, OmplPlanner
 from tamp_chairs.planning.similarity import SimilarityOptions, SimilarityPlanner
 
@@ -22,6 +23,8 @@ __all__ = [
     "HeldChair",
     "HybridOptions",
     "HybridPlanner",
+    "LatticeOptions",
+    "LatticePlanner",
     "MotionProblem",
     "MotionResult",
     "MotionStats",

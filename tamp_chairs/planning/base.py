@@ -28,7 +28,8 @@ __all__ = [
 
 
 class Status(enum.Enum):
-    """How a planner ended (OMPL's PlannerStatus, plus DEADLOCK for local methods)."""
+    """How a planner ended (OMPL's PlannerStatus, plus DEADLOCK for local methods and
+    UNREACHABLE for a goal that no collision-free motion reaches, proven on a map)."""
 
     EXACT = "exact"
     APPROXIMATE = "approximate"
@@ -37,6 +38,7 @@ class Status(enum.Enum):
     INVALID_START = "invalid_start"
     INVALID_GOAL = "invalid_goal"
     INFEASIBLE = "infeasible"
+    UNREACHABLE = "unreachable"
 
     @property
     def solved(self) -> bool:

@@ -187,7 +187,9 @@ class RefineFailure:
                 break
             f = nxt
         what = str(f.status.value).replace("_", " ")
-        if f.blocking:
+        if f.status is Status.UNREACHABLE and f.blocking:
+            what += ", enclosed by " + ", ".join(f.blocking)
+        elif f.blocking:
             what += " with " + ", ".join(f.blocking)
         elif f.detail:
             what += f" ({f.detail})"

@@ -1,0 +1,279 @@
+"""Searches on a configuration-space map: cost-to-go fields, lattice paths and their shortcuts.
+
+The lattice moves of a state are the 8 neighbouring cells at the same heading and the two
+neighbouring heading bins in the same cell; on the conservative map every such move between
+free states is collision-free.  A move costs its length [m] times ``1 + clearance_weight *
+penalty``, where the penalty grows from 0 to 1 as the cell nears the edge of the free space
+(it keeps paths in the middle of aisles, as a cost-aware search does); a turn costs the arc
+[m] its farthest body point sweeps times ``turn_weight``.
+
+The heuristic is a cost-to-go field, one Dijkstra over the cells (any heading free) from the
+goal with the same move costs, plus the cost of the turns between the state's heading and the
+goal's (a path makes at least those).  It is admissible, and exact where no obstacle forces a
+detour or a turn, so the search expands little more than the path.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.ndimage as ndi
+from numpy.typing import NDArray
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from tamp_chairs.cspace.map import CSpaceMap
+from tamp_chairs.geometry import Pose2
+
+__all__ = ["LatticeSearch", "SearchOptions", "cost_to_go", "segment_free", "shortcut"]
+
+_MOVES = ((0, 1), (1, 0), (0, -1), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1))
+
+
+@dataclass(frozen=True)
+class SearchOptions:
+    """Costs and limits of the lattice search.
+
+    Attributes:
+        clearance_weight: how much a move near the edge of the free space costs more (0: the
+            shortest path, hugging obstacles).
+        clearance_band: the distance [m] from the edge of the free space within which moves
+            cost more.
+        turn_weight: the cost of a turn per metre of arc swept by the body's farthest point.
+        heuristic_weight: the heuristic is multiplied by this (1: the cheapest lattice path;
+            more: faster, a path at most this factor dearer).
+        max_expansions: the search gives up after expanding this many states.
+    """
+
+    clearance_weight: float = 0.5
+    clearance_band: float = 0.25
+    turn_weight: float = 1.0
+    heuristic_weight: float = 1.5
+    max_expansions: int = 300_000
+
+    def __post_init__(self) -> None:
+        if not (self.clearance_weight >= 0 and self.turn_weight >= 0):
+            raise ValueError("clearance_weight and turn_weight must be >= 0")
+        if not self.clearance_band > 0:
+            raise ValueError(f"clearance_band must be positive, got {self.clearance_band}")
+        if not 1.0 <= self.heuristic_weight <= 10.0:
+            raise ValueError(f"heuristic_weight must be in [1, 10], got {self.heuristic_weight}")
+        if self.max_expansions < 1:
+            raise ValueError(f"max_expansions must be >= 1, got {self.max_expansions}")
+
+
+def _free2d(cmap: CSpaceMap) -> NDArray[np.bool_]:
+    """Cells where some heading is free, the lattice's border excluded."""
+    free = np.asarray(cmap.free.any(axis=0), bool)
+    free[0, :] = free[-1, :] = False
+    free[:, 0] = free[:, -1] = False
+    return free
+
+
+def _penalty(cmap: CSpaceMap, options: SearchOptions) -> NDArray[np.float64]:
+    """Per cell, ``clearance_weight`` times how deep in the band along the edge of the free
+    space (any heading) it is, 0..``clearance_weight``."""
+    free = _free2d(cmap)
+    depth = ndi.distance_transform_edt(free) * cmap.lattice.cell
+    band = options.clearance_band
+    return np.asarray(options.clearance_weight * np.clip(1.0 - depth / band, 0.0, 1.0))
+
+
+def _graph(cmap: CSpaceMap, options: SearchOptions) -> csr_matrix:
+    """The 8-connected graph of the cells where some heading is free, weighted by the move
+    costs (turns left out)."""
+    free = _free2d(cmap)
+    pen = _penalty(cmap, options)
+    ny, nx = free.shape
+    idx = np.arange(ny * nx).reshape(ny, nx)
+    rows, cols, weights = [], [], []
+    for dy, dx in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        a = (slice(0, ny - dy), slice(max(0, -dx), nx - max(0, dx)))
+        b = (slice(dy, ny), slice(max(0, dx), nx + min(0, dx)))
+        both = free[a] & free[b]
+        length = math.hypot(dx, dy) * cmap.lattice.cell
+        w = length * (1.0 + 0.5 * (pen[a] + pen[b]))
+        rows.append(idx[a][both])
+        cols.append(idx[b][both])
+        weights.append(w[both])
+    r, c, w = np.concatenate(rows), np.concatenate(cols), np.concatenate(weights)
+    return csr_matrix(
+        (np.concatenate([w, w]), (np.concatenate([r, c]), np.concatenate([c, r]))),
+        shape=(ny * nx, ny * nx),
+    )
+
+
+def cost_to_go(
+    cmap: CSpaceMap, goal: tuple[int, int], options: SearchOptions | None = None
+) -> NDArray[np.float64]:
+    """The cost [m] from every cell to cell ``goal`` = ``(iy, ix)`` over the cells where some
+    heading is free, ``(ny, nx)`` (``inf`` where none leads there); turns cost nothing in it,
+    so it is a lower bound of the lattice cost."""
+    o = options or SearchOptions()
+    graph = cmap.derived(f"graph{o}", lambda: _graph(cmap, o))
+    lat = cmap.lattice
+    dist = dijkstra(graph, directed=False, indices=goal[0] * lat.nx + goal[1])
+    return np.asarray(dist, np.float64).reshape(lat.ny, lat.nx)
+
+
+@dataclass(frozen=True)
+class _Found:
+    """A search's answer: the states of the path (start first), or none, how many states it
+    expanded, and whether the budget stopped it."""
+
+    states: tuple[int, ...] | None
+    expansions: int
+    timed_out: bool = False
+
+
+class LatticeSearch:
+    """A* over the states of ``cmap`` (see the module docstring).
+
+    Args:
+        cmap: the map.
+        turn_radius: the distance [m] from the body origin to its farthest point (turn costs).
+        options: costs and limits.
+    """
+
+    def __init__(self, cmap: CSpaceMap, turn_radius: float, options: SearchOptions) -> None:
+        self.cmap = cmap
+        self.options = options
+        lat = cmap.lattice
+        self._turn = options.turn_weight * turn_radius * lat.dtheta
+        self._free = cmap.derived("free-bytes", lambda: cmap.free.tobytes())
+        pen = cmap.derived(f"penalty{options}", lambda: _penalty(cmap, options))
+        self._pen = cmap.derived(f"penalty-list{options}", lambda: pen.ravel().tolist())
+
+    def find(
+        self,
+        start: tuple[int, int, int],
+        goal: tuple[int, int, int],
+        stop: Callable[[int], bool] | None = None,
+    ) -> _Found:
+        """The cheapest lattice path from state ``start`` to state ``goal`` (both free), or
+        none; ``stop(expansions)`` (asked every 1024 expansions) ends it early, as a
+        planner's budget does."""
+        lat = self.cmap.lattice
+        nx, nyx, n_k = lat.nx, lat.ny * lat.nx, lat.headings
+        h = cost_to_go(self.cmap, goal[1:], self.options).ravel()
+        s0 = (start[0] * lat.ny + start[1]) * nx + start[2]
+        goal_s = (goal[0] * lat.ny + goal[1]) * nx + goal[2]
+        if not math.isfinite(h[s0 % nyx]):
+            return _Found(None, 0)
+        eps = self.options.heuristic_weight
+        hl = (h * eps).tolist()
+        free, pen, turn = self._free, self._pen, self._turn
+        # every path turns at least the bins between its heading and the goal's: that adds to
+        # the cost-to-go of the cell (translation and turns are separate moves)
+        kg = goal[0]
+        turns = [eps * turn * min((k - kg) % n_k, (kg - k) % n_k) for k in range(n_k)]
+        cell = lat.cell
+        moves = [(dy * nx + dx, cell * math.hypot(dx, dy)) for dy, dx in _MOVES]
+        best: dict[int, float] = {s0: 0.0}
+        parent: dict[int, int] = {}
+        heap: list[tuple[float, float, int]] = [(hl[s0 % nyx] + turns[start[0]], 0.0, s0)]
+        closed: set[int] = set()
+        expansions, cap = 0, self.options.max_expansions
+        push, pop = heapq.heappush, heapq.heappop
+        while heap:
+            _f, neg_g, s = pop(heap)
+            if s in closed:
+                continue
+            if s == goal_s:
+                return _Found(_unwind(parent, s), expansions)
+            closed.add(s)
+            expansions += 1
+            if expansions > cap:
+                break
+            if stop is not None and not expansions & 1023 and stop(expansions):
+                return _Found(None, expansions, timed_out=True)
+            g = -neg_g
+            c = s % nyx
+            k = s // nyx
+            pc = pen[c]
+            tk = turns[k]
+            for dc, length in moves:
+                t = s + dc
+                if not free[t]:
+                    continue
+                c2 = c + dc
+                ng = g + length * (1.0 + 0.5 * (pc + pen[c2]))
+                if ng < best.get(t, math.inf):
+                    best[t] = ng
+                    parent[t] = s
+                    push(heap, (ng + hl[c2] + tk, -ng, t))
+            for dk in (1, -1):
+                t = ((k + dk) % n_k) * nyx + c
+                if not free[t]:
+                    continue
+                ng = g + turn
+                if ng < best.get(t, math.inf):
+                    best[t] = ng
+                    parent[t] = s
+                    push(heap, (ng + hl[c] + turns[(k + dk) % n_k], -ng, t))
+        return _Found(None, expansions)
+
+    def poses(self, states: tuple[int, ...]) -> list[Pose2]:
+        """The centre poses of ``states``."""
+        lat = self.cmap.lattice
+        nyx = lat.ny * lat.nx
+        return [lat.pose_of(s // nyx, (s % nyx) // lat.nx, s % lat.nx) for s in states]
+
+
+def _unwind(parent: dict[int, int], s: int) -> tuple[int, ...]:
+    out = [s]
+    while s in parent:
+        s = parent[s]
+        out.append(s)
+    return tuple(reversed(out))
+
+
+def segment_free(cmap: CSpaceMap, a: Pose2, b: Pose2) -> bool:
+    """Whether the straight motion from ``a`` to ``b`` (heading the short way) stays in free
+    states of ``cmap``, sampled every third of a cell and of a heading bin."""
+    lat = cmap.lattice
+    dyaw = math.remainder(b.yaw - a.yaw, 2 * math.pi)
+    n = max(1, math.ceil(a.distance(b) / (lat.cell / 3)), math.ceil(abs(dyaw) / (lat.dtheta / 3)))
+    s = np.linspace(0.0, 1.0, n + 1)
+    x = a.x + s * (b.x - a.x)
+    y = a.y + s * (b.y - a.y)
+    yaw = a.yaw + s * dyaw
+    ix = np.floor((x - lat.x0) / lat.cell).astype(np.intp)
+    iy = np.floor((y - lat.y0) / lat.cell).astype(np.intp)
+    if ix.min() < 0 or iy.min() < 0 or ix.max() >= lat.nx or iy.max() >= lat.ny:
+        return False
+    k = np.rint(yaw / lat.dtheta).astype(np.intp) % lat.headings
+    return bool(cmap.free[k, iy, ix].all())
+
+
+def shortcut(cmap: CSpaceMap, path: list[Pose2]) -> list[Pose2]:
+    """``path`` with every stretch that a straight free motion can replace replaced: from each
+    kept pose, the farthest later pose reachable straight (found by doubling, then bisection)."""
+    if len(path) <= 2:
+        return list(path)
+    out = [path[0]]
+    i, last = 0, len(path) - 1
+    while i < last:
+        good, step, bad = i + 1, 1, None
+        while True:
+            j = min(good + step, last)
+            if j == good:
+                break
+            if segment_free(cmap, path[i], path[j]):
+                good, step = j, step * 2
+            else:
+                bad = j
+                break
+        while bad is not None and bad - good > 1:
+            mid = (good + bad) // 2
+            if segment_free(cmap, path[i], path[mid]):
+                good = mid
+            else:
+                bad = mid
+        out.append(path[good])
+        i = good
+    return out

@@ -1,0 +1,201 @@
+"""The lattice planner: cost-aware A* on the configuration-space map of the moving body, then
+shortcuts; an unreachable goal is proven on the map and answered at once.
+
+1. The start and the goal join the lattice: the state that holds them if it is free, else the
+   nearest free state within ``connect_radius`` that a straight motion checked with coal
+   reaches.
+2. A* over the map's free states (:class:`~tamp_chairs.cspace.search.LatticeSearch`), guided by
+   a cost-to-go field from the goal.
+3. Shortcuts: each stretch of the path that a straight motion through free states can replace
+   is replaced (the path a time parametrisation then follows is short and has no zigzag).
+4. No path: if the start and the goal lie in different components of the map's possibly free
+   states, no collision-free motion joins them at all, and the answer is ``UNREACHABLE``, with
+   the obstacles that close off the smaller component (``stats.extra["enclosing"]``).  Else
+   the conservative map was too coarse for a narrow passage: steps 1-4 again on a map of
+   ``fine_cell``, and if that cannot decide either, OMPL (``fallback``) plans with exact coal
+   checks.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from tamp_chairs.cspace import DEFAULT_CELL, DEFAULT_HEADINGS, CSpaceMap, map_for
+from tamp_chairs.cspace.search import LatticeSearch, SearchOptions, shortcut
+from tamp_chairs.geometry import Body, Pose2
+from tamp_chairs.planning.base import (
+    BasePlanner,
+    Budget,
+    MotionProblem,
+    MotionResult,
+    PlannerRun,
+    Status,
+)
+from tamp_chairs.planning.ompl_planner import OmplOptions, OmplPlanner
+from tamp_chairs.registry import register
+
+__all__ = ["LatticeOptions", "LatticePlanner"]
+
+_FALLBACKS = ("ompl", "none")
+
+
+@dataclass(frozen=True)
+class LatticeOptions:
+    """Options of the lattice planner.
+
+    Attributes:
+        cell: the map's cell size [m] (at most 0.05).
+        fine_cell: where the map of ``cell`` has no path and cannot prove that none exists,
+            the search is run again on a map of this cell size [m] (its margins are smaller:
+            a free state must be free over a smaller cell); ``None``: no second map.
+        headings: the maps' heading bins over a full turn (at least 72: 5 deg).
+        search: the search's costs and limits.
+        connect_radius: how far from the start or the goal [m] a free lattice state may be
+            joined to it by a straight motion (checked with coal) when its own state is not
+            free on the conservative map.
+        fallback: ``ompl`` plans with OMPL where the map has no path but cannot prove that
+            none exists (a passage narrower than the map's margins); ``none`` answers
+            ``INFEASIBLE`` there.
+        ompl: the options of that OMPL fallback (fewer iterations than OMPL alone: it only
+            gets the queries that two maps could not answer, which are seldom solvable).
+    """
+
+    cell: float = DEFAULT_CELL
+    fine_cell: float | None = 0.025
+    headings: int = DEFAULT_HEADINGS
+    search: SearchOptions = field(default_factory=SearchOptions)
+    connect_radius: float = 0.30
+    fallback: str = "ompl"
+    ompl: OmplOptions = field(default_factory=lambda: OmplOptions(max_iterations=1500))
+
+    def __post_init__(self) -> None:
+        if not 0 < self.cell <= 0.05:
+            raise ValueError(f"cell must be in (0, 0.05] m, got {self.cell}")
+        if self.fine_cell is not None and not 0 < self.fine_cell < self.cell:
+            raise ValueError(f"fine_cell must be in (0, cell), got {self.fine_cell}")
+        if not 72 <= self.headings <= 720:
+            raise ValueError(f"headings must be in [72, 720], got {self.headings}")
+        if not 0 <= self.connect_radius <= 1.0:
+            raise ValueError(f"connect_radius must be in [0, 1] m, got {self.connect_radius}")
+        if self.fallback not in _FALLBACKS:
+            raise ValueError(
+                f"fallback must be one of {', '.join(_FALLBACKS)}, got {self.fallback!r}"
+            )
+
+
+@register("planner")
+class LatticePlanner(BasePlanner):
+    """A* on the configuration-space map (registered as ``lattice``)."""
+
+    name = "lattice"
+    Options = LatticeOptions
+    options: LatticeOptions
+
+    def search(self, problem: MotionProblem, budget: Budget, run: PlannerRun) -> MotionResult:
+        """Plan on the map, then on the finer map; prove unreachability; fall back to OMPL
+        (see the module docstring)."""
+        o = self.options
+        body = problem.moving_body()
+        why = ""
+        for cell in self.cells():
+            if budget.expired():
+                return run.end(Status.TIMEOUT, [problem.start], "the budget ran out")
+            cmap = map_for(problem.world, body, cell, o.headings)
+            start = self._join(cmap, problem, body, problem.start)
+            goal = self._join(cmap, problem, body, problem.goal)
+            if start is not None and goal is not None:
+                search = LatticeSearch(cmap, body.radius, o.search)
+                found = search.find(start, goal, budget.expired)
+                run.stats.iterations += found.expansions
+                if found.timed_out:
+                    return run.end(Status.TIMEOUT, [problem.start], "the budget ran out")
+                if found.states is not None:
+                    run.stats.extra["cell_m"] = cell
+                    nodes = search.poses(found.states)
+                    path = shortcut(cmap, [problem.start, *nodes, problem.goal])
+                    return run.end(Status.EXACT, _deduplicated(path))
+            proof = self._unreachable(cmap, problem)
+            if proof is not None:
+                run.stats.extra["enclosing"] = list(proof[1])
+                return run.end(Status.UNREACHABLE, [problem.start], proof[0])
+            where = "the start" if start is None else "the goal" if goal is None else "a path"
+            why = f"no free lattice state joins {where} at {cell * 100:.1f} cm"
+        if o.fallback == "none" or budget.expired():
+            return run.end(Status.INFEASIBLE, [problem.start], why)
+        glob = OmplPlanner(o.ompl).solve(problem, budget)
+        run.stats.fallbacks += 1
+        run.stats.collision_checks += glob.stats.collision_checks
+        run.stats.extra["fallback_at"] = problem.start.as_list()
+        if not glob:
+            return run.end(glob.status, [problem.start], f"{why}; OMPL: {glob.message}")
+        return run.end(Status.EXACT, list(glob.path))
+
+    def cells(self) -> tuple[float, ...]:
+        """The cell sizes [m] of the maps tried, coarse first."""
+        o = self.options
+        return (o.cell,) if o.fine_cell is None else (o.cell, o.fine_cell)
+
+    def _join(
+        self, cmap: CSpaceMap, problem: MotionProblem, body: Body, pose: Pose2
+    ) -> tuple[int, int, int] | None:
+        """The lattice state ``pose`` joins: its own if free, else the nearest free one within
+        ``connect_radius`` that a straight motion (checked with coal) reaches."""
+        lat = cmap.lattice
+        k, iy, ix = lat.state_of(pose)
+        if cmap.is_free(k, iy, ix):
+            return k, iy, ix
+        reach = math.ceil(self.options.connect_radius / lat.cell)
+        span = np.arange(-reach, reach + 1)
+        dy, dx = (a.ravel() for a in np.meshgrid(span, span, indexing="ij"))
+        turns = np.arange(-3, 4)
+        cand = []
+        for dk in turns:
+            kk = (k + int(dk)) % lat.headings
+            rows, cols = iy + dy, ix + dx
+            ok = (rows >= 0) & (rows < lat.ny) & (cols >= 0) & (cols < lat.nx)
+            rows, cols = rows[ok], cols[ok]
+            free = cmap.free[kk, rows, cols]
+            for r, c in zip(rows[free], cols[free], strict=True):
+                cand.append((kk, int(r), int(c)))
+        if not cand:
+            return None
+        coll, radius = problem.world.collision, body.radius
+
+        def cost(state: tuple[int, int, int]) -> float:
+            target = lat.pose_of(*state)
+            return pose.distance(target) + radius * pose.yaw_error(target)
+
+        for state in sorted(cand, key=cost)[:24]:
+            if cost(state) > self.options.connect_radius + radius * 3 * lat.dtheta:
+                break
+            if coll.path_free(body, [pose, lat.pose_of(*state)]):
+                return state
+        return None
+
+    def _unreachable(
+        self, cmap: CSpaceMap, problem: MotionProblem
+    ) -> tuple[str, tuple[str, ...]] | None:
+        """Why no motion joins the start and the goal, and the obstacles that close off the
+        smaller side, if the map proves it; ``None`` when it cannot."""
+        a, b = cmap.label_of(problem.start), cmap.label_of(problem.goal)
+        if a == b or a == 0 or b == 0:
+            return None
+        labels = cmap.components()
+        size_a = int(np.count_nonzero(labels == a))
+        size_b = int(np.count_nonzero(labels == b))
+        which, label = ("goal", b) if size_b <= size_a else ("start", a)
+        names = cmap.enclosing(label)
+        closed = ", ".join(names) if names else "the room"
+        return f"unreachable: the {which} is enclosed by {closed}", names
+
+
+def _deduplicated(path: list[Pose2]) -> list[Pose2]:
+    """``path`` without poses equal to the one before."""
+    out = path[:1]
+    for p in path[1:]:
+        if not p.is_close(out[-1], 1e-9, 1e-9):
+            out.append(p)
+    return out

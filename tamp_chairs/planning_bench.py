@@ -1,0 +1,238 @@
+"""The planning benchmark (``tamp-chairs bench planning``): every motion query of a solve of
+each room, timed, and every move of the plans measured.
+
+Per room (each ``domains/*.yaml``, seed 0, default solve config, no physics):
+
+- every base-planner call is timed (``query_ms``: its wall time, map updates included;
+  ``unreachable_ms``: those answered ``UNREACHABLE``);
+- the path of every successful query is compared with the shortest path on a 2.5 cm lattice
+  of the same body in the same room (the conservative 2.5 cm map, 8 neighbours, 72 headings,
+  turns all but free): ``detour`` = path length / that length (an 8-connected grid path is up
+  to 8 % longer than the straight line, so a shortcut path can come out below 1);
+- every move of the plan (approach, transport, re-grasp) is resampled every 5 cm and its
+  reversals counted (two successive steps whose directions differ by more than 115 deg);
+- the maps: the longest full build (``map_build_ms``, of the largest room) and the mean local
+  update after a chair moves (``map_update_ms``).
+
+The last line of ``--json`` output is one JSON object of the figures.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+import statistics
+import time
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tamp_chairs.cspace import CSpaceMap, map_for, maps_of
+from tamp_chairs.cspace.search import LatticeSearch, SearchOptions
+from tamp_chairs.geometry import Pose2, World
+from tamp_chairs.planning import BasePlanner, Budget, MotionProblem, MotionResult, Status
+
+__all__ = ["MOVE_ACTIONS", "REVERSAL_DEG", "reference_length", "reversals", "run"]
+
+#: The actions whose base path a planner made (the moves measured).
+MOVE_ACTIONS = ("approach", "transport", "regrasp")
+#: Two successive 5 cm steps whose directions differ by more than this are a reversal [deg].
+REVERSAL_DEG = 115.0
+_REFERENCE_CELL = 0.025
+_STEP = 0.05
+
+
+@dataclass
+class _Query:
+    ms: float
+    status: Status
+    length: float
+    reference: float | None
+
+
+@contextmanager
+def _recording(queries: list[_Query], worlds: list[World], spent: list[float]) -> Iterator[None]:
+    """Every base-planner call inside the block is timed and recorded (its reference length
+    is computed after the timing; ``spent[0]`` adds up the time [s] that took)."""
+    original = BasePlanner.solve
+    depth = [0]  # a planner's own fallback call is part of its query, not one of its own
+
+    def solve(self: BasePlanner, problem: MotionProblem, budget: Budget) -> MotionResult:
+        depth[0] += 1
+        t0 = time.perf_counter()
+        try:
+            result = original(self, problem, budget)
+        finally:
+            depth[0] -= 1
+        ms = (time.perf_counter() - t0) * 1e3
+        if depth[0]:
+            return result
+        t1 = time.perf_counter()
+        ref = reference_length(problem) if result else None
+        queries.append(_Query(ms, result.status, path_length(result.path), ref))
+        spent[0] += time.perf_counter() - t1
+        if not any(w is problem.world for w in worlds):
+            worlds.append(problem.world)
+        return result
+
+    setattr(BasePlanner, "solve", solve)  # noqa: B010 (a method, patched for the block only)
+    try:
+        yield
+    finally:
+        setattr(BasePlanner, "solve", original)  # noqa: B010
+
+
+def path_length(path: Sequence[Pose2]) -> float:
+    """Length [m] of the polyline of the positions of ``path``."""
+    return sum(a.distance(b) for a, b in itertools.pairwise(path))
+
+
+def _nearest_free(free: np.ndarray, iy: int, ix: int, reach: int) -> tuple[int, int] | None:
+    """The free cell nearest to ``(iy, ix)`` within ``reach`` cells, if any."""
+    ny, nx = free.shape
+    y0, y1, x0, x1 = (
+        max(0, iy - reach),
+        min(ny, iy + reach + 1),
+        max(0, ix - reach),
+        min(nx, ix + reach + 1),
+    )
+    ys, xs = np.nonzero(free[y0:y1, x0:x1])
+    if not len(ys):
+        return None
+    d = (ys + y0 - iy) ** 2 + (xs + x0 - ix) ** 2
+    k = int(np.argmin(d))
+    return int(ys[k] + y0), int(xs[k] + x0)
+
+
+def reference_length(problem: MotionProblem) -> float | None:
+    """The shortest path [m] from the start to the goal of ``problem`` on a 2.5 cm lattice of
+    the moving body (the conservative map, 8 neighbours and 72 headings, turns all but free),
+    from the free states nearest the two ends; ``None`` when the lattice has no path."""
+    body = problem.moving_body()
+    cmap: CSpaceMap = map_for(problem.world, body, _REFERENCE_CELL)
+    lat = cmap.lattice
+    ends = []
+    extra = 0.0
+    for pose in (problem.start, problem.goal):
+        k, iy, ix = lat.state_of(pose)
+        cell = _nearest_free(cmap.free[k], iy, ix, math.ceil(0.3 / lat.cell))
+        if cell is None:
+            return None
+        extra += pose.distance(lat.pose_of(k, *cell))
+        ends.append((k, *cell))
+    options = SearchOptions(
+        clearance_weight=0.0, turn_weight=1e-3, heuristic_weight=1.0, max_expansions=2_000_000
+    )
+    search = LatticeSearch(cmap, body.radius, options)
+    found = search.find(ends[0], ends[1])
+    if found.states is None:
+        return None
+    return path_length(search.poses(found.states)) + extra
+
+
+def reversals(points: np.ndarray, step: float = _STEP, limit_deg: float = REVERSAL_DEG) -> int:
+    """How many times the polyline ``points`` ``(N, 2)`` [m], resampled every ``step`` [m],
+    turns by more than ``limit_deg`` [deg] between two successive steps."""
+    if len(points) < 2:
+        return 0
+    seg = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    if s[-1] < 2 * step:
+        return 0
+    at = np.arange(0.0, s[-1], step)
+    xy = np.stack([np.interp(at, s, points[:, 0]), np.interp(at, s, points[:, 1])], axis=1)
+    d = np.diff(xy, axis=0)
+    d = d[np.linalg.norm(d, axis=1) > 1e-9]
+    a, b = d[:-1], d[1:]
+    cos = np.sum(a * b, axis=1) / (np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1))
+    return int(np.count_nonzero(cos < math.cos(math.radians(limit_deg))))
+
+
+def _room(path: Path, seed: int) -> dict[str, Any]:
+    from tamp_chairs.solve import solve
+
+    queries: list[_Query] = []
+    worlds: list[World] = []
+    spent = [0.0]
+    t0 = time.perf_counter()
+    with _recording(queries, worlds, spent):
+        result = solve(path, seed=seed, verify=False, topview=False, html=False)
+    wall = time.perf_counter() - t0
+    plan = result.plan
+    base = np.array(plan.trajectory.base, float).reshape(-1, 3)
+    moves = [a for a in plan.actions if a.type in MOVE_ACTIONS]
+    revs = [reversals(base[a.start : a.end + 1, :2]) for a in moves]
+    maps = [m for w in worlds for m in maps_of(w) if m.lattice.cell > _REFERENCE_CELL]
+    updates = sum(m.updates for m in maps)
+    summary = result.summary
+    arranged = sum(1 for c in summary.chairs if c.status.value == "arranged")
+    return {
+        "room": path.stem,
+        "chairs": f"{arranged}/{len(summary.chairs)}",
+        "plan_s": round(float(summary.timings.get("plan", wall)) - spent[0], 3),
+        "base_path_m": round(float(summary.base_path_length_m), 2),
+        "queries": queries,
+        "reversals": revs,
+        "build_ms": [m.build_s * 1e3 for m in maps],
+        "update_ms": sum(m.update_s for m in maps) * 1e3 / max(updates, 1),
+        "area": maps[0].lattice.nx * maps[0].lattice.ny if maps else 0,
+    }
+
+
+def _pct(values: Sequence[float], q: float) -> float | None:
+    return None if not values else float(np.percentile(np.asarray(values, float), q))
+
+
+def run(
+    json_out: bool = False, rooms: Sequence[str | Path] | None = None, seed: int = 0
+) -> dict[str, Any]:
+    """Run the benchmark over ``rooms`` (default: every ``domains/*.yaml``), print a line per
+    room and, with ``json_out``, the figures as the last line; return the figures."""
+    if rooms is None:
+        rooms = sorted(Path("domains").glob("*.yaml"))
+    out = [_room(Path(r), seed) for r in rooms]
+    queries = [q for r in out for q in r["queries"]]
+    ms = [q.ms for q in queries]
+    unreachable = [q.ms for q in queries if q.status is Status.UNREACHABLE]
+    detours = [q.length / q.reference for q in queries if q.reference and q.reference > 0.05]
+    revs = [n for r in out for n in r["reversals"]]
+    largest = max(out, key=lambda r: r["area"])
+    for r in out:
+        d = [q.length / q.reference for q in r["queries"] if q.reference and q.reference > 0.05]
+        print(
+            f"{r['room']:>14}: {r['chairs']} chairs, plan {r['plan_s']:.2f} s, base path "
+            f"{r['base_path_m']:.1f} m, {len(r['queries'])} queries (median "
+            f"{statistics.median([q.ms for q in r['queries']] or [0]):.1f} ms), detour median "
+            f"{statistics.median(d or [1.0]):.3f} max {max(d or [1.0]):.3f}, reversals "
+            f"{sum(r['reversals'])} in {len(r['reversals'])} moves"
+        )
+    figures = {
+        "rooms": len(out),
+        "queries": len(queries),
+        "query_ms_median": _round(_pct(ms, 50)),
+        "query_ms_p90": _round(_pct(ms, 90)),
+        "unreachable_ms_max": _round(max(unreachable, default=None)),
+        "unreachable_queries": len(unreachable),
+        "detour_median": _round(_pct(detours, 50), 4),
+        "detour_p90": _round(_pct(detours, 90), 4),
+        "detour_max": _round(max(detours, default=None), 4),
+        "moves_within_1_1": _round(
+            sum(1 for d in detours if d <= 1.1) / len(detours) if detours else None, 4
+        ),
+        "reversals_per_move": _round(sum(revs) / len(revs) if revs else None, 4),
+        "map_build_ms": _round(max(largest["build_ms"], default=None)),
+        "map_update_ms": _round(statistics.mean([r["update_ms"] for r in out])),
+        "plan_s_total": _round(sum(r["plan_s"] for r in out), 3),
+    }
+    if json_out:
+        print(json.dumps(figures))
+    return figures
+
+
+def _round(value: float | None, digits: int = 2) -> float | None:
+    return None if value is None else round(value, digits)

@@ -56,7 +56,9 @@ class _Query:
 
 
 @contextmanager
-def _recording(queries: list[_Query], worlds: list[World], spent: list[float]) -> Iterator[None]:
+def _recording(
+    queries: list[_Query], worlds: list[World], spent: list[float], reference: bool
+) -> Iterator[None]:
     """Every base-planner call inside the block is timed and recorded (its reference length
     is computed after the timing; ``spent[0]`` adds up the time [s] that took)."""
     original = BasePlanner.solve
@@ -73,7 +75,7 @@ def _recording(queries: list[_Query], worlds: list[World], spent: list[float]) -
         if depth[0]:
             return result
         t1 = time.perf_counter()
-        ref = reference_length(problem) if result else None
+        ref = reference_length(problem) if result and reference else None
         queries.append(_Query(ms, result.status, path_length(result.path), ref))
         spent[0] += time.perf_counter() - t1
         if not any(w is problem.world for w in worlds):
@@ -153,15 +155,15 @@ def reversals(points: np.ndarray, step: float = _STEP, limit_deg: float = REVERS
     return int(np.count_nonzero(cos < math.cos(math.radians(limit_deg))))
 
 
-def _room(path: Path, seed: int) -> dict[str, Any]:
+def _room(path: Path, seed: int, planner: str | None, reference: bool) -> dict[str, Any]:
     from tamp_chairs.solve import solve
 
     queries: list[_Query] = []
     worlds: list[World] = []
     spent = [0.0]
     t0 = time.perf_counter()
-    with _recording(queries, worlds, spent):
-        result = solve(path, seed=seed, verify=False, topview=False, html=False)
+    with _recording(queries, worlds, spent, reference):
+        result = solve(path, planner=planner, seed=seed, verify=False, topview=False, html=False)
     wall = time.perf_counter() - t0
     plan = result.plan
     base = np.array(plan.trajectory.base, float).reshape(-1, 3)
@@ -189,13 +191,19 @@ def _pct(values: Sequence[float], q: float) -> float | None:
 
 
 def run(
-    json_out: bool = False, rooms: Sequence[str | Path] | None = None, seed: int = 0
+    json_out: bool = False,
+    rooms: Sequence[str | Path] | None = None,
+    seed: int = 0,
+    planner: str | None = None,
+    reference: bool = True,
 ) -> dict[str, Any]:
-    """Run the benchmark over ``rooms`` (default: every ``domains/*.yaml``), print a line per
-    room and, with ``json_out``, the figures as the last line; return the figures."""
+    """Run the benchmark over ``rooms`` (default: every ``domains/*.yaml``) with ``planner``
+    (default: the solve's default), print a line per room and, with ``json_out``, the figures
+    as the last line; return the figures.  ``reference=False`` skips the 2.5 cm reference
+    paths (no detour figures, a faster run)."""
     if rooms is None:
         rooms = sorted(Path("domains").glob("*.yaml"))
-    out = [_room(Path(r), seed) for r in rooms]
+    out = [_room(Path(r), seed, planner, reference) for r in rooms]
     queries = [q for r in out for q in r["queries"]]
     ms = [q.ms for q in queries]
     unreachable = [q.ms for q in queries if q.status is Status.UNREACHABLE]

@@ -99,10 +99,11 @@ def test_an_ompl_call_does_not_depend_on_how_much_an_earlier_one_drew() -> None:
     assert paths[50] and paths[50] == paths[600]
 
 
-#: face_to_face seed 3 (about 7 s of planning on an idle machine) with OMPL's cap at 420
-#: iterations: when this was written its third OMPL call found a path after 411 iterations,
-#: about 1 s; a limit of 1.2 s instead gave another plan on the loaded machine.
-CONFIG = "planner_options:\n  ompl: {max_iterations: 420}\n"
+#: face_to_face seed 3 (about 7 s of planning on an idle machine) with the hybrid planner (the
+#: one that calls OMPL most) and OMPL's cap at 420 iterations: when this was written its third
+#: OMPL call found a path after 411 iterations, about 1 s; a limit of 1.2 s instead gave another
+#: plan on the loaded machine.
+CONFIG = "planner: hybrid\nplanner_options:\n  ompl: {max_iterations: 420}\n"
 
 
 def _solve(out: Path, config: Path, hash_seed: str) -> subprocess.Popen[str]:

@@ -29,7 +29,7 @@ def test_builtins_are_registered() -> None:
 def test_unknown_name_lists_the_known_ones() -> None:
     with pytest.raises(PluginNotFound) as err:
         registry.get("planner", "nope")
-    assert "unknown planner 'nope'; known: hybrid, ompl" in str(err.value)
+    assert "unknown planner 'nope'; known: hybrid, lattice, ompl" in str(err.value)
     assert "similarity" in str(err.value)
 
 

@@ -88,7 +88,14 @@ class MotionLayer:
             self.timings,
         )
         self.posture = PostureService(
-            self.room, self.bodies, self.grasps, scorer, o.extra_stances, self.timings
+            self.room,
+            self.bodies,
+            self.grasps,
+            scorer,
+            o.extra_stances,
+            self.timings,
+            o.map_ranking,
+            lambda: self.paths.out_of_time,
         )
 
     @contextmanager

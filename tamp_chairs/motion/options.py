@@ -43,6 +43,10 @@ class MotionOptions:
         arm_margin: the same for the arm boxes, which sway a little on their drives [m].
         extra_stances: after p1..p3, try the robot's extra grasp stances (a chair against a
             wall or a table); off gives the paper's three candidates only.
+        map_ranking: rank grasp and stow candidates by the robot's travel round the obstacles
+            (the cost-to-go field of the room's configuration-space map) instead of the
+            straight line of Eq. (1), and leave out those the map proves unreachable; off gives
+            the paper's straight-line distance.
         base_speed: the base's speed in the plan's timing [m/s]; ``base_speed_held`` while it
             holds a chair.
         turn_rate: the base's turn rate in the plan's timing [rad/s].
@@ -62,6 +66,7 @@ class MotionOptions:
     one_arm_margin: float = 0.08
     arm_margin: float = 0.03
     extra_stances: bool = True
+    map_ranking: bool = True
     base_speed: float = 0.30
     base_speed_held: float = 0.20
     turn_rate: float = 0.6

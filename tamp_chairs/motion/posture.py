@@ -3,12 +3,21 @@ the scorer plugin, and whether a re-grasp has room."""
 
 from __future__ import annotations
 
-from tamp_chairs.geometry import Pose2
+import math
+from collections.abc import Callable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from tamp_chairs.cspace import CSpaceMap, map_for
+from tamp_chairs.cspace.search import cost_to_go
+from tamp_chairs.geometry import Body, Pose2
 from tamp_chairs.motion.bodies import BodyFactory
 from tamp_chairs.motion.kinematics import GraspKinematics
 from tamp_chairs.motion.room import RoomState
 from tamp_chairs.motion.timings import Timings
 from tamp_chairs.posture import (
+    Candidate,
     GraspMode,
     PostureScorer,
     Selection,
@@ -17,6 +26,7 @@ from tamp_chairs.posture import (
     select_candidates,
     stow_candidates,
 )
+from tamp_chairs.posture.selection import Travel
 
 __all__ = ["PostureService"]
 
@@ -32,6 +42,9 @@ class PostureService:
         scorer: the posture-scorer plugin.
         extra_stances: try the robot's extra stances after p1..p3.
         timings: where the time goes (phase ``posture``).
+        map_ranking: rank the candidates by the robot's travel round the obstacles (the
+            cost-to-go field of the room's configuration-space map) instead of the straight
+            line, and leave out those the map proves unreachable, before any planner runs.
     """
 
     def __init__(
@@ -42,6 +55,8 @@ class PostureService:
         scorer: PostureScorer,
         extra_stances: bool,
         timings: Timings,
+        map_ranking: bool = True,
+        out_of_time: Callable[[], bool] = lambda: False,
     ) -> None:
         self._room = room
         self._bodies = bodies
@@ -49,6 +64,36 @@ class PostureService:
         self._scorer = scorer
         self._extra_stances = extra_stances
         self._timings = timings
+        self._map_ranking = map_ranking
+        self._out_of_time = out_of_time
+
+    def _travel(self, bodies: dict[GraspMode, Body], start: Pose2) -> Travel | None:
+        """The robot's travel from ``start`` to a candidate, by the cost-to-go field of the
+        candidate's body on the room's map (``None`` without ``map_ranking``)."""
+        if not self._map_ranking or self._out_of_time():
+            return None
+        world = self._room.world
+        fields: dict[Body, tuple[CSpaceMap, NDArray[np.float64] | None]] = {}
+
+        def travel(c: Candidate) -> float | tuple[str, ...]:
+            body = bodies[c.mode]
+            if body not in fields:
+                if self._out_of_time():
+                    return start.distance(c.pose)
+                cmap = map_for(world, body)
+                cell = _free_cell_near(cmap, start)
+                fields[body] = (cmap, None if cell is None else cost_to_go(cmap, cell))
+            cmap, field = fields[body]
+            lat = cmap.lattice
+            iy, ix = lat.cell_of(c.pose.x, c.pose.y)
+            if field is not None and lat.inside(iy, ix) and math.isfinite(field[iy, ix]):
+                return float(field[iy, ix])
+            a, b = cmap.label_of(start), cmap.label_of(c.pose)
+            if a and b and a != b:  # proven: no motion joins them
+                return cmap.enclosing(b) or ("the room",)
+            return start.distance(c.pose)  # not decided on the map: the straight line
+
+        return travel
 
     def grasp_selection(self, chair: str, robot_pose: Pose2) -> Selection:
         """Grasp candidates p1..p3 around ``chair``, colliding ones excluded, ranked; then, with
@@ -56,11 +101,18 @@ class PostureService:
         with self._timings.timed("posture"):
             bodies = dict.fromkeys(GraspMode, self._bodies.robot)
             offsets = self._grasps.offsets
+            travel = self._travel(bodies, robot_pose)
             sel = Selection((), ())
             for extra in (False, True) if self._extra_stances else (False,):
                 cands = grasp_candidates(self._room.pose(chair), offsets, extra=extra)
                 more = select_candidates(
-                    cands, self._room.world, bodies, self._scorer, robot_pose.position, [chair]
+                    cands,
+                    self._room.world,
+                    bodies,
+                    self._scorer,
+                    robot_pose.position,
+                    [chair],
+                    travel,
                 )
                 sel = Selection(sel.ranked + more.ranked, sel.excluded + more.excluded)
             return sel
@@ -73,7 +125,10 @@ class PostureService:
             grasps = {m: self._grasps.grasp(m) for m in GraspMode}
             bodies = {m: self._bodies.carried(g) for m, g in grasps.items()}
             world = self._room.world
-            return select_candidates(cands, world, bodies, self._scorer, robot_pose.position)
+            travel = self._travel(bodies, robot_pose)
+            return select_candidates(
+                cands, world, bodies, self._scorer, robot_pose.position, (), travel
+            )
 
     def regrasp_allowed(
         self, first: GraspMode, second: GraspMode, chair: Pose2, clearance: float
@@ -93,3 +148,18 @@ class PostureService:
         if not world.bounds_contain(robot, base):
             return False
         return world.collision.clearance(robot, base) > clearance
+
+
+def _free_cell_near(cmap: CSpaceMap, pose: Pose2, reach_m: float = 0.3) -> tuple[int, int] | None:
+    """The cell nearest to ``pose`` within ``reach_m`` [m] where some heading of the map's body
+    is free, as ``(iy, ix)``."""
+    lat = cmap.lattice
+    iy, ix = lat.cell_of(pose.x, pose.y)
+    r = math.ceil(reach_m / lat.cell)
+    y0, x0 = max(0, iy - r), max(0, ix - r)
+    window = cmap.free[:, y0 : iy + r + 1, x0 : ix + r + 1].any(axis=0)
+    ys, xs = np.nonzero(window)
+    if not len(ys):
+        return None
+    k = int(np.argmin((ys + y0 - iy) ** 2 + (xs + x0 - ix) ** 2))
+    return int(ys[k] + y0), int(xs[k] + x0)

@@ -113,6 +113,11 @@ class SimilarityOptions:
         align_radius: within it, turn toward the goal heading instead of the motion [m].
         final_approach_radius: within it, try a straight move to the exact goal [m].
         check_steps: reject directions whose swept step collides (not in the paper).
+        keep_course: no coils (not in the paper, which shows none): a direction more than 90
+            deg off the previous step is taken only when no other one is admissible at the
+            threshold, and with a chair held the turn of a step is limited so that the base,
+            which swings round the chair as it turns, does not move against the chair's step
+            (at most half of it).
         resolution: largest motion of any body point between two collision checks [m].
         stall_window, stall_progress: DEADLOCK when the distance to the target has not shrunk by
             ``stall_progress`` [m] in ``stall_window`` steps.
@@ -136,6 +141,7 @@ class SimilarityOptions:
     align_radius: float = 1.2
     final_approach_radius: float = 0.6
     check_steps: bool = True
+    keep_course: bool = True
     resolution: float = 0.02
     stall_window: int = 80
     stall_progress: float = 0.10
@@ -189,6 +195,7 @@ class SimilarityPlanner(BasePlanner):
         path = [pose]
         best = math.inf
         since_best = 0
+        heading: FloatArray | None = None  # the direction of the last step
         for it in range(o.max_iterations):
             stats.iterations = it
             if budget.expired(it):
@@ -219,7 +226,7 @@ class SimilarityPlanner(BasePlanner):
                         f"stalled {dist:.2f} m from the goal "
                         f"(no progress in {o.stall_window} steps)",
                     )
-            nxt = self._step(problem, pose, ctrl, target, dist, g, elements, stats)
+            nxt = self._step(problem, pose, ctrl, target, dist, g, elements, stats, heading)
             if nxt is None:
                 return run.end(
                     Status.DEADLOCK,
@@ -227,6 +234,12 @@ class SimilarityPlanner(BasePlanner):
                     f"no admissible direction up to threshold {o.threshold_max:g}, "
                     f"{dist:.2f} m from the goal",
                 )
+            moved = np.array([nxt.x - pose.x, nxt.y - pose.y]) if held is None else None
+            if held is not None:
+                was, now = held.pose(pose), held.pose(nxt)
+                moved = np.array([now.x - was.x, now.y - was.y])
+            if moved is not None and float(np.linalg.norm(moved)) > 1e-9:
+                heading = moved / float(np.linalg.norm(moved))
             pose = nxt
             path.append(pose)
         return run.end(Status.DEADLOCK, path, f"no arrival in {o.max_iterations} steps")
@@ -241,8 +254,10 @@ class SimilarityPlanner(BasePlanner):
         g: FloatArray,
         elements: FloatArray,
         stats: MotionStats,
+        heading: FloatArray | None = None,
     ) -> Pose2 | None:
-        """One step of Eq. (3) (or Eq. (5) with a chair); ``None`` on deadlock."""
+        """One step of Eq. (3) (or Eq. (5) with a chair) after a step along ``heading`` (a unit
+        vector, ``None`` at the start); ``None`` on deadlock."""
         o = self.options
         held = problem.held
         coll = problem.world.collision
@@ -260,8 +275,17 @@ class SimilarityPlanner(BasePlanner):
         step_len = min(step_len, dist)
         threshold = o.similarity_threshold
         blocked = np.zeros(len(g), dtype=bool)
+        back = np.zeros(len(g), dtype=bool)
+        if o.keep_course and heading is not None:
+            back = g @ heading < 0.0  # more than 90 deg off the last step
+        yaw_step = o.max_yaw_step
+        if o.keep_course and held is not None:
+            arm = float(np.hypot(held.in_base.x, held.in_base.y))
+            yaw_step = min(yaw_step, 0.5 * step_len / max(arm, 1e-9))
         while True:
-            i = select_direction(g, values, to_target, threshold, blocked)
+            i = select_direction(g, values, to_target, threshold, blocked | back)
+            if i < 0 and back.any():
+                i = select_direction(g, values, to_target, threshold, blocked)
             if i < 0:
                 if threshold >= o.threshold_max:
                     return None
@@ -270,7 +294,7 @@ class SimilarityPlanner(BasePlanner):
                 blocked[:] = False
                 continue
             for turn in (True, False):
-                cand_ctrl = _displace(ctrl, target, g[i], step_len, dist, o, turn)
+                cand_ctrl = _displace(ctrl, target, g[i], step_len, dist, o, turn, yaw_step)
                 cand = cand_ctrl if held is None else held.base_for(cand_ctrl)
                 if not o.check_steps or coll.path_free(body, [pose, cand], o.resolution):
                     return cand
@@ -291,14 +315,16 @@ def _displace(
     dist: float,
     o: SimilarityOptions,
     turn: bool,
+    yaw_step: float,
 ) -> Pose2:
     """Eq. (3)/(5): move ``step`` [m] along ``direction`` and turn toward its heading
-    ``atan2(y, x)`` (toward the goal heading within ``align_radius``), limited per step."""
+    ``atan2(y, x)`` (toward the goal heading within ``align_radius``), at most ``yaw_step``
+    [rad]."""
     x = ctrl.x + step * float(direction[0])
     y = ctrl.y + step * float(direction[1])
     if not turn:
         return Pose2(x, y, ctrl.yaw)
     heading = math.atan2(float(direction[1]), float(direction[0]))
     want = target.yaw if dist <= o.align_radius else heading
-    dyaw = float(np.clip(wrap_angle(want - ctrl.yaw), -o.max_yaw_step, o.max_yaw_step))
+    dyaw = float(np.clip(wrap_angle(want - ctrl.yaw), -yaw_step, yaw_step))
     return Pose2(x, y, ctrl.yaw + dyaw)

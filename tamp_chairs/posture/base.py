@@ -35,10 +35,20 @@ class Candidate:
 @dataclass(frozen=True)
 class ScoringContext:
     """What a scorer may look at: the obstacle element positions ``(M, 2)`` [m] (without the
-    chair being handled) and the robot's current base position ``(2,)`` [m]."""
+    chair being handled), the robot's current base position ``(2,)`` [m] and, where the room's
+    map gave them, the travel distances [m] from the robot to each candidate round the
+    obstacles (``travel``, in the order of the candidates)."""
 
     obstacles: NDArray[np.float64]
     robot_position: NDArray[np.float64]
+    travel: tuple[float, ...] | None = None
+
+    def distance(self, k: int, position: NDArray[np.float64]) -> float:
+        """How far [m] the robot travels to candidate ``k`` at ``position``: round the
+        obstacles when known, else the straight line."""
+        if self.travel is not None:
+            return self.travel[k]
+        return float(np.linalg.norm(position - self.robot_position))
 
 
 class PostureScorer(Plugin, abc.ABC):

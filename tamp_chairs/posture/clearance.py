@@ -68,6 +68,6 @@ class ClearanceScorer(PostureScorer):
             out[k] = (
                 o.clearance_weight * np.exp(-d / o.clearance_scale)
                 + (o.one_arm_penalty if c.mode.one_arm else 0.0)
-                + o.travel_weight * float(np.linalg.norm(p - context.robot_position))
+                + o.travel_weight * context.distance(k, p)
             )
         return out

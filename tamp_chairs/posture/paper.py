@@ -18,6 +18,7 @@ def paper_score(
     obstacles: NDArray[np.float64],
     robot: NDArray[np.float64],
     weight: float,
+    travel: float | None = None,
 ) -> float:
     """Eq. (1): ``P_m = sum_a 1 / (|p_m - o_a| - w_m / |p_m - r|)``.
 
@@ -26,6 +27,8 @@ def paper_score(
         obstacles: obstacle positions o_a [m], ``(A, 2)``.
         robot: current robot position r [m], ``(2,)``.
         weight: w_m [m^2].
+        travel: the robot's travel distance to the candidate round the obstacles [m], which
+            stands for ``|p_m - r|`` when given (the distance the robot really covers).
 
     Taken literally: the denominator can reach zero or turn negative when the robot stands near
     a candidate, which then wins with a negative score (the one-arm bias of Sec. V-C).  An exact
@@ -34,7 +37,7 @@ def paper_score(
     if len(obstacles) == 0:
         return 0.0
     d_obs = np.linalg.norm(obstacles - candidate, axis=1)
-    d_rob = max(float(np.linalg.norm(candidate - robot)), 1e-9)
+    d_rob = max(float(np.linalg.norm(candidate - robot)) if travel is None else travel, 1e-9)
     denom = d_obs - weight / d_rob
     with np.errstate(divide="ignore"):
         terms = np.where(denom == 0.0, -np.inf, 1.0 / np.where(denom == 0.0, 1.0, denom))
@@ -79,5 +82,8 @@ class PaperScorer(PostureScorer):
         for k, c in enumerate(candidates):
             p = c.pose.position
             near = context.obstacles[np.sum((context.obstacles - p) ** 2, axis=1) <= r2]
-            out[k] = paper_score(p, near, context.robot_position, self.options.weight(c.mode))
+            travel = None if context.travel is None else context.distance(k, p)
+            out[k] = paper_score(
+                p, near, context.robot_position, self.options.weight(c.mode), travel
+            )
         return out

@@ -3,7 +3,7 @@ re-grasp rule (one arm -> two arms once the clearance allows)."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -12,17 +12,31 @@ from tamp_chairs.geometry import Body, Pose2, World
 from tamp_chairs.posture.base import Candidate, GraspMode, PostureScorer, ScoringContext
 from tamp_chairs.posture.candidates import CandidateOffsets
 
-__all__ = ["Exclusion", "RegraspDecision", "Selection", "regrasp_decision", "select_candidates"]
+__all__ = [
+    "Exclusion",
+    "RegraspDecision",
+    "Selection",
+    "Travel",
+    "regrasp_decision",
+    "select_candidates",
+]
 
 
 @dataclass(frozen=True)
 class Exclusion:
-    """A candidate left out of a selection: it reaches ``outside_room``, or its body collides
-    with the ``blocking`` obstacles (their ids, sorted)."""
+    """A candidate left out of a selection: it reaches ``outside_room``, its body collides
+    with the ``blocking`` obstacles (their ids, sorted), or it is ``unreachable`` from the
+    robot (``blocking`` then names the obstacles that close it off)."""
 
     candidate: Candidate
     outside_room: bool = False
     blocking: tuple[str, ...] = ()
+    unreachable: bool = False
+
+
+#: The travel of the robot to a candidate: its distance [m] round the obstacles, or the
+#: obstacles that close the candidate off when it is proven unreachable.
+Travel = Callable[[Candidate], "float | tuple[str, ...]"]
 
 
 @dataclass(frozen=True)
@@ -41,6 +55,7 @@ def select_candidates(
     scorer: PostureScorer,
     robot_position: np.ndarray,
     exclude_obstacles: Sequence[str] = (),
+    travel: Travel | None = None,
 ) -> Selection:
     """Rank ``candidates`` with ``scorer`` after dropping those whose body collides.
 
@@ -52,9 +67,13 @@ def select_candidates(
         scorer: Eq. (1) or another plugin.
         robot_position: current base position r [m].
         exclude_obstacles: obstacles that are not obstacles for the score (the chair itself).
+        travel: the robot's travel to each free candidate round the obstacles (the room's
+            cost-to-go field): candidates proven unreachable are excluded without asking any
+            planner, and the scorer gets the others' travel distances.
     """
     feasible: list[Candidate] = []
     excluded: list[Exclusion] = []
+    distances: list[float] = []
     for c in candidates:
         body = bodies[c.mode]
         if not world.bounds_contain(body, c.pose):
@@ -63,12 +82,21 @@ def select_candidates(
         hits = world.collision.collisions(body, c.pose)
         if hits:
             excluded.append(Exclusion(c, blocking=hits))
-        else:
-            feasible.append(c)
+            continue
+        if travel is not None:
+            way = travel(c)
+            if isinstance(way, tuple):
+                excluded.append(Exclusion(c, blocking=way, unreachable=True))
+                continue
+            distances.append(way)
+        feasible.append(c)
     if not feasible:
         return Selection((), tuple(excluded))
     elements = world.elements().without(exclude_obstacles).points
-    costs = scorer.score(feasible, ScoringContext(elements, np.asarray(robot_position, float)))
+    context = ScoringContext(
+        elements, np.asarray(robot_position, float), tuple(distances) if travel else None
+    )
+    costs = scorer.score(feasible, context)
     order = np.argsort(costs, kind="stable")
     ranked = tuple((feasible[i], float(costs[i])) for i in order)
     return Selection(ranked, tuple(excluded))

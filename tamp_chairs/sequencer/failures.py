@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any, TypeAlias
 from tamp_chairs.motion import PathResult
 from tamp_chairs.planning import Status
 from tamp_chairs.posture import Selection
+from tamp_chairs.posture.selection import Exclusion
 
 if TYPE_CHECKING:
     from tamp_chairs.wholebody import WholeBodyResult, WholeBodyStatus
@@ -136,10 +137,16 @@ class RefineFailure:
     ) -> RefineFailure:
         """No candidate of ``selection`` (of grasp ``mode``, if given) is free: one child per
         excluded candidate; none excluded: only candidates of other modes are free."""
+
+        def why(ex: Exclusion) -> AnyStatus:
+            if ex.unreachable:
+                return Status.UNREACHABLE
+            return FailureStatus.OUTSIDE_ROOM if ex.outside_room else FailureStatus.COLLIDES
+
         children = tuple(
             cls(
                 stage,
-                FailureStatus.OUTSIDE_ROOM if ex.outside_room else FailureStatus.COLLIDES,
+                why(ex),
                 ex.candidate.label,
                 ex.candidate.mode.value,
                 blocking=ex.blocking,

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from tamp_chairs.geometry import Pose2
+from tamp_chairs.geometry import Pose2, interpolate_path
 from tamp_chairs.motion import Lift, MotionLayer
 from tamp_chairs.planning import Budget
 from tamp_chairs.posture import Candidate, GraspMode
@@ -154,7 +154,8 @@ class ChairRefiner:
         toward = m.paths.plan(base, held.base_for(m.room.pre_slot(cid)), held)
         if not toward:
             return RefineFailure.of_motion(Stage.TRANSPORT, toward)
-        path = toward.path
+        # the re-grasp points lie along the path, however few vertices the planner gave it
+        path = tuple(interpolate_path(toward.path, 0.0, o.regrasp_spacing / 4))
         points = _spaced_indices(path, o.regrasp_spacing)
         if second is not GraspMode.TWO_ARM and not variant:
             points = points[::-1]

@@ -1,0 +1,192 @@
+"""The configuration-space map and the searches on it: a free state is free, a surely occupied
+state is occupied, heights are kept, local updates equal a rebuild, and the lattice planner
+finds short paths and proves unreachable goals."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import pytest
+
+from tamp_chairs.cspace import CSpaceMap, Lattice, map_for
+from tamp_chairs.cspace.search import SearchOptions, cost_to_go
+from tamp_chairs.domain import build_world, load_domain
+from tamp_chairs.geometry import Body, Box2, Part, Pose2, World
+from tamp_chairs.planning import Budget, LatticePlanner, MotionProblem, Status
+from tamp_chairs.planning_bench import reversals
+from tests.conftest import DOMAINS, walled_world
+
+ROBOT = Body.box("robot", 0.72, 0.45, 1.5)
+
+
+def _carrying() -> Body:
+    """A robot with a chair-like low box in front (passes under a table top) and a tall back."""
+    seat = Part(Box2(Pose2(0.65, 0.0, 0.0), 0.5, 0.5), 0.0, 0.47)
+    back = Part(Box2(Pose2(0.42, 0.0, 0.0), 0.06, 0.5), 0.39, 0.9)
+    return Body("carrying", (*ROBOT.parts, seat, back), Box2(Pose2(0.26, 0, 0), 1.3, 0.5))
+
+
+def _random_poses(cmap: CSpaceMap, states: np.ndarray, rng: np.random.Generator) -> list[Pose2]:
+    """A random pose inside the cell and heading bin of each state ``(k, iy, ix)``."""
+    lat = cmap.lattice
+    out = []
+    for k, iy, ix in states:
+        c = lat.pose_of(int(k), int(iy), int(ix))
+        h = lat.cell / 2
+        out.append(
+            Pose2(
+                c.x + rng.uniform(-h, h),
+                c.y + rng.uniform(-h, h),
+                c.yaw + rng.uniform(-lat.dtheta / 2, lat.dtheta / 2),
+            )
+        )
+    return out
+
+
+@pytest.fixture(scope="module")
+def school_world() -> World:
+    return build_world(load_domain(DOMAINS / "school.yaml", seed=0))
+
+
+@pytest.mark.parametrize("body", [ROBOT, _carrying()], ids=["robot", "carrying"])
+def test_a_free_state_is_free_and_a_surely_occupied_one_collides(
+    school_world: World, body: Body
+) -> None:
+    cmap = map_for(school_world, body)
+    rng = np.random.default_rng(0)
+    free = np.argwhere(cmap.free)
+    picked = free[rng.choice(len(free), 400, replace=False)]
+    for pose in _random_poses(cmap, picked, rng):
+        assert not school_world.collision.in_collision(body, pose), pose
+        assert school_world.bounds_contain(body, pose), pose
+    sure = np.argwhere(cmap.components() == 0)
+    picked = sure[rng.choice(len(sure), 400, replace=False)]
+    for pose in _random_poses(cmap, picked, rng):
+        inside = school_world.bounds_contain(body, pose)
+        assert not inside or school_world.collision.in_collision(body, pose), pose
+    # and it is not trivially conservative: most states whose centre pose is free are free
+    lat = cmap.lattice
+    states = np.stack([rng.integers(0, n, 3000) for n in (lat.headings, lat.ny, lat.nx)], axis=1)
+    truly = [
+        tuple(s)
+        for s in states
+        if school_world.bounds_contain(body, lat.pose_of(*map(int, s)))
+        and not school_world.collision.in_collision(body, lat.pose_of(*map(int, s)))
+    ]
+    marked = sum(bool(cmap.free[s]) for s in truly)
+    assert marked / len(truly) > 0.6
+
+
+def test_heights_a_low_box_passes_under_a_table_top_a_tall_one_does_not() -> None:
+    world = World((0, 0, 4, 4))
+    top = Part(Box2(Pose2(), 1.2, 0.7), 0.67, 0.70)
+    legs = tuple(
+        Part(Box2(Pose2(sx * 0.55, sy * 0.3, 0), 0.05, 0.05), 0.0, 0.67)
+        for sx in (-1, 1)
+        for sy in (-1, 1)
+    )
+    world.add("T", Body("T", (top, *legs), Box2(Pose2(), 1.2, 0.7)), Pose2(2, 2, 0))
+    low = Body.box("low", 0.2, 0.2, 0.5)
+    tall = Body.box("tall", 0.2, 0.2, 1.0)
+    k, iy, ix = map_for(world, low).lattice.state_of(Pose2(2, 2, 0))
+    assert map_for(world, low).is_free(k, iy, ix)
+    assert not map_for(world, tall).is_free(k, iy, ix)
+
+
+def test_a_local_update_equals_a_rebuild_and_touches_only_a_window(school_world: World) -> None:
+    body = _carrying()
+    cmap = map_for(school_world, body)
+    chair = "c0"
+    _, chair_body, pose = next(b for b in school_world.collision.bodies() if b[0] == chair)
+    total = cmap.free.size
+    try:
+        school_world.remove(chair)
+        t0 = time.perf_counter()
+        cmap = map_for(school_world, body)
+        assert cmap.updates >= 1
+        assert cmap.update_states < total / 4
+        fresh = CSpaceMap(school_world, body, cmap.lattice)
+        assert np.array_equal(cmap.free, fresh.free)
+        assert time.perf_counter() - t0 < 30  # (not a speed test: a rebuild loop would hang)
+    finally:
+        school_world.add(chair, chair_body, pose.__class__(pose.x + 0.3, pose.y, pose.yaw))
+    moved = map_for(school_world, body)
+    assert np.array_equal(moved.free, CSpaceMap(school_world, body, moved.lattice).free)
+    school_world.add(chair, chair_body, pose)
+
+
+def test_the_cost_to_go_is_the_travel_distance_and_inf_where_walled_off() -> None:
+    world = walled_world((6, 4), {"wall": (0.1, 4.0, 3.0, 2.0)})  # splits the room in two
+    cmap = map_for(world, Body.box("r", 0.3, 0.3, 1.0))
+    lat = cmap.lattice
+    goal = lat.cell_of(1.0, 2.0)
+    field = cost_to_go(cmap, goal, SearchOptions(clearance_weight=0.0))
+    near = field[lat.cell_of(1.0, 3.0)]
+    assert near == pytest.approx(1.0, rel=0.09)  # 8-connected: at most 8 % over the line
+    assert math.isinf(field[lat.cell_of(5.0, 2.0)])
+
+
+def _ring_world() -> World:
+    """An 8 x 8 m room with a closed square of four 2 m high boxes round the middle."""
+    return walled_world(
+        (8, 8),
+        {
+            "S": (3.0, 0.2, 4.0, 2.6),
+            "N": (3.0, 0.2, 4.0, 5.4),
+            "W": (0.2, 3.0, 2.6, 4.0),
+            "E": (0.2, 3.0, 5.4, 4.0),
+        },
+    )
+
+
+def test_an_enclosed_goal_is_unreachable_at_once_with_the_enclosing_bodies() -> None:
+    world = _ring_world()
+    problem = MotionProblem(world, ROBOT, Pose2(1.0, 1.0, 0.0), Pose2(4.0, 4.0, 1.0))
+    planner = LatticePlanner()
+    planner.solve(problem, Budget())  # builds the map; the proof below is what is timed
+    t0 = time.perf_counter()
+    result = planner.solve(problem, Budget())
+    elapsed = time.perf_counter() - t0
+    assert result.status is Status.UNREACHABLE
+    assert result.stats.extra["enclosing"] == ["E", "N", "S", "W"]
+    assert "enclosed by E, N, S, W" in result.message
+    assert result.stats.fallbacks == 0  # no OMPL call
+    assert elapsed < 5.0  # (generous: proven on the map, not by timing out a sampler)
+
+
+def test_the_lattice_path_goes_round_a_wall_short_smooth_and_collision_free() -> None:
+    # a wall with one gap at the top: the path must go through it
+    world = walled_world((8, 5), {"wall": (0.2, 3.8, 4.0, 1.9)})
+    start, goal = Pose2(1.0, 1.0, 0.0), Pose2(7.0, 1.0, math.pi / 2)
+    result = LatticePlanner().solve(MotionProblem(world, ROBOT, start, goal), Budget())
+    assert result.status is Status.EXACT
+    assert result.path[0] == start and result.path[-1] == goal
+    assert world.collision.path_free(ROBOT, result.path, 0.02)
+    length = sum(a.distance(b) for a, b in zip(result.path, result.path[1:], strict=False))
+    # the shortest way round the wall's end (4.0, 3.8) keeps the robot's half-width off it
+    corner = math.hypot(3.0, 2.8 + 0.25) * 2
+    assert corner * 0.95 < length < corner * 1.1
+    xy = np.array([[p.x, p.y] for p in result.path])
+    assert reversals(xy) == 0
+
+
+def test_reversals_counts_a_zigzag_and_not_a_straight_line() -> None:
+    straight = np.array([[0.0, 0.0], [2.0, 0.0]])
+    assert reversals(straight) == 0
+    zigzag = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, 0.0], [1.5, 0.0]])
+    assert reversals(zigzag) == 2
+
+
+def test_the_lattice_rejects_bad_options() -> None:
+    from tamp_chairs.planning import LatticeOptions
+
+    with pytest.raises(ValueError, match="cell"):
+        LatticeOptions(cell=0.1)
+    with pytest.raises(ValueError, match="headings"):
+        LatticeOptions(headings=36)
+    with pytest.raises(ValueError, match="fallback"):
+        LatticeOptions(fallback="rrt")
+    with pytest.raises(ValueError, match="cell"):
+        Lattice.over((0, 0, 1, 1), 0.2, 72)

@@ -128,7 +128,11 @@ def reference_length(problem: MotionProblem) -> float | None:
         extra += pose.distance(lat.pose_of(k, *cell))
         ends.append((k, *cell))
     options = SearchOptions(
-        clearance_weight=0.0, turn_weight=1e-3, heuristic_weight=1.0, max_expansions=2_000_000
+        clearance_weight=0.0,
+        turn_weight=1e-3,
+        heuristic_weight=1.0,
+        field_pool=1,
+        max_expansions=2_000_000,
     )
     search = LatticeSearch(cmap, body.radius, options)
     found = search.find(ends[0], ends[1])

@@ -122,7 +122,7 @@ def test_the_cost_to_go_is_the_travel_distance_and_inf_where_walled_off() -> Non
     cmap = map_for(world, Body.box("r", 0.3, 0.3, 1.0))
     lat = cmap.lattice
     goal = lat.cell_of(1.0, 2.0)
-    field = cost_to_go(cmap, goal, SearchOptions(clearance_weight=0.0))
+    field = cost_to_go(cmap, goal, SearchOptions(clearance_weight=0.0, field_pool=1))
     near = field[lat.cell_of(1.0, 3.0)]
     assert near == pytest.approx(1.0, rel=0.09)  # 8-connected: at most 8 % over the line
     assert math.isinf(field[lat.cell_of(5.0, 2.0)])

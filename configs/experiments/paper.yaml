@@ -1,8 +1,9 @@
 # The paper's evaluation (Sec. V): three layouts x 20 random chair placements.  The paper's
-# method (similarity planner, Eq. 1 posture scorer, the candidates p1..p3 only) at
-# observation-point thresholds 0.95 and 0.85, against the hybrid planner (similarity, OMPL on
-# deadlock, the robot's extra grasp stances after p1..p3) and the hybrid planner with the
-# improved posture scorer.  No physics verification (set `verify: true` per planner).
+# method (similarity planner, Eq. 1 posture scorer, the candidates p1..p3 only, straight-line
+# candidate ranking) against OMPL alone, the hybrid planner (similarity, OMPL on deadlock) and
+# the lattice planner on the configuration-space map (the default), the last three with the
+# robot's extra grasp stances after p1..p3.  No physics verification (set `verify: true` per
+# planner; `python scripts/bench_verify.py --all --seeds $(seq 0 19)` verifies the default).
 #   tamp-chairs experiment configs/experiments/paper.yaml --workers 2 --out runs/paper
 name: paper
 seeds: {start: 0, count: 20}
@@ -19,21 +20,18 @@ planners:
     planner: similarity
     planner_options: {similarity_threshold: 0.95}
     scorer: paper
-    motion: {extra_stances: false}
+    motion: {extra_stances: false, map_ranking: false}
     verify: false
-  - name: paper-0.85
-    planner: similarity
-    planner_options: {similarity_threshold: 0.85}
+  - name: ompl
+    planner: ompl
     scorer: paper
-    motion: {extra_stances: false}
     verify: false
   - name: hybrid
     planner: hybrid
     planner_options: {similarity: {similarity_threshold: 0.95}}
     scorer: paper
     verify: false
-  - name: hybrid-clearance
-    planner: hybrid
-    planner_options: {similarity: {similarity_threshold: 0.95}}
-    scorer: clearance
+  - name: lattice
+    planner: lattice
+    scorer: paper
     verify: false

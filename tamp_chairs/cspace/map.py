@@ -49,7 +49,7 @@ T = TypeVar("T")
 _CHUNK = 24  # heading bins per FFT batch (bounds the memory of a full build)
 _WORKERS = 2  # threads of one FFT
 _CACHED_FFT = 160 * 160  # FFT sizes (cells) whose kernel spectra are kept: local updates
-_WINDOW_STEP = 8  # local update windows are rounded up to this many cells
+_WINDOW_STEP = 16  # local update windows are rounded up to this many cells
 _MAX_GROUPS = 3  # height groups of a body (see _merged)
 
 

@@ -46,6 +46,8 @@ class SearchOptions:
         turn_weight: the cost of a turn per metre of arc swept by the body's farthest point.
         heuristic_weight: the heuristic is multiplied by this (1: the cheapest lattice path;
             more: faster, a path at most this factor dearer).
+        field_pool: the cost-to-go field of the heuristic is computed over blocks of this
+            many cells a side (1: exact, a lower bound; 2: four times fewer cells).
         max_expansions: the search gives up after expanding this many states.
     """
 
@@ -53,6 +55,7 @@ class SearchOptions:
     clearance_band: float = 0.25
     turn_weight: float = 1.0
     heuristic_weight: float = 1.5
+    field_pool: int = 2
     max_expansions: int = 300_000
 
     def __post_init__(self) -> None:
@@ -62,6 +65,8 @@ class SearchOptions:
             raise ValueError(f"clearance_band must be positive, got {self.clearance_band}")
         if not 1.0 <= self.heuristic_weight <= 10.0:
             raise ValueError(f"heuristic_weight must be in [1, 10], got {self.heuristic_weight}")
+        if not 1 <= self.field_pool <= 8:
+            raise ValueError(f"field_pool must be in [1, 8], got {self.field_pool}")
         if self.max_expansions < 1:
             raise ValueError(f"max_expansions must be >= 1, got {self.max_expansions}")
 
@@ -83,20 +88,39 @@ def _penalty(cmap: CSpaceMap, options: SearchOptions) -> NDArray[np.float64]:
     return np.asarray(options.clearance_weight * np.clip(1.0 - depth / band, 0.0, 1.0))
 
 
-def _graph(cmap: CSpaceMap, options: SearchOptions) -> csr_matrix:
-    """The 8-connected graph of the cells where some heading is free, weighted by the move
-    costs (turns left out)."""
+def _pooled(
+    cmap: CSpaceMap, options: SearchOptions
+) -> tuple[NDArray[np.bool_], NDArray[np.float64]]:
+    """The cells where some heading is free and their penalties, pooled over blocks of
+    ``field_pool`` x ``field_pool`` cells (free where any cell is, the least penalty)."""
     free = _free2d(cmap)
-    pen = _penalty(cmap, options)
+    pen = cmap.derived(f"penalty{options}", lambda: _penalty(cmap, options))
+    f = options.field_pool
+    if f == 1:
+        return free, pen
     ny, nx = free.shape
+    cy, cx = -(-ny // f), -(-nx // f)
+    pad = ((0, cy * f - ny), (0, cx * f - nx))
+    free_p = np.pad(free, pad).reshape(cy, f, cx, f)
+    pen_p = np.pad(np.where(free, pen, np.inf), pad, constant_values=np.inf)
+    pooled_pen = pen_p.reshape(cy, f, cx, f).min(axis=(1, 3))
+    pooled = np.asarray(free_p.any(axis=(1, 3)), bool)
+    return pooled, np.asarray(np.where(pooled, pooled_pen, 0.0), np.float64)
+
+
+def _graph(cmap: CSpaceMap, options: SearchOptions) -> csr_matrix:
+    """The 8-connected graph of the (pooled) cells where some heading is free, weighted by
+    the move costs (turns left out), both directions."""
+    free, pen = _pooled(cmap, options)
+    ny, nx = free.shape
+    cell = cmap.lattice.cell * options.field_pool
     idx = np.arange(ny * nx).reshape(ny, nx)
     rows, cols, weights = [], [], []
     for dy, dx in ((0, 1), (1, 0), (1, 1), (1, -1)):
         a = (slice(0, ny - dy), slice(max(0, -dx), nx - max(0, dx)))
         b = (slice(dy, ny), slice(max(0, dx), nx + min(0, dx)))
         both = free[a] & free[b]
-        length = math.hypot(dx, dy) * cmap.lattice.cell
-        w = length * (1.0 + 0.5 * (pen[a] + pen[b]))
+        w = math.hypot(dx, dy) * cell * (1.0 + 0.5 * (pen[a] + pen[b]))
         rows.append(idx[a][both])
         cols.append(idx[b][both])
         weights.append(w[both])
@@ -111,13 +135,18 @@ def cost_to_go(
     cmap: CSpaceMap, goal: tuple[int, int], options: SearchOptions | None = None
 ) -> NDArray[np.float64]:
     """The cost [m] from every cell to cell ``goal`` = ``(iy, ix)`` over the cells where some
-    heading is free, ``(ny, nx)`` (``inf`` where none leads there); turns cost nothing in it,
-    so it is a lower bound of the lattice cost."""
+    heading is free, ``(ny, nx)`` (``inf`` where none leads there).  Turns cost nothing in it;
+    with ``field_pool`` 1 it is a lower bound of the lattice cost, pooled it is within a block's
+    diagonal of one (and much cheaper: the searches weigh their heuristic anyway)."""
     o = options or SearchOptions()
     graph = cmap.derived(f"graph{o}", lambda: _graph(cmap, o))
-    lat = cmap.lattice
-    dist = dijkstra(graph, directed=False, indices=goal[0] * lat.nx + goal[1])
-    return np.asarray(dist, np.float64).reshape(lat.ny, lat.nx)
+    lat, f = cmap.lattice, o.field_pool
+    nx = -(-lat.nx // f)
+    dist = dijkstra(graph, directed=True, indices=(goal[0] // f) * nx + goal[1] // f)
+    field = np.asarray(dist, np.float64).reshape(-1, nx)
+    if f > 1:
+        field = np.repeat(np.repeat(field, f, axis=0), f, axis=1)
+    return np.ascontiguousarray(field[: lat.ny, : lat.nx])
 
 
 @dataclass(frozen=True)

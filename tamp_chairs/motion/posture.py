@@ -84,10 +84,9 @@ class PostureService:
                 cell = _free_cell_near(cmap, start)
                 fields[body] = (cmap, None if cell is None else cost_to_go(cmap, cell))
             cmap, field = fields[body]
-            lat = cmap.lattice
-            iy, ix = lat.cell_of(c.pose.x, c.pose.y)
-            if field is not None and lat.inside(iy, ix) and math.isfinite(field[iy, ix]):
-                return float(field[iy, ix])
+            near = None if field is None else _field_near(cmap, field, c.pose)
+            if near is not None:
+                return near
             a, b = cmap.label_of(start), cmap.label_of(c.pose)
             if a and b and a != b:  # proven: no motion joins them
                 return cmap.enclosing(b) or ("the room",)
@@ -163,3 +162,24 @@ def _free_cell_near(cmap: CSpaceMap, pose: Pose2, reach_m: float = 0.3) -> tuple
         return None
     k = int(np.argmin((ys + y0 - iy) ** 2 + (xs + x0 - ix) ** 2))
     return int(ys[k] + y0), int(xs[k] + x0)
+
+
+def _field_near(
+    cmap: CSpaceMap, field: NDArray[np.float64], pose: Pose2, reach_m: float = 0.3
+) -> float | None:
+    """The cost-to-go [m] at ``pose``: the least over the cells within ``reach_m`` [m] of the
+    field plus the way from the cell to ``pose`` (a stance close to an obstacle lies off the
+    conservative map); ``None`` when no cell there is reached."""
+    lat = cmap.lattice
+    iy, ix = lat.cell_of(pose.x, pose.y)
+    r = math.ceil(reach_m / lat.cell)
+    y0, y1 = max(0, iy - r), min(lat.ny, iy + r + 1)
+    x0, x1 = max(0, ix - r), min(lat.nx, ix + r + 1)
+    if y1 <= y0 or x1 <= x0:
+        return None
+    ys = lat.y0 + (np.arange(y0, y1) + 0.5) * lat.cell
+    xs = lat.x0 + (np.arange(x0, x1) + 0.5) * lat.cell
+    way = np.hypot(xs[None, :] - pose.x, ys[:, None] - pose.y)
+    total = np.where(way <= reach_m, field[y0:y1, x0:x1] + way, np.inf)
+    best = float(total.min())
+    return best if math.isfinite(best) else None

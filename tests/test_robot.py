@@ -277,3 +277,13 @@ def test_extra_stance_with_unknown_mode_is_rejected(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match="unknown grasp mode") as info:
         read_robot_config(path)
     assert info.value.key is not None and "extra_stances" in info.value.key
+
+
+def test_the_hands_reset_steps_come_from_the_config(tmp_path: Path) -> None:
+    assert read_robot_config().reset_steps == 10
+    path = _write(tmp_path, "reset_steps: 10", "reset_steps: 4")
+    assert read_robot_config(path).reset_steps == 4
+    path = _write(tmp_path, "reset_steps: 10", "reset_steps: 0")
+    with pytest.raises(ConfigError, match="at least 1") as info:
+        read_robot_config(path)
+    assert info.value.key == "reset_steps" and info.value.line is not None

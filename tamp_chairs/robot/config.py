@@ -120,7 +120,13 @@ class GraspSpec:
 
 @dataclass(frozen=True)
 class RobotConfig:
-    """The whole robot description (see ``tamp_chairs/robot/data/aero.yaml``)."""
+    """The whole robot description (see ``tamp_chairs/robot/data/aero.yaml``).
+
+    Attributes:
+        reset_steps: the whole-body steps of the hands' return to the ``reset`` posture after
+            a release (each lasts the solver's step time, or longer where a joint would exceed
+            its velocity limit).
+    """
 
     name: str
     base_link: str
@@ -132,6 +138,7 @@ class RobotConfig:
     collision_boxes: tuple[CollisionBox, ...]
     planning_boxes: tuple[str, ...]
     grasp: GraspSpec
+    reset_steps: int = 10
     file: str = "<code>"
 
     @property
@@ -304,6 +311,8 @@ def read_robot_config(path: str | Path | None = None) -> RobotConfig:
                 raise vnode.fail(f"unknown movable joint {jname!r}")
             j = by_name[jname]
             reset[jname] = vnode.as_float(minimum=j.lower, maximum=j.upper)
+    steps_node = top.get("reset_steps")
+    reset_steps = 10 if steps_node is None else steps_node.as_int(minimum=1, maximum=1000)
 
     boxes: list[CollisionBox] = []
     box_names: set[str] = set()
@@ -335,5 +344,6 @@ def read_robot_config(path: str | Path | None = None) -> RobotConfig:
         collision_boxes=tuple(boxes),
         planning_boxes=tuple(planning),
         grasp=grasp,
+        reset_steps=reset_steps,
         file=str(file),
     )

@@ -11,9 +11,6 @@ from tamp_chairs.sequencer.stow import qp_figures
 
 __all__ = ["PlanWriter"]
 
-#: The steps of the hands' return to the reset posture after a release.
-_RESET_STEPS = 10
-
 
 class PlanWriter:
     """Appends refined chairs to a plan.
@@ -21,7 +18,7 @@ class PlanWriter:
     Every joint motion is timed by the whole-body solver's step time
     (:attr:`GraspKinematics.step_s <tamp_chairs.motion.GraspKinematics>`) per waypoint, stretched
     where a joint would exceed its velocity limit (:meth:`PlanBuilder.move_joints`); the hands'
-    return to the reset posture takes ``_RESET_STEPS`` such steps.
+    return to the reset posture takes the robot config's ``reset_steps`` such steps.
 
     Args:
         motion: the motion layer the chairs were refined with (their grasp postures).
@@ -74,7 +71,7 @@ class PlanWriter:
         kin = self.motion.grasps
         reset = kin.reset_joints()
         if reset is not None and builder.joints is not None:
-            q0, n = builder.joints, _RESET_STEPS
+            q0, n = builder.joints, kin.robot.config.reset_steps
             path = [
                 [a + (b - a) * k / n for a, b in zip(q0, reset, strict=True)] for k in range(n + 1)
             ]

@@ -85,6 +85,10 @@ reset:
   l_elbow_joint: -0.40
   r_elbow_joint: -0.40
 
+# the hands' return to the reset posture after a release, in whole-body steps (each the
+# solver's step time, longer where a joint would exceed its velocity limit)
+reset_steps: 10
+
 # collision boxes: size [x, y, z] [m], pose of the box centre in the link frame
 collision_boxes:
   - {name: base, link: wheel_base_link, size: [0.72, 0.45, 0.149], xyz: [0.018, 0.0, 0.0375]}

@@ -15,20 +15,15 @@ from tamp_chairs.geometry import Pose2
 from tamp_chairs.plan import Plan, Trajectory
 from tamp_chairs.verify import VerifyOptions, load_verify_options, verify_file, verify_plan
 
+from .conftest import TINY
+
 pytest.importorskip("sapien")
 
-THROUGH_TABLE = """\
-name: corrupt
-room: {width: 6.0, depth: 5.0}
-tables:
-  - id: T0
-    pose: [3.0, 1.5, 90]
-    slots: [{side: front}]
-chairs:
-  - {id: c0, pose: [1.5, 3.8, 30]}
-assignment: auto
-robot: {start: [0.9, 1.5, 0]}
-"""
+#: TINY with its table 0.5 m further north and the robot west of it, facing east: the straight
+#: base path of :func:`_straight_plan` drives through the table
+THROUGH_TABLE = TINY.replace("[3.0, 1.0, 90]", "[3.0, 1.5, 90]").replace(
+    "[5.0, 4.2, 180]", "[0.9, 1.5, 0]"
+)
 
 
 def test_options_are_validated(tmp_path: Path) -> None:

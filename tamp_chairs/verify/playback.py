@@ -18,25 +18,22 @@ from __future__ import annotations
 import logging
 import math
 import time
-import warnings
-from collections.abc import Sequence
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from tamp_chairs.domain import Domain
-from tamp_chairs.geometry import Box2, Pose2
-from tamp_chairs.plan import Plan, active_modes
+from tamp_chairs.geometry import Pose2
+from tamp_chairs.plan import Plan
 from tamp_chairs.robot import AeroRobot, GraspMode, default_robot
+from tamp_chairs.verify.backend import sapien, yaw_quat
+from tamp_chairs.verify.contacts import ChairTrack, ContactMonitor
+from tamp_chairs.verify.judge import judge_chair
 from tamp_chairs.verify.options import VerifyOptions
-from tamp_chairs.verify.result import ChairVerification, Collision, Verification
-from tamp_chairs.verify.scene import BASE_JOINTS, SimScene, build_scene, yaw_quat
-
-with warnings.catch_warnings():
-    warnings.filterwarnings("ignore", message=".*libvulkan.*")
-    import sapien
+from tamp_chairs.verify.result import Verification
+from tamp_chairs.verify.scene import BASE_JOINTS, SimScene, build_scene
+from tamp_chairs.verify.timeline import GraspEvent, Timeline, chair_spans, grasp_events
 
 __all__ = ["run_verification"]
 
@@ -47,180 +44,51 @@ _X_TO_Z = sapien.Pose([0, 0, 0], [math.sqrt(0.5), 0.0, -math.sqrt(0.5), 0.0])
 _MONITOR_DT = 0.05  # tilt and tracking checks [s]
 
 
-@dataclass
-class _Episode:
-    """An open collision episode between two bodies."""
+class _RobotDriver:
+    """The robot's drives following the timeline: the planar base joints (position and
+    velocity targets) and the arm joints (position targets, set only where they change)."""
 
-    time: float
-    last: float
-    bodies: tuple[str, str]
-    links: tuple[str, str]
-    impulse: float = 0.0
-    penetration: float = 0.0
-
-    def close(self) -> Collision:
-        return Collision(
-            self.time,
-            self.bodies,
-            self.links,
-            self.impulse,
-            self.last - self.time,
-            self.penetration,
-        )
-
-
-@dataclass
-class _Event:
-    """A change of the grasp: ``kind`` in (ignore, attach, detach, restore)."""
-
-    time: float
-    kind: str
-    chair: str
-    mode: str | None
-
-
-@dataclass
-class _Track:
-    """Per-chair quantities gathered during the run."""
-
-    max_tilt: float = 0.0
-    tracking_m: float = 0.0
-    tracking_rad: float = 0.0
-    collisions: list[Collision] = field(default_factory=list)
-
-
-class _Timeline:
-    """The plan's trajectory as arrays, interpolated at any time."""
-
-    def __init__(self, plan: Plan, joint_names: Sequence[str], reset: FloatArray) -> None:
-        tr = plan.trajectory
-        if len(tr) == 0:
-            raise ValueError("the plan has an empty trajectory")
-        self.t = np.asarray(tr.t, dtype=float)
-        base = np.asarray(tr.base, dtype=float)
-        base[:, 2] = np.unwrap(base[:, 2])
-        self.base = base
-        if tr.joints is not None and tr.joint_names is not None:
-            src = list(tr.joint_names)
-            cols = [src.index(n) if n in src else -1 for n in joint_names]
-            raw = np.asarray(tr.joints, dtype=float)
-            q = np.tile(reset, (len(self.t), 1))
-            for j, c in enumerate(cols):
-                if c >= 0:
-                    q[:, j] = raw[:, c]
-            self.joints = q
-        else:
-            self.joints = np.tile(reset, (len(self.t), 1))
-        self.moving_joints = np.any(np.abs(np.diff(self.joints, axis=0)) > 1e-9, axis=1)
-        self.held = list(tr.held)
-        self.held_pose = list(tr.held_pose)
-        self.end = float(self.t[-1])
-        self._k = 0
-
-    def segment(self, t: float) -> tuple[int, float]:
-        """The sample ``k`` with ``t[k] <= t < t[k+1]`` and the fraction along it (monotone
-        calls only)."""
-        k, n = self._k, len(self.t)
-        while k + 1 < n and self.t[k + 1] <= t:
-            k += 1
-        self._k = k
-        if k + 1 >= n:
-            return n - 1, 0.0
-        span = self.t[k + 1] - self.t[k]
-        return k, 0.0 if span <= 0 else (t - self.t[k]) / span
-
-    def chair_pose(self, k: int, a: float) -> Pose2 | None:
-        """The plan's held-chair pose at sample ``k`` + fraction ``a`` (``None``: not held)."""
-        p0 = self.held_pose[k]
-        if p0 is None:
-            return None
-        pose0 = Pose2.from_array(p0)
-        if k + 1 < len(self.t) and self.held[k + 1] == self.held[k]:
-            p1 = self.held_pose[k + 1]
-            if p1 is not None:
-                return pose0.interpolate(Pose2.from_array(p1), a)
-        return pose0
-
-
-def _events(plan: Plan, timeline: _Timeline) -> list[_Event]:
-    """Grasp changes: the grasping links stop touching a chair's backrest from its first action
-    (the approach, while the robot is still away) to the end of its last release; a drive holds
-    it wherever the plan holds it."""
-    t = timeline.t
-    out: list[_Event] = []
-    for s, e, cid in _active_chair(plan, timeline):
-        out.append(_Event(s, "ignore", cid, None))
-        out.append(_Event(e, "restore", cid, None))
-    held = timeline.held
-    modes = active_modes(plan)
-    for k in range(len(held)):
-        prev = held[k - 1] if k > 0 else None
-        if held[k] != prev:
-            if prev is not None:
-                out.append(_Event(float(t[k]), "detach", prev, None))
-            if held[k] is not None:
-                out.append(_Event(float(t[k]), "attach", str(held[k]), modes[k]))
-    order = {"ignore": 0, "detach": 1, "attach": 2, "restore": 3}
-    out.sort(key=lambda e: (e.time, order[e.kind]))
-    return out
-
-
-def _active_chair(plan: Plan, timeline: _Timeline) -> list[tuple[float, float, str]]:
-    """(start, end, chair) of each chair's handling: its first to its last action."""
-    spans: dict[str, list[float]] = {}
-    for a in plan.actions:
-        s, e = float(timeline.t[a.start]), float(timeline.t[a.end])
-        span = spans.setdefault(a.chair, [s, e])
-        span[0], span[1] = min(span[0], s), max(span[1], e)
-    return [(s, e, c) for c, (s, e) in spans.items()]
-
-
-class _Player:
-    """One playback: the scene, the plan's timeline, the grasps and the monitors."""
-
-    def __init__(
-        self, domain: Domain, plan: Plan, options: VerifyOptions, robot: AeroRobot
-    ) -> None:
-        self.domain, self.plan, self.opt, self.robot_model = domain, plan, options, robot
-        starts = {cid: Pose2.from_array(p) for cid, p in plan.initial_chairs.items()}
-        self.starts = {c.id: starts.get(c.id, c.pose) for c in domain.chairs}
-        self.sim: SimScene = build_scene(domain, self.starts, robot, options)
-        self.arm_names = list(self.sim.arm_joints)
-        reset = robot.reset_configuration()
-        reset_by_name = dict(zip(robot.joint_names, reset, strict=True))
-        self.tl = _Timeline(
-            plan, self.arm_names, np.array([reset_by_name.get(n, 0.0) for n in self.arm_names])
-        )
-        self.events = _events(plan, self.tl)
-        self.spans = _active_chair(plan, self.tl)
-        self.drives: dict[str, list[Any]] = {}
-        self.ignored: set[str] = set()
-        self.held: str | None = None
-        self.held_contacts: dict[str, int] = {}
-        self.tracks = {cid: _Track() for cid in self.sim.chairs}
-        self.robot_collisions: list[Collision] = []
-        self.open: dict[tuple[str, str], _Episode] = {}
-        self.start_contacts: dict[str, set[str]] = {cid: set() for cid in self.sim.chairs}
+    def __init__(self, sim: SimScene, timeline: Timeline) -> None:
+        self.sim, self.tl = sim, timeline
+        self.arm_names = list(sim.arm_joints)
+        self._arm_joints = [sim.arm_joints[n] for n in self.arm_names]
         self._last_arm: FloatArray | None = None
-        self._arm_joints = [self.sim.arm_joints[n] for n in self.arm_names]
-        self.grasp_links = set(options.grasp_links)
-        self.hand_links = {s: robot.config.hands[s].hand for s in ("left", "right")}
-        self._owner_ids = self.sim.owners_by_id()
-        self._place_robot()
 
-    # -- robot ---------------------------------------------------------------------------------
-    def _place_robot(self) -> None:
-        names = [j.name for j in self.sim.robot.active_joints]
+    def place(self) -> None:
+        """Put the robot at the timeline's start, at rest, with its drives there."""
+        robot = self.sim.robot
+        names = [j.name for j in robot.active_joints]
         q = np.zeros(len(names))
         start = dict(zip(BASE_JOINTS, self.tl.base[0], strict=True))
         start.update(zip(self.arm_names, self.tl.joints[0], strict=True))
         for i, n in enumerate(names):
             q[i] = start.get(n, 0.0)
-        self.sim.robot.set_qpos(q.astype(np.float32))
-        self.sim.robot.set_qvel(np.zeros(len(names), dtype=np.float32))
+        robot.set_qpos(q.astype(np.float32))
+        robot.set_qvel(np.zeros(len(names), dtype=np.float32))
         for j, v in zip(self.sim.base_joints, self.tl.base[0], strict=True):
             j.set_drive_target(float(v))
         self._set_arm(self.tl.joints[0])
+
+    def drive(self, t: float) -> None:
+        """Set the drive targets to the timeline at ``t`` [s] (interpolated)."""
+        tl = self.tl
+        k, a = tl.segment(t)
+        if k + 1 < len(tl.t):
+            b0, b1 = tl.base[k], tl.base[k + 1]
+            base = b0 + a * (b1 - b0)
+            span = tl.t[k + 1] - tl.t[k]
+            vel = (b1 - b0) / span if span > 0 else np.zeros(3)
+            if tl.moving_joints[k]:
+                q0, q1 = tl.joints[k], tl.joints[k + 1]
+                self._set_arm(q0 + a * (q1 - q0))
+            elif self._last_arm is not None and not np.array_equal(self._last_arm, tl.joints[k]):
+                self._set_arm(tl.joints[k])
+        else:
+            base, vel = tl.base[-1], np.zeros(3)
+            self._set_arm(tl.joints[-1])
+        for j, p, v in zip(self.sim.base_joints, base, vel, strict=True):
+            j.set_drive_target(float(p))
+            j.set_drive_velocity_target(float(v))
 
     def _set_arm(self, q: FloatArray) -> None:
         last = self._last_arm
@@ -229,52 +97,27 @@ class _Player:
                 j.set_drive_target(float(q[i]))
         self._last_arm = q.copy()
 
-    def _drive_robot(self, t: float, dt: float) -> None:
-        k, a = self.tl.segment(t)
-        if k + 1 < len(self.tl.t):
-            b0, b1 = self.tl.base[k], self.tl.base[k + 1]
-            base = b0 + a * (b1 - b0)
-            span = self.tl.t[k + 1] - self.tl.t[k]
-            vel = (b1 - b0) / span if span > 0 else np.zeros(3)
-            if self.tl.moving_joints[k]:
-                q0, q1 = self.tl.joints[k], self.tl.joints[k + 1]
-                self._set_arm(q0 + a * (q1 - q0))
-            elif self._last_arm is not None and not np.array_equal(
-                self._last_arm, self.tl.joints[k]
-            ):
-                self._set_arm(self.tl.joints[k])
-        else:
-            base, vel = self.tl.base[-1], np.zeros(3)
-            self._set_arm(self.tl.joints[-1])
-        for j, p, v in zip(self.sim.base_joints, base, vel, strict=True):
-            j.set_drive_target(float(p))
-            j.set_drive_velocity_target(float(v))
 
-    # -- grasps --------------------------------------------------------------------------------
-    def _apply(self, ev: _Event) -> None:
-        chair = self.sim.chairs.get(ev.chair)
-        if chair is None:
-            log.warning("plan names chair %s, which the domain does not have", ev.chair)
-            return
-        if ev.kind == "ignore":
-            self.ignored.add(ev.chair)
-            chair.set_backrest_grasp_contact(False)
-        elif ev.kind == "restore":
-            self.ignored.discard(ev.chair)
-            chair.set_backrest_grasp_contact(True)
-        elif ev.kind == "attach":
-            self.held = ev.chair
-            # the hands of the mode active where the hold starts (both where no action says)
-            mode = GraspMode.named(ev.mode or GraspMode.TWO_ARM)
-            self.drives[ev.chair] = [self._grasp_drive(side, ev.chair) for side in mode.sides]
-        elif ev.kind == "detach":
-            if self.held == ev.chair:
-                self.held = None
-            for d in self.drives.pop(ev.chair, []):
-                d.entity.remove_component(d)
-            chair.seat.wake_up()
+class _Grasps:
+    """The drives that hold chairs: one from each grasping hand to the chair's backrest."""
 
-    def _grasp_drive(self, side: str, cid: str) -> Any:
+    def __init__(self, sim: SimScene, options: VerifyOptions, robot: AeroRobot) -> None:
+        self.sim, self.opt = sim, options
+        self.hand_links = {s: robot.config.hands[s].hand for s in ("left", "right")}
+        self.drives: dict[str, list[Any]] = {}
+
+    def attach(self, cid: str, mode: str | None) -> None:
+        """Hold chair ``cid`` with the hands of ``mode`` (both where ``None``)."""
+        sides = GraspMode.named(mode or GraspMode.TWO_ARM).sides
+        self.drives[cid] = [self._drive(side, cid) for side in sides]
+
+    def detach(self, cid: str) -> None:
+        """Let chair ``cid`` go."""
+        for d in self.drives.pop(cid, []):
+            d.entity.remove_component(d)
+        self.sim.chairs[cid].seat.wake_up()
+
+    def _drive(self, side: str, cid: str) -> Any:
         """A drive from hand ``side`` to chair ``cid``'s backrest at their current relative
         pose: stiff in horizontal position and yaw, free in height, roll and pitch."""
         hand = self.sim.robot_links[self.hand_links[side]]
@@ -292,89 +135,69 @@ class _Player:
         back.wake_up()
         return drive
 
-    # -- monitors ------------------------------------------------------------------------------
-    def _contacts(self, t: float, first: bool) -> None:
-        owners = self._owner_ids
-        o = self.opt
-        seen: set[tuple[str, str]] = set()
-        for c in self.sim.scene.get_contacts():
-            b0, b1 = c.bodies
-            w0, w1 = owners.get(id(b0)), owners.get(id(b1))
-            if w0 is None:
-                w0 = self.sim.owners.get(b0.entity.name)
-            if w1 is None:
-                w1 = self.sim.owners.get(b1.entity.name)
-            if w0 is None or w1 is None or w0[0] == w1[0] or "floor" in (w0[0], w1[0]):
-                continue
-            if w0[0] == "robot" and w1[0] in self.ignored and self._intended(w0[1], w1[1]):
-                continue
-            if w1[0] == "robot" and w0[0] in self.ignored and self._intended(w1[1], w0[1]):
-                continue
-            if self.held is not None and {w0[0], w1[0]} == {"robot", self.held}:
-                # the robot touching the chair it holds (not with the grasping hand): counted
-                # and reported, not a collision with the room
-                self.held_contacts[self.held] = self.held_contacts.get(self.held, 0) + 1
-                continue
-            impulse = 0.0
-            sep = math.inf
-            for p in c.points:
-                impulse += float(np.linalg.norm(p.impulse))
-                sep = min(sep, float(p.separation))
-            pen = max(0.0, -sep)
-            if first:
-                if pen > o.penetration_tolerance_m / 2 or impulse > o.impulse_threshold:
-                    for a, b in ((w0, w1), (w1, w0)):
-                        if a[0] in self.start_contacts:
-                            self.start_contacts[a[0]].add(b[0])
-                continue
-            if impulse <= o.impulse_threshold and pen <= o.penetration_tolerance_m:
-                continue
-            key = (w0[0], w1[0]) if w0[0] <= w1[0] else (w1[0], w0[0])
-            seen.add(key)
-            ep = self.open.get(key)
-            if ep is None:
-                links = (w0[1], w1[1]) if key[0] == w0[0] else (w1[1], w0[1])
-                ep = self.open[key] = _Episode(t, t, key, links)
-            ep.last = t
-            ep.impulse += impulse
-            ep.penetration = max(ep.penetration, pen)
-        gap = 3 * self.opt.contact_every * self.opt.dt
-        for key in [k for k, ep in self.open.items() if k not in seen and t - ep.last > gap]:
-            self._close(self.open.pop(key))
 
-    def _intended(self, robot_link: str, chair_part: str) -> bool:
-        return chair_part == "backrest" and robot_link in self.grasp_links
+class _Player:
+    """One playback: the scene, the plan's timeline, and the robot's drives, the grasps and
+    the contact monitor stepped together."""
 
-    def _close(self, ep: _Episode) -> None:
-        col = ep.close()
-        a, b = ep.bodies
-        if "robot" in ep.bodies:
-            self.robot_collisions.append(col)
-            other = b if a == "robot" else a
-            blamed = {other} if other in self.tracks else set()
-            blamed |= {c for s, e, c in self.spans if s <= ep.time <= e}
-            for cid in blamed:
-                self.tracks[cid].collisions.append(col)
-        else:
-            for cid in ep.bodies:
-                if cid in self.tracks:
-                    self.tracks[cid].collisions.append(col)
+    def __init__(
+        self, domain: Domain, plan: Plan, options: VerifyOptions, robot: AeroRobot
+    ) -> None:
+        self.domain, self.plan, self.opt = domain, plan, options
+        starts = {cid: Pose2.from_array(p) for cid, p in plan.initial_chairs.items()}
+        self.starts = {c.id: starts.get(c.id, c.pose) for c in domain.chairs}
+        self.sim: SimScene = build_scene(domain, self.starts, robot, options)
+        arm_names = list(self.sim.arm_joints)
+        reset = robot.reset_configuration()
+        reset_by_name = dict(zip(robot.joint_names, reset, strict=True))
+        self.tl = Timeline(
+            plan, arm_names, np.array([reset_by_name.get(n, 0.0) for n in arm_names])
+        )
+        self.events = grasp_events(plan, self.tl)
+        self.tracks = {cid: ChairTrack() for cid in self.sim.chairs}
+        self.contacts = ContactMonitor(self.sim, options, chair_spans(plan, self.tl), self.tracks)
+        self.grasps = _Grasps(self.sim, options, robot)
+        self.driver = _RobotDriver(self.sim, self.tl)
+        self.driver.place()
 
-    def _monitor(self, t: float) -> None:
+    def _apply(self, ev: GraspEvent) -> None:
+        chair = self.sim.chairs.get(ev.chair)
+        if chair is None:
+            log.warning("plan names chair %s, which the domain does not have", ev.chair)
+            return
+        contacts = self.contacts
+        if ev.kind == "ignore":
+            contacts.ignored.add(ev.chair)
+            chair.set_backrest_grasp_contact(False)
+        elif ev.kind == "restore":
+            contacts.ignored.discard(ev.chair)
+            chair.set_backrest_grasp_contact(True)
+        elif ev.kind == "attach":
+            contacts.held = ev.chair
+            # the hands of the mode active where the hold starts (both where no action says)
+            self.grasps.attach(ev.chair, ev.mode)
+        elif ev.kind == "detach":
+            if contacts.held == ev.chair:
+                contacts.held = None
+            self.grasps.detach(ev.chair)
+
+    def _track(self, t: float) -> None:
+        """Every chair's tilt, and the held chair's distance to its planned pose."""
         for cid, chair in self.sim.chairs.items():
             tr = self.tracks[cid]
             tr.max_tilt = max(tr.max_tilt, chair.tilt())
-        if self.held is not None:
+        held = self.contacts.held
+        if held is not None:
             k, a = self.tl.segment(t)
             planned = self.tl.chair_pose(k, a)
-            if planned is not None and self.tl.held[k] == self.held:
-                sim = self.sim.chairs[self.held].pose()
-                tr = self.tracks[self.held]
+            if planned is not None and self.tl.held[k] == held:
+                sim = self.sim.chairs[held].pose()
+                tr = self.tracks[held]
                 tr.tracking_m = max(tr.tracking_m, sim.distance(planned))
                 tr.tracking_rad = max(tr.tracking_rad, sim.yaw_error(planned))
 
-    # -- the run -------------------------------------------------------------------------------
     def run(self) -> Verification:
+        """Step the scene to the end of the plan and ``settle_s`` beyond; judge every chair."""
         o = self.opt
         dt = o.dt
         total = self.tl.end + o.settle_s
@@ -387,21 +210,33 @@ class _Player:
             t = (i + 1) * dt
             while events and events[0].time <= t - dt + 1e-9:
                 self._apply(events.pop(0))
-            self._drive_robot(min(t, self.tl.end), dt)
+            self.driver.drive(min(t, self.tl.end))
             scene.step()
             if i == 0:
-                self._contacts(t, first=True)
+                self.contacts.check(t, first=True)
             elif i % o.contact_every == 0:
-                self._contacts(t, first=False)
+                self.contacts.check(t, first=False)
             if i % monitor_every == 0:
-                self._monitor(t)
-        for ep in list(self.open.values()):
-            self._close(ep)
-        self.open.clear()
+                self._track(t)
+        self.contacts.close_all()
         wall = time.perf_counter() - t0
-        chairs = {cid: self._judge(cid) for cid in self.sim.chairs}
-        ok = all(c.success for c in chairs.values()) and not self.robot_collisions
-        self.robot_collisions.sort(key=lambda c: c.time)
+        contacts = self.contacts
+        chairs = {
+            cid: judge_chair(
+                self.domain,
+                self.plan,
+                o,
+                chair,
+                self.tracks[cid],
+                self.starts[cid],
+                contacts.start_contacts[cid],
+                contacts.held_contacts.get(cid, 0),
+            )
+            for cid, chair in self.sim.chairs.items()
+        }
+        robot_collisions = contacts.robot_collisions
+        ok = all(c.success for c in chairs.values()) and not robot_collisions
+        robot_collisions.sort(key=lambda c: c.time)
         log.info(
             "verified %s: %s, %.1f s simulated in %.1f s (%.0fx real time)",
             self.domain.name,
@@ -410,65 +245,7 @@ class _Player:
             wall,
             n_steps * dt / max(wall, 1e-9),
         )
-        return Verification(ok, chairs, self.robot_collisions, n_steps * dt, wall, n_steps)
-
-    def _judge(self, cid: str) -> ChairVerification:
-        o = self.opt
-        chair = self.sim.chairs[cid]
-        slot_id = self.domain.assignment[cid]
-        slot = self.domain.slots[slot_id]
-        final = chair.pose()
-        tr = self.tracks[cid]
-        pos_err = final.distance(slot.pose)
-        yaw_err = final.yaw_error(slot.pose)
-        lin, ang = chair.speed()
-        at_rest = lin <= o.rest_speed and ang <= o.rest_angular_speed
-        table = next(tb for tb in self.domain.tables if tb.id == slot.table)
-        spec = self.domain.table_spec
-        top = Box2(table.pose, spec.depth, spec.width)
-        front = final.transform(np.array([[self.domain.chair_spec.depth / 2, 0.0]]))
-        under = bool(top.contains(front)[0])
-        v = ChairVerification(
-            chair=cid,
-            slot=slot_id,
-            moved=any(a.chair == cid for a in self.plan.actions),
-            collisions=sorted(tr.collisions, key=lambda c: c.time),
-            start_collides=bool(self.start_contacts[cid]),
-            start_contacts=sorted(self.start_contacts[cid]),
-            tipped=tr.max_tilt > o.tilt_threshold_rad,
-            max_tilt_rad=tr.max_tilt,
-            at_rest=at_rest,
-            seat_under_top=under,
-            final_pose=(final.x, final.y, final.yaw),
-            position_error_m=pos_err,
-            yaw_error_rad=yaw_err,
-            displacement_m=final.distance(self.starts[cid]),
-            tracking_error_m=tr.tracking_m,
-            tracking_error_rad=tr.tracking_rad,
-            held_contacts=self.held_contacts.get(cid, 0),
-        )
-        reasons = []
-        if v.start_collides:
-            reasons.append(f"start pose collides with {', '.join(v.start_contacts)}")
-        if v.collisions:
-            first = v.collisions[0]
-            reasons.append(
-                f"{len(v.collisions)} collision(s), first at {first.time:.2f} s: "
-                f"{first.bodies[0]}/{first.links[0]} - {first.bodies[1]}/{first.links[1]}"
-            )
-        if v.tipped:
-            reasons.append(f"tipped ({math.degrees(v.max_tilt_rad):.1f} deg)")
-        if pos_err > o.position_tolerance_m or yaw_err > o.yaw_tolerance_rad:
-            reasons.append(
-                f"not in slot {slot_id}: {pos_err * 100:.1f} cm, {math.degrees(yaw_err):.1f} deg"
-            )
-        if not under:
-            reasons.append("seat not under the table top")
-        if not at_rest:
-            reasons.append(f"not at rest ({lin:.3f} m/s, {ang:.3f} rad/s)")
-        v.reason = "; ".join(reasons)
-        v.success = not reasons
-        return v
+        return Verification(ok, chairs, robot_collisions, n_steps * dt, wall, n_steps)
 
 
 def run_verification(

@@ -1,0 +1,126 @@
+"""The plan as the playback reads it: its trajectory as arrays, interpolated at any time, and
+the grasp events (a chair's backrest let touch the grasping links or not, a chair held or let
+go) in the order the playback applies them.  No SAPIEN import."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from tamp_chairs.geometry import Pose2
+from tamp_chairs.plan import Plan, active_modes
+
+__all__ = ["GraspEvent", "Timeline", "chair_spans", "grasp_events"]
+
+FloatArray = NDArray[np.float64]
+
+#: the order of events at the same time
+_ORDER = {"ignore": 0, "detach": 1, "attach": 2, "restore": 3}
+
+
+@dataclass
+class GraspEvent:
+    """A change of the grasp at ``time`` [s]: ``kind`` in (ignore, attach, detach, restore)
+    for chair ``chair``; ``mode`` is the grasp mode of an attach (``None``: both hands)."""
+
+    time: float
+    kind: str
+    chair: str
+    mode: str | None
+
+
+class Timeline:
+    """The plan's trajectory as arrays, interpolated at any time.
+
+    Args:
+        plan: the plan.
+        joint_names: the simulated joints, in the order of :attr:`joints`' columns.
+        reset: their reset positions [rad or m], for the joints the plan does not move.
+
+    Raises:
+        ValueError: the plan's trajectory is empty.
+    """
+
+    def __init__(self, plan: Plan, joint_names: Sequence[str], reset: FloatArray) -> None:
+        tr = plan.trajectory
+        if len(tr) == 0:
+            raise ValueError("the plan has an empty trajectory")
+        self.t = np.asarray(tr.t, dtype=float)
+        base = np.asarray(tr.base, dtype=float)
+        base[:, 2] = np.unwrap(base[:, 2])
+        self.base = base
+        if tr.joints is not None and tr.joint_names is not None:
+            src = list(tr.joint_names)
+            cols = [src.index(n) if n in src else -1 for n in joint_names]
+            raw = np.asarray(tr.joints, dtype=float)
+            q = np.tile(reset, (len(self.t), 1))
+            for j, c in enumerate(cols):
+                if c >= 0:
+                    q[:, j] = raw[:, c]
+            self.joints = q
+        else:
+            self.joints = np.tile(reset, (len(self.t), 1))
+        self.moving_joints = np.any(np.abs(np.diff(self.joints, axis=0)) > 1e-9, axis=1)
+        self.held = list(tr.held)
+        self.held_pose = list(tr.held_pose)
+        self.end = float(self.t[-1])
+        self._k = 0
+
+    def segment(self, t: float) -> tuple[int, float]:
+        """The sample ``k`` with ``t[k] <= t < t[k+1]`` and the fraction along it (monotone
+        calls only)."""
+        k, n = self._k, len(self.t)
+        while k + 1 < n and self.t[k + 1] <= t:
+            k += 1
+        self._k = k
+        if k + 1 >= n:
+            return n - 1, 0.0
+        span = self.t[k + 1] - self.t[k]
+        return k, 0.0 if span <= 0 else (t - self.t[k]) / span
+
+    def chair_pose(self, k: int, a: float) -> Pose2 | None:
+        """The plan's held-chair pose at sample ``k`` + fraction ``a`` (``None``: not held)."""
+        p0 = self.held_pose[k]
+        if p0 is None:
+            return None
+        pose0 = Pose2.from_array(p0)
+        if k + 1 < len(self.t) and self.held[k + 1] == self.held[k]:
+            p1 = self.held_pose[k + 1]
+            if p1 is not None:
+                return pose0.interpolate(Pose2.from_array(p1), a)
+        return pose0
+
+
+def grasp_events(plan: Plan, timeline: Timeline) -> list[GraspEvent]:
+    """Grasp changes, in time order: the grasping links stop touching a chair's backrest from
+    its first action (the approach, while the robot is still away) to the end of its last
+    release; a drive holds it wherever the plan holds it."""
+    t = timeline.t
+    out: list[GraspEvent] = []
+    for s, e, cid in chair_spans(plan, timeline):
+        out.append(GraspEvent(s, "ignore", cid, None))
+        out.append(GraspEvent(e, "restore", cid, None))
+    held = timeline.held
+    modes = active_modes(plan)
+    for k in range(len(held)):
+        prev = held[k - 1] if k > 0 else None
+        if held[k] != prev:
+            if prev is not None:
+                out.append(GraspEvent(float(t[k]), "detach", prev, None))
+            if held[k] is not None:
+                out.append(GraspEvent(float(t[k]), "attach", str(held[k]), modes[k]))
+    out.sort(key=lambda e: (e.time, _ORDER[e.kind]))
+    return out
+
+
+def chair_spans(plan: Plan, timeline: Timeline) -> list[tuple[float, float, str]]:
+    """(start [s], end [s], chair) of each chair's handling: its first to its last action."""
+    spans: dict[str, list[float]] = {}
+    for a in plan.actions:
+        s, e = float(timeline.t[a.start]), float(timeline.t[a.end])
+        span = spans.setdefault(a.chair, [s, e])
+        span[0], span[1] = min(span[0], s), max(span[1], e)
+    return [(s, e, c) for c, (s, e) in spans.items()]

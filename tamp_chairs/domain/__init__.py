@@ -1,33 +1,19 @@
-"""Rooms: furniture, tables and slots, chairs, the strict YAML loader, layout generators."""
+"""Rooms: furniture, tables and slots, chairs, the strict YAML loader, layout generators.
 
+The package publishes the ``__all__`` of :mod:`~tamp_chairs.domain.model`,
+:mod:`~tamp_chairs.domain.loader`, :mod:`~tamp_chairs.domain.placement` and
+:mod:`~tamp_chairs.domain.world`, and the generators' table :data:`LAYOUTS`.
+"""
+
+from tamp_chairs.domain import loader, model, placement, world
 from tamp_chairs.domain.layouts import LAYOUTS
-from tamp_chairs.domain.loader import load_domain, slot_pose
-from tamp_chairs.domain.model import (
-    Chair,
-    ChairSpec,
-    Domain,
-    RobotSpec,
-    Room,
-    Slot,
-    Table,
-    TableSpec,
-)
-from tamp_chairs.domain.placement import auto_assignment, place_chairs_randomly
-from tamp_chairs.domain.world import build_world
+from tamp_chairs.domain.loader import *  # noqa: F403
+from tamp_chairs.domain.model import *  # noqa: F403
+from tamp_chairs.domain.placement import *  # noqa: F403
+from tamp_chairs.domain.world import *  # noqa: F403
 
-__all__ = [
-    "LAYOUTS",
-    "Chair",
-    "ChairSpec",
-    "Domain",
-    "RobotSpec",
-    "Room",
-    "Slot",
-    "Table",
-    "TableSpec",
-    "auto_assignment",
-    "build_world",
-    "load_domain",
-    "place_chairs_randomly",
-    "slot_pose",
-]
+__all__ = ["LAYOUTS"]
+__all__ += model.__all__
+__all__ += loader.__all__
+__all__ += placement.__all__
+__all__ += world.__all__

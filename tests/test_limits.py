@@ -32,7 +32,7 @@ def _velocity_ratios(plan: Plan) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     tr = plan.trajectory
     assert tr.joints is not None and tr.joint_names is not None
     robot = default_robot()
-    vmax = np.array([robot.velocity[robot.q_index(n)] for n in tr.joint_names])
+    vmax = np.array([robot.velocity[robot.joints.q_index(n)] for n in tr.joint_names])
     dt = np.diff(np.array(tr.t))
     dq = np.abs(np.diff(np.array(tr.joints), axis=0))
     with np.errstate(divide="ignore", invalid="ignore"):

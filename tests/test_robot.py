@@ -49,7 +49,7 @@ def test_model_has_the_groups_and_sizes(robot: AeroRobot) -> None:
     all_idx = sorted(i for idx in robot.groups.values() for i in idx)
     assert all_idx == list(range(robot.nq))
     q = robot.reset_configuration()
-    assert robot.within_limits(q)
+    assert robot.joints.within_limits(q)
 
 
 def test_joints_match_the_reference_tree(robot: AeroRobot) -> None:
@@ -61,7 +61,7 @@ def test_joints_match_the_reference_tree(robot: AeroRobot) -> None:
         r = ref[name]
         assert ours[name].xyz == pytest.approx(r["xyz"])
         assert ours[name].axis == pytest.approx(r["axis"], abs=1e-6)
-        i = robot.q_index(name)
+        i = robot.joints.q_index(name)
         assert robot.lower[i] == pytest.approx(r["limit"]["lower"])
         assert robot.upper[i] == pytest.approx(r["limit"]["upper"])
         assert robot.velocity[i] == pytest.approx(r["limit"]["velocity"])
@@ -71,7 +71,7 @@ def test_lifter_and_shoulder_heights(robot: AeroRobot) -> None:
     """The lifter (one prismatic joint) raises the waist from 0.42 to 0.92 m and the shoulders
     from 0.87 to 1.37 m above the floor."""
     q = np.zeros(robot.nq)
-    lift = robot.q_index("lifter_joint")
+    lift = robot.joints.q_index("lifter_joint")
     for travel, waist, shoulder in ((0.0, 0.42, 0.87), (0.5, 0.92, 1.37)):
         q[lift] = travel
         assert robot.frame_pose(q, "waist_link").translation[2] == pytest.approx(waist)
@@ -105,7 +105,7 @@ def test_hand_frames_are_distinct_and_mirrored(robot: AeroRobot) -> None:
 
 def test_unknown_group_lists_the_groups(robot: AeroRobot) -> None:
     with pytest.raises(ConfigError, match="left_arm"):
-        robot.group_indices(["tail"])
+        robot.joints.group_indices(["tail"])
 
 
 def test_planning_body_and_footprint(robot: AeroRobot) -> None:

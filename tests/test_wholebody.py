@@ -215,7 +215,7 @@ def test_grasps_converge_from_reset_with_arms_only(
         assert res, (mode, d, res.message)
         assert res.pos_err_m < POS_GOAL and res.rot_err_rad < ROT_GOAL
         moved = np.flatnonzero(np.any(res.waypoints != q0, axis=0))
-        assert set(moved) <= set(robot.group_indices(ARMS))
+        assert set(moved) <= set(robot.joints.group_indices(ARMS))
 
 
 @pytest.mark.parametrize("mode", ["right", "left"])
@@ -289,7 +289,7 @@ def test_joint_and_step_limits_hold_over_random_targets(robot: AeroRobot) -> Non
         assert w.shape == (res.iterations + 1, robot.nq)
         assert np.all(w >= robot.lower) and np.all(w <= robot.upper)
         assert np.all(np.abs(np.diff(w, axis=0)) <= step + 1e-9)
-        fixed = [i for i in range(robot.nq) if i not in robot.group_indices(groups)]
+        fixed = [i for i in range(robot.nq) if i not in robot.joints.group_indices(groups)]
         assert np.all(w[:, fixed] == q0[fixed])
 
 
@@ -304,7 +304,7 @@ def test_unreachable_target_is_a_status_with_its_residual(
     assert res.iterations < solver.options.max_iterations  # stopped when progress stalled
     assert res.pos_err_m > 0.5
     assert set(res.errors) == {"left", "right"}
-    assert robot.within_limits(res.q)
+    assert robot.joints.within_limits(res.q)
     assert "position error" in res.message and res.to_dict()["status"] == "unreachable"
 
 
@@ -315,7 +315,7 @@ def test_iteration_cap_and_invalid_start(robot: AeroRobot) -> None:
     assert res.status is WholeBodyStatus.MAX_ITERATIONS and res.iterations == 3
     assert len(res.waypoints) == 4
     bad = q0.copy()
-    bad[robot.q_index("l_elbow_joint")] = 1.0
+    bad[robot.joints.q_index("l_elbow_joint")] = 1.0
     res = CasadiQP(robot=robot).solve(bad, targets, ARMS)
     assert res.status is WholeBodyStatus.INVALID_START and not res
     with pytest.raises(ConfigError, match="unknown hand"):

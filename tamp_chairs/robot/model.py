@@ -1,5 +1,7 @@
-"""The Aero robot: the pinocchio model generated from the robot config, its joint groups, hand
-and grasp frames, the planning footprint, and the grasp targets on a chair.
+"""The Aero robot: the pinocchio model generated from the robot config, its hand and grasp
+frames and forward kinematics; its joint space (:mod:`~tamp_chairs.robot.joints`), its
+planning bodies (:mod:`~tamp_chairs.robot.bodies`) and its grasp stances with the hand targets
+on a chair (:mod:`~tamp_chairs.robot.grasp`) are parts of it.
 
 All poses are in the robot's base frame (origin on the floor at the centre of the base
 footprint, x forward, z up) unless said otherwise.
@@ -9,7 +11,7 @@ from __future__ import annotations
 
 import functools
 import logging
-from collections.abc import Collection, Sequence
+from collections.abc import Collection
 from pathlib import Path
 
 import numpy as np
@@ -17,10 +19,12 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from tamp_chairs.errors import ConfigError
-from tamp_chairs.geometry import Body, Box2, Part, Pose2
+from tamp_chairs.geometry import Body, Pose2
+from tamp_chairs.robot.bodies import body_of_boxes, envelope
 from tamp_chairs.robot.chair import ChairGeometry
 from tamp_chairs.robot.config import SIDES, CollisionBox, RobotConfig, read_robot_config
-from tamp_chairs.robot.grasp import chair_to_base, grasp_frames_in_chair, push_frames_in_chair
+from tamp_chairs.robot.grasp import GraspStances
+from tamp_chairs.robot.joints import JointSpace
 from tamp_chairs.robot.modes import GraspMode
 from tamp_chairs.robot.urdf import urdf_from_config
 
@@ -32,16 +36,16 @@ FloatArray = NDArray[np.float64]
 
 
 class AeroRobot:
-    """The Aero model: pinocchio ``model``/``data``, joint ``groups``, limits and frames.
+    """The Aero model: pinocchio ``model``/``data`` with its frames and forward kinematics.
 
     Attributes:
         config: the robot description it was built from.
         model: the pinocchio model (``nq == nv``: revolute and prismatic joints only).
         data: a pinocchio data for ``model`` (not thread-safe: one robot per thread).
-        joint_names: the movable joints in configuration order.
-        groups: group name (lift, waist, left_arm, right_arm, neck) -> indices into q.
-        lower, upper: joint position limits [rad or m], shape ``(nq,)``.
-        velocity: joint velocity limits [rad/s or m/s], shape ``(nq,)``.
+        joints: its :class:`~tamp_chairs.robot.joints.JointSpace` (joint indices, groups and
+            limits), whose ``names``, ``groups``, ``lower``, ``upper`` and ``velocity`` are
+            also the robot's ``joint_names``, ``groups``, ``lower``, ``upper``, ``velocity``.
+        stances: its :class:`~tamp_chairs.robot.grasp.GraspStances` (grasp and push targets).
     """
 
     def __init__(self, config: RobotConfig) -> None:
@@ -52,19 +56,16 @@ class AeroRobot:
         if self.model.nq != self.model.nv:
             raise ConfigError("only revolute and prismatic joints are supported", file=config.file)
         names = [str(n) for n in self.model.names[1:]]
-        self.joint_names: tuple[str, ...] = tuple(names)
-        by_name = {j.name: j for j in config.movable_joints}
-        self._q_index = {
-            n: int(self.model.joints[self.model.getJointId(n)].idx_q) for n in self.joint_names
-        }
-        self.groups: dict[str, tuple[int, ...]] = {
-            g: tuple(self._q_index[j] for j in members) for g, members in config.groups.items()
-        }
-        self.lower: FloatArray = np.array(self.model.lowerPositionLimit, dtype=float)
-        self.upper: FloatArray = np.array(self.model.upperPositionLimit, dtype=float)
-        self.velocity = np.zeros(self.model.nq)
-        for name, i in self._q_index.items():
-            self.velocity[i] = by_name[name].velocity
+        q_index = {n: int(self.model.joints[self.model.getJointId(n)].idx_q) for n in names}
+        lower = np.array(self.model.lowerPositionLimit, dtype=float)
+        upper = np.array(self.model.upperPositionLimit, dtype=float)
+        self.joints = JointSpace(config, q_index, lower, upper)
+        self.joint_names: tuple[str, ...] = self.joints.names
+        self.groups: dict[str, tuple[int, ...]] = self.joints.groups
+        self.lower: FloatArray = self.joints.lower
+        self.upper: FloatArray = self.joints.upper
+        self.velocity: FloatArray = self.joints.velocity
+        self.stances = GraspStances(config.grasp)
         self._grasp_frames = {
             side: self._frame_id(config.hands[side].grasp, "grasp frame") for side in SIDES
         }
@@ -92,56 +93,17 @@ class AeroRobot:
         out.write_text(self._urdf, encoding="utf-8")
         return out
 
-    def q_index(self, joint: str) -> int:
-        """The index of ``joint`` in q.
-
-        Raises:
-            ConfigError: an unknown joint (the message lists the joints).
-        """
-        try:
-            return self._q_index[joint]
-        except KeyError:
-            raise ConfigError(
-                f"unknown joint {joint!r}; joints: {', '.join(self.joint_names)}"
-            ) from None
-
-    def group_indices(self, groups: Sequence[str]) -> tuple[int, ...]:
-        """The q indices of the union of ``groups``, sorted.
-
-        Raises:
-            ConfigError: an unknown group (the message lists the groups).
-        """
-        out: set[int] = set()
-        for g in groups:
-            if g not in self.groups:
-                raise ConfigError(
-                    f"unknown joint group {g!r}; groups: {', '.join(sorted(self.groups))}"
-                )
-            out.update(self.groups[g])
-        return tuple(sorted(out))
-
     def reset_configuration(self) -> FloatArray:
-        """The reset (home) posture, shape ``(nq,)`` [rad or m]: joints the config does not
-        name are at 0 (clipped into their limits)."""
-        q = np.clip(np.zeros(self.nq), self.lower, self.upper)
-        for name, value in self.config.reset.items():
-            q[self._q_index[name]] = value
-        return q
-
-    def within_limits(self, q: FloatArray, tol: float = 1e-9) -> bool:
-        """Whether ``q`` lies inside the position limits (up to ``tol``)."""
-        return bool(np.all(q >= self.lower - tol) and np.all(q <= self.upper + tol))
+        """The reset (home) posture, shape ``(nq,)`` [rad or m]
+        (:meth:`JointSpace.reset_configuration`)."""
+        return self.joints.reset_configuration()
 
     # -- frames ----------------------------------------------------------------------------------
     def hand_frame(self, side: str) -> int:
         """The pinocchio frame id of the grasp (tool) frame of hand ``side`` (left, right)."""
-        return self._grasp_frames[self._side(side)]
-
-    @staticmethod
-    def _side(side: str) -> str:
         if side not in SIDES:
             raise ConfigError(f"unknown hand {side!r}; expected one of: {', '.join(SIDES)}")
-        return side
+        return self._grasp_frames[side]
 
     def forward(self, q: FloatArray) -> None:
         """Forward kinematics of ``q`` into ``self.data`` (joints and frames)."""
@@ -169,7 +131,7 @@ class AeroRobot:
             out.append((box, pin.SE3(link * local)))
         return out
 
-    # -- planning footprint ----------------------------------------------------------------------
+    # -- planning bodies -------------------------------------------------------------------------
     @property
     def footprint(self) -> tuple[float, float]:
         """The nominal base footprint (length along x, width along y) [m] (0.70 x 0.45)."""
@@ -181,71 +143,35 @@ class AeroRobot:
         name: str = "robot",
         boxes: Collection[str] | None = None,
     ) -> Body:
-        """The robot as a planning :class:`~tamp_chairs.geometry.Body` in the base frame.
-
-        Each of the config's ``planning_boxes`` at posture ``q`` (default: the reset posture)
-        becomes a part: the plan-view bounding rectangle of the box, aligned with the base, and
-        its height range above the floor [m].  The outline is the bounding rectangle of all
-        parts (the 0.72 x 0.45 base box, 0.018 m ahead of the base origin, for the Aero).
-        """
+        """The robot as a planning :class:`~tamp_chairs.geometry.Body` in the base frame: the
+        config's ``planning_boxes`` (or ``boxes``) at posture ``q`` (default: the reset
+        posture), as :func:`~tamp_chairs.robot.bodies.body_of_boxes` makes them (the outline:
+        the 0.72 x 0.45 base box, 0.018 m ahead of the base origin, for the Aero)."""
         q = self.reset_configuration() if q is None else q
         wanted = set(self.config.planning_boxes if boxes is None else boxes)
-        half = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
-        parts: list[Part] = []
-        for box, pose in self.box_poses(q):
-            if box.name not in wanted:
-                continue
-            corners = (half * (np.array(box.size) / 2)) @ pose.rotation.T + pose.translation
-            lo, hi = corners.min(axis=0), corners.max(axis=0)
-            centre = (lo + hi) / 2
-            rect = Box2(
-                Pose2(float(centre[0]), float(centre[1]), 0.0),
-                float(hi[0] - lo[0]),
-                float(hi[1] - lo[1]),
-            )
-            parts.append(Part(rect, max(0.0, float(lo[2])), float(hi[2])))
-        if not parts:
-            raise ValueError(f"no collision box among {sorted(wanted)}")
-        pts = np.vstack([p.box.corners() for p in parts])
-        lo2, hi2 = pts.min(axis=0), pts.max(axis=0)
-        c2 = (lo2 + hi2) / 2
-        outline = Box2(Pose2(float(c2[0]), float(c2[1]), 0.0), *(float(v) for v in hi2 - lo2))
-        return Body(name, tuple(parts), outline)
+        return body_of_boxes(self.box_poses(q), wanted, name)
 
     def arm_box_names(self) -> tuple[str, ...]:
         """Collision boxes that are not part of the planning body: the arms (and hands)."""
         keep = set(self.config.planning_boxes)
-        return tuple(
-            b.name for b, _ in self.box_poses(self.reset_configuration()) if b.name not in keep
-        )
+        return tuple(b.name for b in self.config.collision_boxes if b.name not in keep)
 
     def envelope_body(self, name: str = "robot") -> Body:
         """The base outline of :meth:`planning_body` extruded from the floor to the top of the
         robot [m]: the conservative body the base planners move, which cannot slip under a
         table top (the arms stay above the base footprint while driving)."""
-        body = self.planning_body(name=name)
-        top = max(p.z_max for p in body.parts)
-        return Body(name, (Part(body.outline, 0.0, top),), body.outline)
+        return envelope(self.planning_body(name=name), name)
 
     # -- grasps ----------------------------------------------------------------------------------
     def base_in_chair(self, mode: str | GraspMode) -> Pose2:
-        """The config's base pose in the chair frame for grasp ``mode`` (two_arm = p1,
-        right = p2, left = p3).
-
-        Raises:
-            ConfigError: an unknown mode (the message lists the modes).
-        """
-        return Pose2(*self.config.grasp.base_in_chair[GraspMode.named(mode).value])
+        """The config's base pose in the chair frame for grasp ``mode``
+        (:meth:`GraspStances.base_in_chair`)."""
+        return self.stances.base_in_chair(mode)
 
     def extra_stances(self, mode: str | GraspMode) -> list[Pose2]:
-        """The config's further base poses in the chair frame for grasp ``mode`` (same hand
-        targets as the nominal one; may be empty).
-
-        Raises:
-            ConfigError: an unknown mode (the message lists the modes).
-        """
-        stances = self.config.grasp.extra_stances.get(GraspMode.named(mode).value, ())
-        return [Pose2(*v) for v in stances]
+        """The config's further base poses in the chair frame for grasp ``mode``
+        (:meth:`GraspStances.extra_stances`)."""
+        return self.stances.extra_stances(mode)
 
     def grasp_targets(
         self,
@@ -254,18 +180,8 @@ class AeroRobot:
         chair: ChairGeometry | None = None,
         advance: float = 0.0,
     ) -> dict[str, pin.SE3]:
-        """Hand targets (side -> grasp-frame pose in the base frame) for grasp ``mode``.
-
-        Args:
-            mode: two_arm, right or left (a name or a :class:`GraspMode`).
-            base_in_chair: the base pose in the chair frame; default the config's for ``mode``.
-            chair: the chair's dimensions; default the paper's chair.
-            advance: the hands moved forward along the chair's x by this much [m] (holding
-                and pushing the chair, e.g. the last bit of a stow).
-        """
-        base = self.base_in_chair(mode) if base_in_chair is None else base_in_chair
-        frames = grasp_frames_in_chair(mode, self.config.grasp, chair or ChairGeometry(), advance)
-        return chair_to_base(base, frames)
+        """Hand targets for grasp ``mode`` (:meth:`GraspStances.grasp_targets`)."""
+        return self.stances.grasp_targets(mode, base_in_chair, chair, advance)
 
     def push_targets(
         self,
@@ -274,13 +190,9 @@ class AeroRobot:
         base_in_chair: Pose2 | None = None,
         chair: ChairGeometry | None = None,
     ) -> dict[str, pin.SE3]:
-        """Hand targets (side -> grasp-frame pose in the base frame) for pushing the backrest
-        forward by ``distance`` [m] from its rear face (see
-        :func:`~tamp_chairs.robot.grasp.push_frames_in_chair`; the one-arm push is solved with
-        groups arm, waist and lift)."""
-        base = self.base_in_chair(mode) if base_in_chair is None else base_in_chair
-        frames = push_frames_in_chair(mode, self.config.grasp, chair or ChairGeometry(), distance)
-        return chair_to_base(base, frames)
+        """Hand targets for pushing the backrest forward by ``distance`` [m]
+        (:meth:`GraspStances.push_targets`)."""
+        return self.stances.push_targets(mode, distance, base_in_chair, chair)
 
 
 def load_robot(path: str | Path | None = None) -> AeroRobot:

@@ -289,7 +289,7 @@ def _joint_matrix(plan: Plan, frames: PlanFrames, robot: _RobotGeometry) -> Floa
         return out
     for j, name in enumerate(names):
         if name in robot.robot.joint_names:
-            out[:, robot.robot.q_index(name)] = frames.joints[:, j]
+            out[:, robot.robot.joints.q_index(name)] = frames.joints[:, j]
     return out
 
 

@@ -217,7 +217,7 @@ class CasadiQP(WholeBodySolver):
         for side in targets:
             if side not in SIDES:
                 raise ConfigError(f"unknown hand {side!r}; expected one of: {', '.join(SIDES)}")
-        self.robot.group_indices(groups)
+        self.robot.joints.group_indices(groups)
         return q, tuple(s for s in SIDES if s in targets)
 
     def solve(
@@ -232,7 +232,7 @@ class CasadiQP(WholeBodySolver):
         q, sides = self._check(q0, targets, groups)
         robot, opts = self.robot, self.options
         data = robot.data
-        if not (np.all(np.isfinite(q)) and robot.within_limits(q)):
+        if not (np.all(np.isfinite(q)) and robot.joints.within_limits(q)):
             return self._result(
                 WholeBodyStatus.INVALID_START,
                 q[None, :],

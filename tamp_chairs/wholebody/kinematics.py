@@ -49,7 +49,7 @@ def active_columns(
 ) -> NDArray[np.intp]:
     """The q indices that move in a solve: those of ``groups`` that can move at least one of
     the hands in ``sides`` (a one-arm target leaves the other arm out of the QP)."""
-    wanted = set(robot.group_indices(groups))
+    wanted = set(robot.joints.group_indices(groups))
     model = robot.model
     moving: set[int] = set()
     for side in sides:

@@ -14,6 +14,7 @@ from tamp_chairs.wholebody.casadi_qp import QP_SOLVERS, CasadiQP, QPOptions, Ste
 from tamp_chairs.wholebody.kinematics import (
     active_columns,
     dual_arm_jacobian,
+    hand_errors,
     pose_error,
     task_error,
 )
@@ -30,6 +31,7 @@ __all__ = [
     "WholeBodyStatus",
     "active_columns",
     "dual_arm_jacobian",
+    "hand_errors",
     "pose_error",
     "task_error",
 ]

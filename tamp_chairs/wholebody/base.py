@@ -17,8 +17,9 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from tamp_chairs.errors import ConfigError
 from tamp_chairs.plugin import Plugin
-from tamp_chairs.robot import AeroRobot
+from tamp_chairs.robot import SIDES, AeroRobot
 
 __all__ = [
     "ARMS",
@@ -102,9 +103,10 @@ class WholeBodyResult:
 class WholeBodySolver(Plugin, abc.ABC):
     """A solver that drives the hands' grasp frames to targets (the plugin role ``wholebody``).
 
-    Subclasses set ``name`` (and optionally ``Options``) and register with
-    ``@register("wholebody")``; they are built like every plugin, ``cls(options, robot=...)``
-    (:func:`tamp_chairs.registry.create`).
+    Subclasses set ``name`` (and optionally ``Options``), implement :meth:`reach` and register
+    with ``@register("wholebody")``; they are built like every plugin, ``cls(options,
+    robot=...)`` (:func:`tamp_chairs.registry.create`).  :meth:`solve` checks the input and
+    calls :meth:`reach`.
 
     Args:
         options: see :class:`~tamp_chairs.plugin.Plugin`.
@@ -115,7 +117,6 @@ class WholeBodySolver(Plugin, abc.ABC):
         super().__init__(options)
         self.robot = robot
 
-    @abc.abstractmethod
     def solve(
         self,
         q0: FloatArray,
@@ -134,3 +135,25 @@ class WholeBodySolver(Plugin, abc.ABC):
         Raises:
             ConfigError: an unknown side or group, or ``q0`` of the wrong size.
         """
+        q = np.array(q0, dtype=float).reshape(-1)
+        if q.shape != (self.robot.nq,):
+            raise ConfigError(f"q0 must have {self.robot.nq} entries, got {np.shape(q0)}")
+        if not targets:
+            raise ConfigError("no hand targets given")
+        for side in targets:
+            if side not in SIDES:
+                raise ConfigError(f"unknown hand {side!r}; expected one of: {', '.join(SIDES)}")
+        self.robot.joints.group_indices(groups)
+        return self.reach(q, targets, tuple(s for s in SIDES if s in targets), groups)
+
+    @abc.abstractmethod
+    def reach(
+        self,
+        q: FloatArray,
+        targets: Mapping[str, pin.SE3],
+        sides: tuple[str, ...],
+        groups: Sequence[str],
+    ) -> WholeBodyResult:
+        """Move from ``q`` (a checked copy of :meth:`solve`'s ``q0``, which the solver may
+        change) until the grasp frames of ``sides`` (the hands of ``targets``, left first)
+        reach ``targets``, moving only the joints of ``groups`` (known groups)."""

@@ -31,16 +31,15 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from tamp_chairs.errors import ConfigError
 from tamp_chairs.registry import register
-from tamp_chairs.robot import SIDES, AeroRobot
-from tamp_chairs.wholebody.base import (
-    ARMS,
-    WholeBodyResult,
-    WholeBodySolver,
-    WholeBodyStatus,
+from tamp_chairs.robot import AeroRobot
+from tamp_chairs.wholebody.base import WholeBodyResult, WholeBodySolver, WholeBodyStatus
+from tamp_chairs.wholebody.kinematics import (
+    active_columns,
+    dual_arm_jacobian,
+    hand_errors,
+    pose_error,
 )
-from tamp_chairs.wholebody.kinematics import active_columns, dual_arm_jacobian, pose_error
 
 __all__ = ["QP_SOLVERS", "REFERENCE_SOLVERS", "CasadiQP", "QPOptions", "StepQP"]
 
@@ -206,37 +205,23 @@ class CasadiQP(WholeBodySolver):
             )
         return self._qps[key]
 
-    def _check(
-        self, q0: FloatArray, targets: Mapping[str, pin.SE3], groups: Sequence[str]
-    ) -> tuple[FloatArray, tuple[str, ...]]:
-        q = np.array(q0, dtype=float).reshape(-1)
-        if q.shape != (self.robot.nq,):
-            raise ConfigError(f"q0 must have {self.robot.nq} entries, got {np.shape(q0)}")
-        if not targets:
-            raise ConfigError("no hand targets given")
-        for side in targets:
-            if side not in SIDES:
-                raise ConfigError(f"unknown hand {side!r}; expected one of: {', '.join(SIDES)}")
-        self.robot.joints.group_indices(groups)
-        return q, tuple(s for s in SIDES if s in targets)
-
-    def solve(
+    def reach(
         self,
-        q0: FloatArray,
+        q: FloatArray,
         targets: Mapping[str, pin.SE3],
-        groups: Sequence[str] = ARMS,
+        sides: tuple[str, ...],
+        groups: Sequence[str],
     ) -> WholeBodyResult:
-        """Iterate the QP from ``q0`` until the grasp frames reach ``targets`` (see
+        """Iterate the QP from ``q`` until the grasp frames reach ``targets`` (see
         :meth:`WholeBodySolver.solve`)."""
         t_start = time.perf_counter()
-        q, sides = self._check(q0, targets, groups)
         robot, opts = self.robot, self.options
         data = robot.data
         if not (np.all(np.isfinite(q)) and robot.joints.within_limits(q)):
-            return self._result(
+            return _answer(
+                robot,
                 WholeBodyStatus.INVALID_START,
                 q[None, :],
-                q,
                 targets,
                 sides,
                 0,
@@ -247,7 +232,7 @@ class CasadiQP(WholeBodySolver):
         waypoints = np.empty((opts.max_iterations + 1, robot.nq))
         waypoints[0] = q
         if cols.size == 0:
-            return self._finish(waypoints[:1], targets, sides, 0, t_start, stalled=True)
+            return _judged(robot, opts, waypoints[:1], targets, sides, 0, t_start, stalled=True)
         m, n = 6 * len(sides), int(cols.size)
         qp = self.qp(m, n)
         step = robot.velocity[cols] * opts.dt
@@ -300,92 +285,64 @@ class CasadiQP(WholeBodySolver):
         else:
             it = opts.max_iterations
         self.last_iteration_times = times[:it].copy()
-        if status is None:
-            return self._finish(waypoints[: it + 1], targets, sides, it, t_start)
+        done = waypoints[: it + 1]
         if status is WholeBodyStatus.SOLVER_FAILED:
-            return self._result(
-                status,
-                waypoints[: it + 1],
-                q,
-                targets,
-                sides,
-                it,
-                t_start,
-                f"{opts.solver} failed at iteration {it} ({qp.error})",
-            )
-        return self._finish(
-            waypoints[: it + 1],
-            targets,
-            sides,
-            it,
-            t_start,
-            stalled=status is WholeBodyStatus.UNREACHABLE,
-        )
+            message = f"{opts.solver} failed at iteration {it} ({qp.error})"
+            return _answer(robot, status, done, targets, sides, it, t_start, message)
+        stalled = status is WholeBodyStatus.UNREACHABLE
+        return _judged(robot, opts, done, targets, sides, it, t_start, stalled)
 
-    def _finish(
-        self,
-        waypoints: FloatArray,
-        targets: Mapping[str, pin.SE3],
-        sides: tuple[str, ...],
-        iterations: int,
-        t_start: float,
-        stalled: bool = False,
-    ) -> WholeBodyResult:
-        q = waypoints[-1]
-        errors = self._errors(q, targets, sides)
-        ok = all(
-            p <= self.options.pos_tolerance and r <= self.options.rot_tolerance
-            for p, r in errors.values()
-        )
-        if ok:
-            status, message = WholeBodyStatus.SUCCESS, "reached"
-        elif stalled:
-            status, message = WholeBodyStatus.UNREACHABLE, "the error stopped going down"
-        else:
-            status = WholeBodyStatus.MAX_ITERATIONS
-            message = f"not reached in {iterations} iterations"
-        return self._result(
-            status, waypoints, q, targets, sides, iterations, t_start, message, errors
-        )
 
-    def _errors(
-        self, q: FloatArray, targets: Mapping[str, pin.SE3], sides: tuple[str, ...]
-    ) -> dict[str, tuple[float, float]]:
-        poses = self.robot.hand_poses(q)
-        out: dict[str, tuple[float, float]] = {}
-        for s in sides:
-            delta = poses[s].actInv(targets[s])
-            out[s] = (
-                float(np.linalg.norm(targets[s].translation - poses[s].translation)),
-                float(np.linalg.norm(pin.log3(delta.rotation))),
-            )
-        return out
+def _judged(
+    robot: AeroRobot,
+    opts: QPOptions,
+    waypoints: FloatArray,
+    targets: Mapping[str, pin.SE3],
+    sides: tuple[str, ...],
+    iterations: int,
+    t_start: float,
+    stalled: bool = False,
+) -> WholeBodyResult:
+    """The answer where the iteration ended by itself: success if every hand is within the
+    tolerances at the last waypoint, else unreachable (``stalled``) or out of iterations."""
+    errors = hand_errors(robot, waypoints[-1], targets, sides)
+    ok = all(p <= opts.pos_tolerance and r <= opts.rot_tolerance for p, r in errors.values())
+    if ok:
+        status, message = WholeBodyStatus.SUCCESS, "reached"
+    elif stalled:
+        status, message = WholeBodyStatus.UNREACHABLE, "the error stopped going down"
+    else:
+        status = WholeBodyStatus.MAX_ITERATIONS
+        message = f"not reached in {iterations} iterations"
+    return _answer(robot, status, waypoints, targets, sides, iterations, t_start, message, errors)
 
-    def _result(
-        self,
-        status: WholeBodyStatus,
-        waypoints: FloatArray,
-        q: FloatArray,
-        targets: Mapping[str, pin.SE3],
-        sides: tuple[str, ...],
-        iterations: int,
-        t_start: float,
-        message: str,
-        errors: dict[str, tuple[float, float]] | None = None,
-    ) -> WholeBodyResult:
-        errs = self._errors(q, targets, sides) if errors is None else errors
-        pos = max(p for p, _ in errs.values())
-        rot = max(r for _, r in errs.values())
-        result = WholeBodyResult(
-            status=status,
-            waypoints=np.array(waypoints, copy=True),
-            pos_err_m=pos,
-            rot_err_rad=rot,
-            iterations=iterations,
-            time_s=time.perf_counter() - t_start,
-            errors=errs,
-            message=f"{message}: position error {pos * 1e3:.3f} mm, "
-            f"rotation error {math.degrees(rot):.3f} deg",
-        )
-        log.debug("casadi_qp %s after %d iterations: %s", status.value, iterations, result.message)
-        return result
+
+def _answer(
+    robot: AeroRobot,
+    status: WholeBodyStatus,
+    waypoints: FloatArray,
+    targets: Mapping[str, pin.SE3],
+    sides: tuple[str, ...],
+    iterations: int,
+    t_start: float,
+    message: str,
+    errors: dict[str, tuple[float, float]] | None = None,
+) -> WholeBodyResult:
+    """The result: ``waypoints`` (copied), the hands' errors at the last one (``errors`` where
+    already known) and ``message`` with the largest errors."""
+    errs = hand_errors(robot, waypoints[-1], targets, sides) if errors is None else errors
+    pos = max(p for p, _ in errs.values())
+    rot = max(r for _, r in errs.values())
+    result = WholeBodyResult(
+        status=status,
+        waypoints=np.array(waypoints, copy=True),
+        pos_err_m=pos,
+        rot_err_rad=rot,
+        iterations=iterations,
+        time_s=time.perf_counter() - t_start,
+        errors=errs,
+        message=f"{message}: position error {pos * 1e3:.3f} mm, "
+        f"rotation error {math.degrees(rot):.3f} deg",
+    )
+    log.debug("casadi_qp %s after %d iterations: %s", status.value, iterations, result.message)
+    return result

@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 
 from tamp_chairs.robot import AeroRobot
 
-__all__ = ["active_columns", "dual_arm_jacobian", "pose_error", "task_error"]
+__all__ = ["active_columns", "dual_arm_jacobian", "hand_errors", "pose_error", "task_error"]
 
 FloatArray = NDArray[np.float64]
 
@@ -42,6 +42,23 @@ def task_error(robot: AeroRobot, q: FloatArray, targets: Mapping[str, pin.SE3]) 
     """The stacked error twists (6 per target, sides in the order of ``targets``) at ``q``."""
     poses = robot.hand_poses(q)
     return np.concatenate([pose_error(poses[s], t) for s, t in targets.items()])
+
+
+def hand_errors(
+    robot: AeroRobot, q: FloatArray, targets: Mapping[str, pin.SE3], sides: Sequence[str]
+) -> dict[str, tuple[float, float]]:
+    """side -> (position error [m], rotation error [rad]) of each hand of ``sides`` at ``q``
+    against its target: the distance of the grasp frame's origin from the target's, and the
+    angle of the rotation between them."""
+    poses = robot.hand_poses(q)
+    out: dict[str, tuple[float, float]] = {}
+    for s in sides:
+        delta = poses[s].actInv(targets[s])
+        out[s] = (
+            float(np.linalg.norm(targets[s].translation - poses[s].translation)),
+            float(np.linalg.norm(pin.log3(delta.rotation))),
+        )
+    return out
 
 
 def active_columns(

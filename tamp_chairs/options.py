@@ -16,8 +16,6 @@ import typing
 from collections.abc import Mapping
 from typing import Any, TypeVar
 
-import yaml
-
 from tamp_chairs.config import YNode, _key_join
 from tamp_chairs.errors import ConfigError, InputError
 
@@ -116,7 +114,7 @@ class PlainNode(YNode):
     """
 
     def __init__(self, data: Any, path: str = "", error: type[InputError] = ConfigError) -> None:
-        super().__init__(yaml.ScalarNode("tag:yaml.org,2002:str", ""), path, "", error)
+        super().__init__(path, "", error)
         self.data = data
 
     @property
@@ -166,6 +164,9 @@ class PlainNode(YNode):
     def value(self) -> Any:
         """The value itself."""
         return self.data
+
+    def _scalar(self) -> Any:
+        return None if self.is_mapping() or self.is_sequence() else self.data
 
 
 def options_from_mapping(cls: type[T], data: Mapping[str, Any] | None, where: str = "") -> T:

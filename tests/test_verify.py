@@ -41,6 +41,18 @@ def test_options_are_validated(tmp_path: Path) -> None:
     assert read_yaml(cfg).has("physics_hz")
 
 
+def test_a_number_written_as_a_string_is_refused_from_the_api_not_from_yaml(
+    tmp_path: Path,
+) -> None:
+    from tamp_chairs.options import options_from_mapping
+
+    with pytest.raises(ConfigError, match="expected a number"):
+        options_from_mapping(VerifyOptions, {"physics_hz": "4e2"})
+    cfg = tmp_path / "verify.yaml"
+    cfg.write_text("physics_hz: 4e2\n")  # YAML 1.1 reads 4e2 as a string; it counts as 400
+    assert load_verify_options(cfg).physics_hz == 400.0
+
+
 def test_valid_plan_passes(tiny_domain: Path, tmp_path: Path) -> None:
     from tamp_chairs.solve import solve
 

@@ -19,7 +19,7 @@ from tamp_chairs.robot.chair import ChairGeometry
 from tamp_chairs.robot.config import GraspSpec
 from tamp_chairs.robot.modes import GraspMode
 
-__all__ = ["GraspStances", "chair_to_base", "grasp_frames_in_chair", "push_frames_in_chair"]
+__all__ = ["chair_to_base", "grasp_frames_in_chair", "push_frames_in_chair"]
 
 
 _MIRROR = np.diag([1.0, -1.0, 1.0])
@@ -105,66 +105,3 @@ def chair_to_base(base_in_chair: Pose2, frames: dict[str, pin.SE3]) -> dict[str,
     )
     inv = base.inverse()
     return {side: inv * frame for side, frame in frames.items()}
-
-
-class GraspStances:
-    """The robot config's grasp stances and the hand targets that go with them.
-
-    Args:
-        spec: the robot config's ``grasp`` section.
-    """
-
-    def __init__(self, spec: GraspSpec) -> None:
-        self.spec = spec
-
-    def base_in_chair(self, mode: str | GraspMode) -> Pose2:
-        """The base pose in the chair frame for grasp ``mode`` (two_arm = p1, right = p2,
-        left = p3).
-
-        Raises:
-            ConfigError: an unknown mode (the message lists the modes).
-        """
-        return Pose2(*self.spec.base_in_chair[GraspMode.named(mode).value])
-
-    def extra_stances(self, mode: str | GraspMode) -> list[Pose2]:
-        """The further base poses in the chair frame for grasp ``mode`` (same hand targets as
-        the nominal one; may be empty).
-
-        Raises:
-            ConfigError: an unknown mode (the message lists the modes).
-        """
-        return [Pose2(*v) for v in self.spec.extra_stances.get(GraspMode.named(mode).value, ())]
-
-    def grasp_targets(
-        self,
-        mode: str | GraspMode,
-        base_in_chair: Pose2 | None = None,
-        chair: ChairGeometry | None = None,
-        advance: float = 0.0,
-    ) -> dict[str, pin.SE3]:
-        """Hand targets (side -> grasp-frame pose in the base frame) for grasp ``mode``.
-
-        Args:
-            mode: two_arm, right or left (a name or a :class:`GraspMode`).
-            base_in_chair: the base pose in the chair frame; default :meth:`base_in_chair`.
-            chair: the chair's dimensions; default the paper's chair.
-            advance: the hands moved forward along the chair's x by this much [m] (holding
-                and pushing the chair, e.g. the last bit of a stow).
-        """
-        base = self.base_in_chair(mode) if base_in_chair is None else base_in_chair
-        frames = grasp_frames_in_chair(mode, self.spec, chair or ChairGeometry(), advance)
-        return chair_to_base(base, frames)
-
-    def push_targets(
-        self,
-        mode: str | GraspMode,
-        distance: float = 0.0,
-        base_in_chair: Pose2 | None = None,
-        chair: ChairGeometry | None = None,
-    ) -> dict[str, pin.SE3]:
-        """Hand targets (side -> grasp-frame pose in the base frame) for pushing the backrest
-        forward by ``distance`` [m] from its rear face (:func:`push_frames_in_chair`; the
-        one-arm push is solved with groups arm, waist and lift)."""
-        base = self.base_in_chair(mode) if base_in_chair is None else base_in_chair
-        frames = push_frames_in_chair(mode, self.spec, chair or ChairGeometry(), distance)
-        return chair_to_base(base, frames)

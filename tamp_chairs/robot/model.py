@@ -1,7 +1,7 @@
 """The Aero robot: the pinocchio model generated from the robot config, its hand and grasp
-frames and forward kinematics; its joint space (:mod:`~tamp_chairs.robot.joints`), its
-planning bodies (:mod:`~tamp_chairs.robot.bodies`) and its grasp stances with the hand targets
-on a chair (:mod:`~tamp_chairs.robot.grasp`) are parts of it.
+frames and forward kinematics, its joint space (:mod:`~tamp_chairs.robot.joints`), its planning
+bodies (:mod:`~tamp_chairs.robot.bodies`), and the base stances and hand targets of its grasps
+on a chair (from :mod:`~tamp_chairs.robot.grasp`).
 
 All poses are in the robot's base frame (origin on the floor at the centre of the base
 footprint, x forward, z up) unless said otherwise.
@@ -23,7 +23,7 @@ from tamp_chairs.geometry import Body, Pose2
 from tamp_chairs.robot.bodies import body_of_boxes, envelope
 from tamp_chairs.robot.chair import ChairGeometry
 from tamp_chairs.robot.config import SIDES, CollisionBox, RobotConfig, read_robot_config
-from tamp_chairs.robot.grasp import GraspStances
+from tamp_chairs.robot.grasp import chair_to_base, grasp_frames_in_chair, push_frames_in_chair
 from tamp_chairs.robot.joints import JointSpace
 from tamp_chairs.robot.modes import GraspMode
 from tamp_chairs.robot.urdf import urdf_from_config
@@ -45,7 +45,6 @@ class AeroRobot:
         joints: its :class:`~tamp_chairs.robot.joints.JointSpace` (joint indices, groups and
             limits), whose ``names``, ``groups``, ``lower``, ``upper`` and ``velocity`` are
             also the robot's ``joint_names``, ``groups``, ``lower``, ``upper``, ``velocity``.
-        stances: its :class:`~tamp_chairs.robot.grasp.GraspStances` (grasp and push targets).
     """
 
     def __init__(self, config: RobotConfig) -> None:
@@ -65,7 +64,6 @@ class AeroRobot:
         self.lower: FloatArray = self.joints.lower
         self.upper: FloatArray = self.joints.upper
         self.velocity: FloatArray = self.joints.velocity
-        self.stances = GraspStances(config.grasp)
         self._grasp_frames = {
             side: self._frame_id(config.hands[side].grasp, "grasp frame") for side in SIDES
         }
@@ -85,13 +83,6 @@ class AeroRobot:
     def urdf(self) -> str:
         """The generated URDF (XML text)."""
         return self._urdf
-
-    def write_urdf(self, path: str | Path) -> Path:
-        """Write the URDF to ``path`` (folders are created) and return the path."""
-        out = Path(path)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(self._urdf, encoding="utf-8")
-        return out
 
     def reset_configuration(self) -> FloatArray:
         """The reset (home) posture, shape ``(nq,)`` [rad or m]
@@ -164,14 +155,23 @@ class AeroRobot:
 
     # -- grasps ----------------------------------------------------------------------------------
     def base_in_chair(self, mode: str | GraspMode) -> Pose2:
-        """The config's base pose in the chair frame for grasp ``mode``
-        (:meth:`GraspStances.base_in_chair`)."""
-        return self.stances.base_in_chair(mode)
+        """The config's base pose in the chair frame for grasp ``mode`` (two_arm = p1,
+        right = p2, left = p3).
+
+        Raises:
+            ConfigError: an unknown mode (the message lists the modes).
+        """
+        return Pose2(*self.config.grasp.base_in_chair[GraspMode.named(mode).value])
 
     def extra_stances(self, mode: str | GraspMode) -> list[Pose2]:
-        """The config's further base poses in the chair frame for grasp ``mode``
-        (:meth:`GraspStances.extra_stances`)."""
-        return self.stances.extra_stances(mode)
+        """The config's further base poses in the chair frame for grasp ``mode`` (same hand
+        targets as the nominal one; may be empty).
+
+        Raises:
+            ConfigError: an unknown mode (the message lists the modes).
+        """
+        stances = self.config.grasp.extra_stances.get(GraspMode.named(mode).value, ())
+        return [Pose2(*v) for v in stances]
 
     def grasp_targets(
         self,
@@ -180,8 +180,18 @@ class AeroRobot:
         chair: ChairGeometry | None = None,
         advance: float = 0.0,
     ) -> dict[str, pin.SE3]:
-        """Hand targets for grasp ``mode`` (:meth:`GraspStances.grasp_targets`)."""
-        return self.stances.grasp_targets(mode, base_in_chair, chair, advance)
+        """Hand targets (side -> grasp-frame pose in the base frame) for grasp ``mode``.
+
+        Args:
+            mode: two_arm, right or left (a name or a :class:`GraspMode`).
+            base_in_chair: the base pose in the chair frame; default the config's for ``mode``.
+            chair: the chair's dimensions; default the paper's chair.
+            advance: the hands moved forward along the chair's x by this much [m] (holding
+                and pushing the chair, e.g. the last bit of a stow).
+        """
+        base = self.base_in_chair(mode) if base_in_chair is None else base_in_chair
+        frames = grasp_frames_in_chair(mode, self.config.grasp, chair or ChairGeometry(), advance)
+        return chair_to_base(base, frames)
 
     def push_targets(
         self,
@@ -190,9 +200,13 @@ class AeroRobot:
         base_in_chair: Pose2 | None = None,
         chair: ChairGeometry | None = None,
     ) -> dict[str, pin.SE3]:
-        """Hand targets for pushing the backrest forward by ``distance`` [m]
-        (:meth:`GraspStances.push_targets`)."""
-        return self.stances.push_targets(mode, distance, base_in_chair, chair)
+        """Hand targets (side -> grasp-frame pose in the base frame) for pushing the backrest
+        forward by ``distance`` [m] from its rear face (see
+        :func:`~tamp_chairs.robot.grasp.push_frames_in_chair`; the one-arm push is solved with
+        groups arm, waist and lift)."""
+        base = self.base_in_chair(mode) if base_in_chair is None else base_in_chair
+        frames = push_frames_in_chair(mode, self.config.grasp, chair or ChairGeometry(), distance)
+        return chair_to_base(base, frames)
 
 
 def load_robot(path: str | Path | None = None) -> AeroRobot:
@@ -206,9 +220,12 @@ def load_robot(path: str | Path | None = None) -> AeroRobot:
 
 
 def write_urdf(path: str | Path, config: str | Path | None = None) -> Path:
-    """Write the URDF of robot config ``config`` (default: the Aero) to ``path``; this is what
-    ``tamp-chairs robot --urdf OUT`` calls."""
-    return load_robot(config).write_urdf(path)
+    """Write the URDF of robot config ``config`` (default: the Aero) to ``path`` (folders are
+    created) and return the path; this is what ``tamp-chairs robot --urdf OUT`` calls."""
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(load_robot(config).urdf(), encoding="utf-8")
+    return out
 
 
 @functools.lru_cache(maxsize=1)

@@ -24,6 +24,7 @@ from tamp_chairs.robot import SIDES, AeroRobot
 __all__ = [
     "ARMS",
     "ARMS_WAIST_LIFT",
+    "WholeBodyProblem",
     "WholeBodyResult",
     "WholeBodySolver",
     "WholeBodyStatus",
@@ -51,6 +52,23 @@ class WholeBodyStatus(enum.Enum):
     """The QP solver reported a failure."""
     INVALID_START = "invalid_start"
     """The start configuration is outside the joint limits or not finite."""
+
+
+@dataclass(frozen=True)
+class WholeBodyProblem:
+    """A whole-body problem as :meth:`WholeBodySolver.solve` checked it.
+
+    Attributes:
+        q0: the start configuration ``(nq,)`` [rad or m] (the solver's own copy).
+        targets: side -> target pose of that hand's grasp frame in the base frame.
+        sides: the hands of ``targets``, left first.
+        groups: the joint groups that may move (known groups); the others stay at ``q0``.
+    """
+
+    q0: FloatArray
+    targets: Mapping[str, pin.SE3]
+    sides: tuple[str, ...]
+    groups: tuple[str, ...]
 
 
 @dataclass(frozen=True)
@@ -144,16 +162,10 @@ class WholeBodySolver(Plugin, abc.ABC):
             if side not in SIDES:
                 raise ConfigError(f"unknown hand {side!r}; expected one of: {', '.join(SIDES)}")
         self.robot.joints.group_indices(groups)
-        return self.reach(q, targets, tuple(s for s in SIDES if s in targets), groups)
+        sides = tuple(s for s in SIDES if s in targets)
+        return self.reach(WholeBodyProblem(q, targets, sides, tuple(groups)))
 
     @abc.abstractmethod
-    def reach(
-        self,
-        q: FloatArray,
-        targets: Mapping[str, pin.SE3],
-        sides: tuple[str, ...],
-        groups: Sequence[str],
-    ) -> WholeBodyResult:
-        """Move from ``q`` (a checked copy of :meth:`solve`'s ``q0``, which the solver may
-        change) until the grasp frames of ``sides`` (the hands of ``targets``, left first)
-        reach ``targets``, moving only the joints of ``groups`` (known groups)."""
+    def reach(self, problem: WholeBodyProblem) -> WholeBodyResult:
+        """Move from ``problem.q0`` until the grasp frames of its ``sides`` reach its
+        ``targets``, moving only the joints of its ``groups``."""

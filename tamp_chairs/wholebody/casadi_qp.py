@@ -22,18 +22,22 @@ from __future__ import annotations
 import logging
 import math
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import casadi as ca
 import numpy as np
-import pinocchio as pin
 from numpy.typing import NDArray
 
 from tamp_chairs.registry import register
 from tamp_chairs.robot import AeroRobot
-from tamp_chairs.wholebody.base import WholeBodyResult, WholeBodySolver, WholeBodyStatus
+from tamp_chairs.wholebody.base import (
+    WholeBodyProblem,
+    WholeBodyResult,
+    WholeBodySolver,
+    WholeBodyStatus,
+)
 from tamp_chairs.wholebody.kinematics import (
     active_columns,
     dual_arm_jacobian,
@@ -205,34 +209,21 @@ class CasadiQP(WholeBodySolver):
             )
         return self._qps[key]
 
-    def reach(
-        self,
-        q: FloatArray,
-        targets: Mapping[str, pin.SE3],
-        sides: tuple[str, ...],
-        groups: Sequence[str],
-    ) -> WholeBodyResult:
-        """Iterate the QP from ``q`` until the grasp frames reach ``targets`` (see
+    def reach(self, problem: WholeBodyProblem) -> WholeBodyResult:
+        """Iterate the QP from ``problem.q0`` until the grasp frames reach the targets (see
         :meth:`WholeBodySolver.solve`)."""
-        t_start = time.perf_counter()
         robot, opts = self.robot, self.options
+        answers = _Answers(robot, opts, problem)
+        q, targets, sides = problem.q0.copy(), problem.targets, problem.sides
         data = robot.data
         if not (np.all(np.isfinite(q)) and robot.joints.within_limits(q)):
-            return _answer(
-                robot,
-                WholeBodyStatus.INVALID_START,
-                q[None, :],
-                targets,
-                sides,
-                0,
-                t_start,
-                "q0 is outside the joint limits or not finite",
-            )
-        cols = active_columns(robot, sides, groups)
+            message = "q0 is outside the joint limits or not finite"
+            return answers.result(WholeBodyStatus.INVALID_START, q[None, :], 0, message)
+        cols = active_columns(robot, sides, problem.groups)
         waypoints = np.empty((opts.max_iterations + 1, robot.nq))
         waypoints[0] = q
         if cols.size == 0:
-            return _judged(robot, opts, waypoints[:1], targets, sides, 0, t_start, stalled=True)
+            return answers.judged(waypoints[:1], 0, stalled=True)
         m, n = 6 * len(sides), int(cols.size)
         qp = self.qp(m, n)
         step = robot.velocity[cols] * opts.dt
@@ -288,61 +279,60 @@ class CasadiQP(WholeBodySolver):
         done = waypoints[: it + 1]
         if status is WholeBodyStatus.SOLVER_FAILED:
             message = f"{opts.solver} failed at iteration {it} ({qp.error})"
-            return _answer(robot, status, done, targets, sides, it, t_start, message)
-        stalled = status is WholeBodyStatus.UNREACHABLE
-        return _judged(robot, opts, done, targets, sides, it, t_start, stalled)
+            return answers.result(status, done, it, message)
+        return answers.judged(done, it, stalled=status is WholeBodyStatus.UNREACHABLE)
 
 
-def _judged(
-    robot: AeroRobot,
-    opts: QPOptions,
-    waypoints: FloatArray,
-    targets: Mapping[str, pin.SE3],
-    sides: tuple[str, ...],
-    iterations: int,
-    t_start: float,
-    stalled: bool = False,
-) -> WholeBodyResult:
-    """The answer where the iteration ended by itself: success if every hand is within the
-    tolerances at the last waypoint, else unreachable (``stalled``) or out of iterations."""
-    errors = hand_errors(robot, waypoints[-1], targets, sides)
-    ok = all(p <= opts.pos_tolerance and r <= opts.rot_tolerance for p, r in errors.values())
-    if ok:
-        status, message = WholeBodyStatus.SUCCESS, "reached"
-    elif stalled:
-        status, message = WholeBodyStatus.UNREACHABLE, "the error stopped going down"
-    else:
-        status = WholeBodyStatus.MAX_ITERATIONS
-        message = f"not reached in {iterations} iterations"
-    return _answer(robot, status, waypoints, targets, sides, iterations, t_start, message, errors)
+class _Answers:
+    """The results of one solve, made from its problem and its start time."""
 
+    def __init__(self, robot: AeroRobot, opts: QPOptions, problem: WholeBodyProblem) -> None:
+        self.t_start = time.perf_counter()
+        self.robot, self.opts, self.problem = robot, opts, problem
 
-def _answer(
-    robot: AeroRobot,
-    status: WholeBodyStatus,
-    waypoints: FloatArray,
-    targets: Mapping[str, pin.SE3],
-    sides: tuple[str, ...],
-    iterations: int,
-    t_start: float,
-    message: str,
-    errors: dict[str, tuple[float, float]] | None = None,
-) -> WholeBodyResult:
-    """The result: ``waypoints`` (copied), the hands' errors at the last one (``errors`` where
-    already known) and ``message`` with the largest errors."""
-    errs = hand_errors(robot, waypoints[-1], targets, sides) if errors is None else errors
-    pos = max(p for p, _ in errs.values())
-    rot = max(r for _, r in errs.values())
-    result = WholeBodyResult(
-        status=status,
-        waypoints=np.array(waypoints, copy=True),
-        pos_err_m=pos,
-        rot_err_rad=rot,
-        iterations=iterations,
-        time_s=time.perf_counter() - t_start,
-        errors=errs,
-        message=f"{message}: position error {pos * 1e3:.3f} mm, "
-        f"rotation error {math.degrees(rot):.3f} deg",
-    )
-    log.debug("casadi_qp %s after %d iterations: %s", status.value, iterations, result.message)
-    return result
+    def judged(
+        self, waypoints: FloatArray, iterations: int, stalled: bool = False
+    ) -> WholeBodyResult:
+        """The result where the iteration ended by itself: success if every hand is within the
+        tolerances at the last waypoint, else unreachable (``stalled``) or out of iterations."""
+        errors = self._errors(waypoints[-1])
+        o = self.opts
+        ok = all(p <= o.pos_tolerance and r <= o.rot_tolerance for p, r in errors.values())
+        if ok:
+            status, message = WholeBodyStatus.SUCCESS, "reached"
+        elif stalled:
+            status, message = WholeBodyStatus.UNREACHABLE, "the error stopped going down"
+        else:
+            status = WholeBodyStatus.MAX_ITERATIONS
+            message = f"not reached in {iterations} iterations"
+        return self.result(status, waypoints, iterations, message, errors)
+
+    def result(
+        self,
+        status: WholeBodyStatus,
+        waypoints: FloatArray,
+        iterations: int,
+        message: str,
+        errors: dict[str, tuple[float, float]] | None = None,
+    ) -> WholeBodyResult:
+        """The result: ``waypoints`` (copied), the hands' errors at the last one (``errors``
+        where already known) and ``message`` with the largest errors."""
+        errs = self._errors(waypoints[-1]) if errors is None else errors
+        pos = max(p for p, _ in errs.values())
+        rot = max(r for _, r in errs.values())
+        result = WholeBodyResult(
+            status=status,
+            waypoints=np.array(waypoints, copy=True),
+            pos_err_m=pos,
+            rot_err_rad=rot,
+            iterations=iterations,
+            time_s=time.perf_counter() - self.t_start,
+            errors=errs,
+            message=f"{message}: position error {pos * 1e3:.3f} mm, "
+            f"rotation error {math.degrees(rot):.3f} deg",
+        )
+        log.debug("casadi_qp %s after %d iterations: %s", status.value, iterations, result.message)
+        return result
+
+    def _errors(self, q: FloatArray) -> dict[str, tuple[float, float]]:
+        return hand_errors(self.robot, q, self.problem.targets, self.problem.sides)

@@ -49,11 +49,27 @@ def arranged_tiny(folder: Path) -> Path:
 
 
 def walled_world(
-    size: tuple[float, float], walls: dict[str, tuple[float, float, float, float]]
+    size: tuple[float, float],
+    walls: dict[str, tuple[float, float, float, float]] | None = None,
+    pen: tuple[float, float, float, float] | None = None,
 ) -> World:
-    """A ``size`` = (width, depth) [m] world with 2 m high boxes ``name -> (length, width, x,
-    y)`` [m] as obstacles (rooms for planner tests)."""
-    world = World((0, 0, size[0], size[1]))
-    for name, (lx, ly, x, y) in walls.items():
+    """A ``size`` = (width, depth) [m] room closed by 0.1 m walls (a domain
+    :class:`~tamp_chairs.domain.Room`'s), with 2 m high boxes as obstacles: ``walls``, name ->
+    (length, width, x, y) [m], and a ``pen``, four walls around the free rectangle
+    (x_min, y_min, x_max, y_max) [m] (rooms for planner tests)."""
+    from tamp_chairs.domain import Room
+
+    width, depth = size
+    world = World((0, 0, width, depth))
+    for name, body, pose in Room(width, depth, wall_thickness=0.1, height=2.0).walls():
+        world.add(name, body, pose)
+    boxes = dict(walls or {})
+    if pen is not None:
+        x0, y0, x1, y1, t = (*pen, 0.1)
+        boxes["pen_s"] = (x1 - x0, t, (x0 + x1) / 2, y0 - t / 2)
+        boxes["pen_n"] = (x1 - x0, t, (x0 + x1) / 2, y1 + t / 2)
+        boxes["pen_w"] = (t, y1 - y0 + 2 * t, x0 - t / 2, (y0 + y1) / 2)
+        boxes["pen_e"] = (t, y1 - y0 + 2 * t, x1 + t / 2, (y0 + y1) / 2)
+    for name, (lx, ly, x, y) in boxes.items():
         world.add(name, Body.box(name, lx, ly, 2.0), Pose2(x, y, 0))
     return world

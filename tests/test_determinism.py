@@ -28,18 +28,7 @@ OPEN_GOAL = Pose2(4.5, 1.5, 1.0)
 def room() -> World:
     """An 8.5 x 6 m room: from (1.5, 1.5), ``OPEN_GOAL`` lies behind a wall and
     ``PENNED_GOAL`` is walled in (no path)."""
-    walls = {
-        "south": (8.7, 0.1, 4.25, -0.05),
-        "north": (8.7, 0.1, 4.25, 6.05),
-        "west": (0.1, 6, -0.05, 3),
-        "east": (0.1, 6, 8.55, 3),
-        "mid": (0.1, 4.5, 3.5, 2.25),
-        "pen_s": (2.6, 0.1, 6.5, 3.45),
-        "pen_n": (2.6, 0.1, 6.5, 5.55),
-        "pen_w": (0.1, 2.2, 5.15, 4.5),
-        "pen_e": (0.1, 2.2, 7.85, 4.5),
-    }
-    return walled_world((8.5, 6), walls)
+    return walled_world((8.5, 6), {"mid": (0.1, 4.5, 3.5, 2.25)}, pen=(5.2, 3.5, 7.8, 5.5))
 
 
 def _problem(goal: Pose2) -> MotionProblem:

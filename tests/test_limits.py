@@ -73,17 +73,7 @@ def test_the_time_limit_reaches_every_planner_call() -> None:
 
 def _penned_world() -> World:
     """An 8 x 6 m room whose goal at (6.5, 4.5) is walled in: no planner can reach it."""
-    walls = {
-        "south": (8.2, 0.1, 4, -0.05),
-        "north": (8.2, 0.1, 4, 6.05),
-        "west": (0.1, 6, -0.05, 3),
-        "east": (0.1, 6, 8.05, 3),
-        "pen_s": (1.4, 0.1, 6.5, 3.75),
-        "pen_n": (1.4, 0.1, 6.5, 5.25),
-        "pen_w": (0.1, 1.6, 5.75, 4.5),
-        "pen_e": (0.1, 1.6, 7.25, 4.5),
-    }
-    return walled_world((8, 6), walls)
+    return walled_world((8, 6), pen=(5.8, 3.8, 7.2, 5.2))
 
 
 @pytest.fixture(params=registry.known("planner"))

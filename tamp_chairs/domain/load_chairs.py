@@ -3,6 +3,8 @@ room, the furniture and the robot's start, and the ``assignment:`` of chairs to 
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from tamp_chairs.config import YNode
@@ -11,38 +13,36 @@ from tamp_chairs.domain.placement import auto_assignment, place_chairs_randomly
 from tamp_chairs.domain.values import read_pose
 from tamp_chairs.geometry import Body, CollisionWorld, Pose2
 
-__all__ = ["read_assignment", "read_chairs"]
+__all__ = ["ChairSite", "read_assignment", "read_chairs"]
+
+
+@dataclass(frozen=True)
+class ChairSite:
+    """Where a domain's chairs go: the ``room``, the chair's sizes (``spec``), the furniture as
+    a collision ``world`` (the listed chairs are added to it as they are read) and the
+    ``robot`` at its start pose."""
+
+    room: Room
+    spec: ChairSpec
+    world: CollisionWorld
+    robot: RobotSpec
 
 
 def read_chairs(
-    node: YNode,
-    room: Room,
-    spec: ChairSpec,
-    world: CollisionWorld,
-    robot: RobotSpec,
-    seed: int,
-    n_slots: int,
-    reserved: dict[str, str],
+    node: YNode, site: ChairSite, seed: int, n_slots: int, reserved: dict[str, str]
 ) -> list[Chair]:
-    """The chairs of ``chairs:``: a list (each inside the room, clear of the furniture in
-    ``world``, of the chairs before it and of the robot's start), or ``{random: ...}`` placed
-    with ``seed``, at most ``n_slots``; ``reserved``: the ids of walls and tables (id -> what
-    it names), which a chair id must not repeat."""
+    """The chairs of ``chairs:``: a list (each inside the room, clear of the furniture, of the
+    chairs before it and of the robot's start), or ``{random: ...}`` placed with ``seed``, at
+    most ``n_slots``; ``reserved``: the ids of walls and tables (id -> what it names), which a
+    chair id must not repeat."""
     if node.is_mapping():
-        return _random_chairs(node, room, spec, world, robot, seed, n_slots)
-    return _listed_chairs(node, room, spec, world, robot, reserved)
+        return _random_chairs(node, site, seed, n_slots)
+    return _listed_chairs(node, site, reserved)
 
 
-def _listed_chairs(
-    node: YNode,
-    room: Room,
-    spec: ChairSpec,
-    world: CollisionWorld,
-    robot: RobotSpec,
-    reserved: dict[str, str],
-) -> list[Chair]:
-    """The chairs of a ``chairs:`` list; ``reserved``: the ids of walls and tables (id ->
-    what it names), which a chair id must not repeat."""
+def _listed_chairs(node: YNode, site: ChairSite, reserved: dict[str, str]) -> list[Chair]:
+    """The chairs of a ``chairs:`` list."""
+    room, spec, world, robot = site.room, site.spec, site.world, site.robot
     body = spec.body()
     chairs = []
     ids: set[str] = set()
@@ -79,15 +79,9 @@ def _hits_robot(body: Body, pose: Pose2, robot: RobotSpec) -> bool:
     return w.in_collision(body, pose)
 
 
-def _random_chairs(
-    node: YNode,
-    room: Room,
-    spec: ChairSpec,
-    world: CollisionWorld,
-    robot: RobotSpec,
-    seed: int,
-    n_slots: int,
-) -> list[Chair]:
+def _random_chairs(node: YNode, site: ChairSite, seed: int, n_slots: int) -> list[Chair]:
+    """The chairs of ``chairs: {random: ...}``."""
+    room, spec, world, robot = site.room, site.spec, site.world, site.robot
     rnd = node.req("random")
     node.check_keys(("random",))
     count_node = rnd.req("count")

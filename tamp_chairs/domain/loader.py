@@ -11,7 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from tamp_chairs.config import YNode, read_yaml
-from tamp_chairs.domain.load_chairs import read_assignment, read_chairs
+from tamp_chairs.domain.load_chairs import ChairSite, read_assignment, read_chairs
 from tamp_chairs.domain.load_tables import furniture_world, read_tables, slot_pose
 from tamp_chairs.domain.model import ChairSpec, Domain, RobotSpec, Room, TableSpec
 from tamp_chairs.domain.values import read_pose, read_spec
@@ -70,7 +70,8 @@ def load_domain(path: str | Path, *, seed: int | None = None) -> Domain:
         **dict.fromkeys(walls, "a wall"),
         **dict.fromkeys((t.id for t in tables), "a table"),
     }
-    chairs = read_chairs(cnode, room, chair_spec, world, robot, use_seed, len(all_slots), reserved)
+    site = ChairSite(room, chair_spec, world, robot)
+    chairs = read_chairs(cnode, site, use_seed, len(all_slots), reserved)
     if len(chairs) > len(all_slots):
         raise cnode.fail(f"{len(chairs)} chairs but only {len(all_slots)} slots")
     assignment = read_assignment(top.get("assignment"), chairs, all_slots)

@@ -30,6 +30,7 @@ from concurrent.futures.process import BrokenProcessPool
 from types import FrameType
 from typing import Any, ClassVar
 
+from tamp_chairs.closing import Closing
 from tamp_chairs.errors import BackendMissing, ConfigError
 from tamp_chairs.experiments.trial import failure_record, hard_limit, run_trial
 
@@ -42,7 +43,7 @@ OnRecord = Callable[[dict[str, Any]], None]
 _POLL_S = 0.25  # how often the executors look for overdue trials [s]
 
 
-class Executor(abc.ABC):
+class Executor(Closing):
     """Runs trials and reports each record as it finishes.
 
     Attributes:
@@ -58,14 +59,8 @@ class Executor(abc.ABC):
         """Run every trial (mappings for :func:`run_trial`); call ``on_record`` with each
         record, in the calling thread, as it finishes (in completion order)."""
 
-    def close(self) -> None:  # noqa: B027 (an optional hook, not abstract)
-        """Release what the executor holds (processes, a Ray session)."""
-
-    def __enter__(self) -> Executor:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
+    def close(self) -> None:
+        """Release what the executor holds (processes, a Ray session); nothing by default."""
 
 
 def _init_worker() -> None:

@@ -13,9 +13,9 @@ import subprocess
 import time
 import webbrowser
 from pathlib import Path
-from types import TracebackType
 from typing import Any
 
+from tamp_chairs.closing import Closing
 from tamp_chairs.domain import Domain
 from tamp_chairs.plan import Plan, load_plan_and_domain
 from tamp_chairs.viz.animation import DEFAULT_FPS
@@ -27,7 +27,7 @@ __all__ = ["LiveViewer", "view", "view_file"]
 log = logging.getLogger(__name__)
 
 
-class LiveViewer:
+class LiveViewer(Closing):
     """A live meshcat viewer of a plan on 127.0.0.1; the animation plays when a browser opens
     :attr:`url`.  Use it as a context manager (or call :meth:`close`): closing ends the meshcat
     server process.
@@ -60,17 +60,6 @@ class LiveViewer:
     def close(self) -> None:
         """End the meshcat server (idempotent)."""
         self._stack.close()
-
-    def __enter__(self) -> LiveViewer:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
 
 
 def view(

@@ -28,8 +28,9 @@ import subprocess
 import tempfile
 import time
 from pathlib import Path
-from types import TracebackType
 from typing import Any
+
+from tamp_chairs.closing import Closing
 
 __all__ = ["BrowserError", "HeadlessChromium", "Page", "find_chromium"]
 
@@ -76,7 +77,7 @@ def find_chromium() -> str | None:
     return None
 
 
-class HeadlessChromium:
+class HeadlessChromium(Closing):
     """One headless Chromium process with a fresh, empty profile; a context manager (closing
     ends the process and removes the profile).
 
@@ -238,17 +239,6 @@ class HeadlessChromium:
                 os.close(fd)
         self._to_browser = self._from_browser = -1
         shutil.rmtree(self._profile, ignore_errors=True)
-
-    def __enter__(self) -> HeadlessChromium:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
 
 
 class Page:

@@ -27,6 +27,23 @@ def _pyplot() -> Any:
     return plt
 
 
+def _save(plt: Any, fig: Any, path: Path) -> Path:
+    """Write ``fig`` to ``path`` (PNG, 120 dpi) and close it."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def _finish_xy(plt: Any, fig: Any, ax: Any, xlabel: str, ylabel: str, path: Path) -> Path:
+    """Label an x-y plot's axes, give it a legend and a grid, and :func:`_save` it."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return _save(plt, fig, path)
+
+
 def plot_success(rows: Sequence[SummaryRow], path: Path) -> Path:
     """Grouped bars: success rate per layout (groups) and planner (bars), Wilson error bars."""
     plt = _pyplot()
@@ -51,10 +68,7 @@ def plot_success(rows: Sequence[SummaryRow], path: Path) -> Path:
     ax.set_ylabel("success rate (95% Wilson CI)")
     ax.legend(fontsize=8, loc="lower right")
     ax.grid(axis="y", alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def plot_path_vs_threshold(rows: Sequence[SummaryRow], path: Path) -> Path | None:
@@ -72,14 +86,7 @@ def plot_path_vs_threshold(rows: Sequence[SummaryRow], path: Path) -> Path | Non
         )
         for r in sel:
             ax.annotate(r.planner, (r.threshold, r.path_mean_m), fontsize=6, alpha=0.7)
-    ax.set_xlabel("similarity threshold")
-    ax.set_ylabel("mean base path length [m]")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _finish_xy(plt, fig, ax, "similarity threshold", "mean base path length [m]", path)
 
 
 def plot_time_vs_chairs(records: Sequence[Mapping[str, Any]], path: Path) -> Path | None:
@@ -104,14 +111,8 @@ def plot_time_vs_chairs(records: Sequence[Mapping[str, Any]], path: Path) -> Pat
             alpha=0.4,
             color=line.get_color(),
         )
-    ax.set_xlabel("chairs in the room")
-    ax.set_ylabel("planning time [s] (line: median)")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    ylabel = "planning time [s] (line: median)"
+    return _finish_xy(plt, fig, ax, "chairs in the room", ylabel, path)
 
 
 def plot_all(

@@ -129,20 +129,30 @@ def test_a_module_name_is_imported(module: str, capsys: pytest.CaptureFixture[st
     assert "similarity" in out and err == ""
 
 
+def _dotted_package(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, name: str, plug: str) -> Path:
+    """A package ``name`` in ``tmp_path`` (on ``sys.path`` for the test) whose module ``plug``
+    holds the text ``plug``; the module's path."""
+    pkg = tmp_path / name
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "plug.py").write_text(plug)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    return pkg / "plug.py"
+
+
 def test_a_dotted_plugin_module_registers_its_planner(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    pkg = tmp_path / "dotted_pkg_test"
-    pkg.mkdir()
-    (pkg / "__init__.py").write_text("")
-    (pkg / "plug.py").write_text(
+    _dotted_package(
+        tmp_path,
+        monkeypatch,
+        "dotted_pkg_test",
         "from tamp_chairs.registry import register\n"
         "from tamp_chairs.planning import SimilarityPlanner\n"
         "@register('planner')\n"
         "class Dotted(SimilarityPlanner):\n"
-        "    name = 'dotted_test'\n"
+        "    name = 'dotted_test'\n",
     )
-    monkeypatch.syspath_prepend(str(tmp_path))
     try:
         assert main(["plugins", "--plugin", "dotted_pkg_test.plug"]) == 0
         info = next(p for p in registry.list_plugins() if p.name == "dotted_test")
@@ -332,14 +342,12 @@ def test_a_missing_module(module: str, missing: str, capsys: pytest.CaptureFixtu
 def test_a_dotted_module_that_raises_names_its_file_and_line(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    pkg = tmp_path / "broken_pkg_test"
-    pkg.mkdir()
-    (pkg / "__init__.py").write_text("")
-    (pkg / "plug.py").write_text("x = 1\nraise RuntimeError('boom')\n")
-    monkeypatch.syspath_prepend(str(tmp_path))
+    plug = _dotted_package(
+        tmp_path, monkeypatch, "broken_pkg_test", "x = 1\nraise RuntimeError('boom')\n"
+    )
     text = _one_error_line(["plugins", "--plugin", "broken_pkg_test.plug"], capsys)
     assert text == (
-        f"tamp-chairs: error: {pkg / 'plug.py'}:2: import failed: RuntimeError: boom "
+        f"tamp-chairs: error: {plug}:2: import failed: RuntimeError: boom "
         "(plugin broken_pkg_test.plug)"
     )
     assert "broken_pkg_test.plug" not in sys.modules

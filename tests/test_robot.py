@@ -259,31 +259,36 @@ def test_unknown_key_names_file_key_and_line(tmp_path: Path) -> None:
     assert "unknown key" in str(err)
 
 
-def test_bad_joint_limit_is_rejected(tmp_path: Path) -> None:
-    path = _write(tmp_path, "limit: {lower: 0.0, upper: 0.50", "limit: {lower: 0.6, upper: 0.50")
-    with pytest.raises(ConfigError, match="upper limit") as info:
+@pytest.mark.parametrize(
+    ("old", "new", "message", "key"),
+    [
+        (
+            "limit: {lower: 0.0, upper: 0.50",
+            "limit: {lower: 0.6, upper: 0.50",
+            "upper limit",
+            "joints[7]",
+        ),
+        ("lift: [lifter_joint]", "lift: [lifter_jont]", "lifter_jont", "groups.lift"),
+        (
+            "  extra_stances:\n    right:",
+            "  extra_stances:\n    rigth:",
+            "unknown grasp mode",
+            "extra_stances",
+        ),
+        ("reset_steps: 10", "reset_steps: 0", "at least 1", "reset_steps"),
+    ],
+    ids=["joint limit", "group member", "extra stance mode", "reset steps"],
+)
+def test_a_bad_value_is_refused_naming_its_key_and_line(
+    tmp_path: Path, old: str, new: str, message: str, key: str
+) -> None:
+    path = _write(tmp_path, old, new)
+    with pytest.raises(ConfigError, match=message) as info:
         read_robot_config(path)
-    assert info.value.key is not None and "joints[7]" in info.value.key
-
-
-def test_group_with_unknown_joint_is_rejected(tmp_path: Path) -> None:
-    path = _write(tmp_path, "lift: [lifter_joint]", "lift: [lifter_jont]")
-    with pytest.raises(ConfigError, match="lifter_jont"):
-        read_robot_config(path)
-
-
-def test_extra_stance_with_unknown_mode_is_rejected(tmp_path: Path) -> None:
-    path = _write(tmp_path, "  extra_stances:\n    right:", "  extra_stances:\n    rigth:")
-    with pytest.raises(ConfigError, match="unknown grasp mode") as info:
-        read_robot_config(path)
-    assert info.value.key is not None and "extra_stances" in info.value.key
+    assert info.value.key is not None and key in info.value.key and info.value.line is not None
 
 
 def test_the_hands_reset_steps_come_from_the_config(tmp_path: Path) -> None:
     assert read_robot_config().reset_steps == 10
     path = _write(tmp_path, "reset_steps: 10", "reset_steps: 4")
     assert read_robot_config(path).reset_steps == 4
-    path = _write(tmp_path, "reset_steps: 10", "reset_steps: 0")
-    with pytest.raises(ConfigError, match="at least 1") as info:
-        read_robot_config(path)
-    assert info.value.key == "reset_steps" and info.value.line is not None

@@ -101,9 +101,9 @@ class YNode(abc.ABC):
     def value(self) -> Any:
         """The plain Python value."""
 
-    @abc.abstractmethod
     def _scalar(self) -> Any:
-        """The plain value of a scalar, or ``None`` for anything else."""
+        """The plain value of a scalar, or ``None`` for a mapping or a sequence."""
+        return None if self.is_mapping() or self.is_sequence() else self.value()
 
     def _number(self) -> Any:
         """The scalar as read for a number (default: :meth:`_scalar`)."""
@@ -282,9 +282,6 @@ class YamlNode(YNode):
             raise self.fail(
                 f"cannot read value {self.node.value!r} ({self.node.tag}): {what}"
             ) from None
-
-    def _scalar(self) -> Any:
-        return self.value() if isinstance(self.node, yaml.ScalarNode) else None
 
     def _number(self) -> Any:
         v = self._scalar()

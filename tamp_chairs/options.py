@@ -165,9 +165,6 @@ class PlainNode(YNode):
         """The value itself."""
         return self.data
 
-    def _scalar(self) -> Any:
-        return None if self.is_mapping() or self.is_sequence() else self.data
-
 
 def options_from_mapping(cls: type[T], data: Mapping[str, Any] | None, where: str = "") -> T:
     """Build the frozen dataclass ``cls`` from a plain mapping (the Python API's equal of

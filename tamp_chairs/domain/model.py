@@ -22,8 +22,11 @@ __all__ = [
 ]
 
 
-def _positive(owner: str, **values: float) -> None:
-    for name, v in values.items():
+def _positive(owner: str, obj: object, *names: str) -> None:
+    """Check that the attributes ``names`` of ``obj`` are positive and finite (``owner`` names
+    it in the message)."""
+    for name in names:
+        v = getattr(obj, name)
         if not (math.isfinite(v) and v > 0):
             raise ValueError(f"{owner}.{name} must be positive, got {v}")
 
@@ -52,14 +55,7 @@ class TableSpec:
     leg_inset: float = 0.02
 
     def __post_init__(self) -> None:
-        _positive(
-            "table",
-            depth=self.depth,
-            width=self.width,
-            height=self.height,
-            top_thickness=self.top_thickness,
-            leg_size=self.leg_size,
-        )
+        _positive("table", self, "depth", "width", "height", "top_thickness", "leg_size")
         if self.leg_inset < 0 or 2 * (self.leg_inset + self.leg_size) > min(self.depth, self.width):
             raise ValueError("table legs do not fit under the top")
         if not self.top_thickness < self.height:
@@ -104,13 +100,7 @@ class Room:
     height: float = 2.50
 
     def __post_init__(self) -> None:
-        _positive(
-            "room",
-            width=self.width,
-            depth=self.depth,
-            wall_thickness=self.wall_thickness,
-            height=self.height,
-        )
+        _positive("room", self, "width", "depth", "wall_thickness", "height")
 
     def walls(self) -> list[tuple[str, Body, Pose2]]:
         """The four walls as ``(name, body, pose)``, just outside the floor area."""

@@ -49,7 +49,7 @@ def test_model_has_the_groups_and_sizes(robot: AeroRobot) -> None:
     all_idx = sorted(i for idx in robot.groups.values() for i in idx)
     assert all_idx == list(range(robot.nq))
     q = robot.reset_configuration()
-    assert robot.within_limits(q)
+    assert robot.joints.within_limits(q)
 
 
 def test_joints_match_the_reference_tree(robot: AeroRobot) -> None:
@@ -61,7 +61,7 @@ def test_joints_match_the_reference_tree(robot: AeroRobot) -> None:
         r = ref[name]
         assert ours[name].xyz == pytest.approx(r["xyz"])
         assert ours[name].axis == pytest.approx(r["axis"], abs=1e-6)
-        i = robot.q_index(name)
+        i = robot.joints.q_index(name)
         assert robot.lower[i] == pytest.approx(r["limit"]["lower"])
         assert robot.upper[i] == pytest.approx(r["limit"]["upper"])
         assert robot.velocity[i] == pytest.approx(r["limit"]["velocity"])
@@ -71,7 +71,7 @@ def test_lifter_and_shoulder_heights(robot: AeroRobot) -> None:
     """The lifter (one prismatic joint) raises the waist from 0.42 to 0.92 m and the shoulders
     from 0.87 to 1.37 m above the floor."""
     q = np.zeros(robot.nq)
-    lift = robot.q_index("lifter_joint")
+    lift = robot.joints.q_index("lifter_joint")
     for travel, waist, shoulder in ((0.0, 0.42, 0.87), (0.5, 0.92, 1.37)):
         q[lift] = travel
         assert robot.frame_pose(q, "waist_link").translation[2] == pytest.approx(waist)
@@ -105,7 +105,7 @@ def test_hand_frames_are_distinct_and_mirrored(robot: AeroRobot) -> None:
 
 def test_unknown_group_lists_the_groups(robot: AeroRobot) -> None:
     with pytest.raises(ConfigError, match="left_arm"):
-        robot.group_indices(["tail"])
+        robot.joints.group_indices(["tail"])
 
 
 def test_planning_body_and_footprint(robot: AeroRobot) -> None:
@@ -259,21 +259,36 @@ def test_unknown_key_names_file_key_and_line(tmp_path: Path) -> None:
     assert "unknown key" in str(err)
 
 
-def test_bad_joint_limit_is_rejected(tmp_path: Path) -> None:
-    path = _write(tmp_path, "limit: {lower: 0.0, upper: 0.50", "limit: {lower: 0.6, upper: 0.50")
-    with pytest.raises(ConfigError, match="upper limit") as info:
+@pytest.mark.parametrize(
+    ("old", "new", "message", "key"),
+    [
+        (
+            "limit: {lower: 0.0, upper: 0.50",
+            "limit: {lower: 0.6, upper: 0.50",
+            "upper limit",
+            "joints[7]",
+        ),
+        ("lift: [lifter_joint]", "lift: [lifter_jont]", "lifter_jont", "groups.lift"),
+        (
+            "  extra_stances:\n    right:",
+            "  extra_stances:\n    rigth:",
+            "unknown grasp mode",
+            "extra_stances",
+        ),
+        ("reset_steps: 10", "reset_steps: 0", "at least 1", "reset_steps"),
+    ],
+    ids=["joint limit", "group member", "extra stance mode", "reset steps"],
+)
+def test_a_bad_value_is_refused_naming_its_key_and_line(
+    tmp_path: Path, old: str, new: str, message: str, key: str
+) -> None:
+    path = _write(tmp_path, old, new)
+    with pytest.raises(ConfigError, match=message) as info:
         read_robot_config(path)
-    assert info.value.key is not None and "joints[7]" in info.value.key
+    assert info.value.key is not None and key in info.value.key and info.value.line is not None
 
 
-def test_group_with_unknown_joint_is_rejected(tmp_path: Path) -> None:
-    path = _write(tmp_path, "lift: [lifter_joint]", "lift: [lifter_jont]")
-    with pytest.raises(ConfigError, match="lifter_jont"):
-        read_robot_config(path)
-
-
-def test_extra_stance_with_unknown_mode_is_rejected(tmp_path: Path) -> None:
-    path = _write(tmp_path, "  extra_stances:\n    right:", "  extra_stances:\n    rigth:")
-    with pytest.raises(ConfigError, match="unknown grasp mode") as info:
-        read_robot_config(path)
-    assert info.value.key is not None and "extra_stances" in info.value.key
+def test_the_hands_reset_steps_come_from_the_config(tmp_path: Path) -> None:
+    assert read_robot_config().reset_steps == 10
+    path = _write(tmp_path, "reset_steps: 10", "reset_steps: 4")
+    assert read_robot_config(path).reset_steps == 4

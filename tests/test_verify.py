@@ -15,20 +15,15 @@ from tamp_chairs.geometry import Pose2
 from tamp_chairs.plan import Plan, Trajectory
 from tamp_chairs.verify import VerifyOptions, load_verify_options, verify_file, verify_plan
 
+from .conftest import TINY
+
 pytest.importorskip("sapien")
 
-THROUGH_TABLE = """\
-name: corrupt
-room: {width: 6.0, depth: 5.0}
-tables:
-  - id: T0
-    pose: [3.0, 1.5, 90]
-    slots: [{side: front}]
-chairs:
-  - {id: c0, pose: [1.5, 3.8, 30]}
-assignment: auto
-robot: {start: [0.9, 1.5, 0]}
-"""
+#: TINY with its table 0.5 m further north and the robot west of it, facing east: the straight
+#: base path of :func:`_straight_plan` drives through the table
+THROUGH_TABLE = TINY.replace("[3.0, 1.0, 90]", "[3.0, 1.5, 90]").replace(
+    "[5.0, 4.2, 180]", "[0.9, 1.5, 0]"
+)
 
 
 def test_options_are_validated(tmp_path: Path) -> None:
@@ -44,6 +39,18 @@ def test_options_are_validated(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match="wheel_size"):
         load_verify_options(cfg)
     assert read_yaml(cfg).has("physics_hz")
+
+
+def test_a_number_written_as_a_string_is_refused_from_the_api_not_from_yaml(
+    tmp_path: Path,
+) -> None:
+    from tamp_chairs.options import options_from_mapping
+
+    with pytest.raises(ConfigError, match="expected a number"):
+        options_from_mapping(VerifyOptions, {"physics_hz": "4e2"})
+    cfg = tmp_path / "verify.yaml"
+    cfg.write_text("physics_hz: 4e2\n")  # YAML 1.1 reads 4e2 as a string; it counts as 400
+    assert load_verify_options(cfg).physics_hz == 400.0
 
 
 def test_valid_plan_passes(tiny_domain: Path, tmp_path: Path) -> None:

@@ -17,12 +17,14 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from tamp_chairs.errors import ConfigError
 from tamp_chairs.plugin import Plugin
-from tamp_chairs.robot import AeroRobot
+from tamp_chairs.robot import SIDES, AeroRobot
 
 __all__ = [
     "ARMS",
     "ARMS_WAIST_LIFT",
+    "WholeBodyProblem",
     "WholeBodyResult",
     "WholeBodySolver",
     "WholeBodyStatus",
@@ -50,6 +52,23 @@ class WholeBodyStatus(enum.Enum):
     """The QP solver reported a failure."""
     INVALID_START = "invalid_start"
     """The start configuration is outside the joint limits or not finite."""
+
+
+@dataclass(frozen=True)
+class WholeBodyProblem:
+    """A whole-body problem as :meth:`WholeBodySolver.solve` checked it.
+
+    Attributes:
+        q0: the start configuration ``(nq,)`` [rad or m] (the solver's own copy).
+        targets: side -> target pose of that hand's grasp frame in the base frame.
+        sides: the hands of ``targets``, left first.
+        groups: the joint groups that may move (known groups); the others stay at ``q0``.
+    """
+
+    q0: FloatArray
+    targets: Mapping[str, pin.SE3]
+    sides: tuple[str, ...]
+    groups: tuple[str, ...]
 
 
 @dataclass(frozen=True)
@@ -102,9 +121,10 @@ class WholeBodyResult:
 class WholeBodySolver(Plugin, abc.ABC):
     """A solver that drives the hands' grasp frames to targets (the plugin role ``wholebody``).
 
-    Subclasses set ``name`` (and optionally ``Options``) and register with
-    ``@register("wholebody")``; they are built like every plugin, ``cls(options, robot=...)``
-    (:func:`tamp_chairs.registry.create`).
+    Subclasses set ``name`` (and optionally ``Options``), implement :meth:`reach` and register
+    with ``@register("wholebody")``; they are built like every plugin, ``cls(options,
+    robot=...)`` (:func:`tamp_chairs.registry.create`).  :meth:`solve` checks the input and
+    calls :meth:`reach`.
 
     Args:
         options: see :class:`~tamp_chairs.plugin.Plugin`.
@@ -115,7 +135,6 @@ class WholeBodySolver(Plugin, abc.ABC):
         super().__init__(options)
         self.robot = robot
 
-    @abc.abstractmethod
     def solve(
         self,
         q0: FloatArray,
@@ -134,3 +153,19 @@ class WholeBodySolver(Plugin, abc.ABC):
         Raises:
             ConfigError: an unknown side or group, or ``q0`` of the wrong size.
         """
+        q = np.array(q0, dtype=float).reshape(-1)
+        if q.shape != (self.robot.nq,):
+            raise ConfigError(f"q0 must have {self.robot.nq} entries, got {np.shape(q0)}")
+        if not targets:
+            raise ConfigError("no hand targets given")
+        for side in targets:
+            if side not in SIDES:
+                raise ConfigError(f"unknown hand {side!r}; expected one of: {', '.join(SIDES)}")
+        self.robot.joints.group_indices(groups)
+        sides = tuple(s for s in SIDES if s in targets)
+        return self.reach(WholeBodyProblem(q, targets, sides, tuple(groups)))
+
+    @abc.abstractmethod
+    def reach(self, problem: WholeBodyProblem) -> WholeBodyResult:
+        """Move from ``problem.q0`` until the grasp frames of its ``sides`` reach its
+        ``targets``, moving only the joints of its ``groups``."""

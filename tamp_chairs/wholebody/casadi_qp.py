@@ -22,25 +22,28 @@ from __future__ import annotations
 import logging
 import math
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import casadi as ca
 import numpy as np
-import pinocchio as pin
 from numpy.typing import NDArray
 
-from tamp_chairs.errors import ConfigError
 from tamp_chairs.registry import register
-from tamp_chairs.robot import SIDES, AeroRobot
+from tamp_chairs.robot import AeroRobot
 from tamp_chairs.wholebody.base import (
-    ARMS,
+    WholeBodyProblem,
     WholeBodyResult,
     WholeBodySolver,
     WholeBodyStatus,
 )
-from tamp_chairs.wholebody.kinematics import active_columns, dual_arm_jacobian, pose_error
+from tamp_chairs.wholebody.kinematics import (
+    active_columns,
+    dual_arm_jacobian,
+    hand_errors,
+    pose_error,
+)
 
 __all__ = ["QP_SOLVERS", "REFERENCE_SOLVERS", "CasadiQP", "QPOptions", "StepQP"]
 
@@ -206,48 +209,21 @@ class CasadiQP(WholeBodySolver):
             )
         return self._qps[key]
 
-    def _check(
-        self, q0: FloatArray, targets: Mapping[str, pin.SE3], groups: Sequence[str]
-    ) -> tuple[FloatArray, tuple[str, ...]]:
-        q = np.array(q0, dtype=float).reshape(-1)
-        if q.shape != (self.robot.nq,):
-            raise ConfigError(f"q0 must have {self.robot.nq} entries, got {np.shape(q0)}")
-        if not targets:
-            raise ConfigError("no hand targets given")
-        for side in targets:
-            if side not in SIDES:
-                raise ConfigError(f"unknown hand {side!r}; expected one of: {', '.join(SIDES)}")
-        self.robot.group_indices(groups)
-        return q, tuple(s for s in SIDES if s in targets)
-
-    def solve(
-        self,
-        q0: FloatArray,
-        targets: Mapping[str, pin.SE3],
-        groups: Sequence[str] = ARMS,
-    ) -> WholeBodyResult:
-        """Iterate the QP from ``q0`` until the grasp frames reach ``targets`` (see
+    def reach(self, problem: WholeBodyProblem) -> WholeBodyResult:
+        """Iterate the QP from ``problem.q0`` until the grasp frames reach the targets (see
         :meth:`WholeBodySolver.solve`)."""
-        t_start = time.perf_counter()
-        q, sides = self._check(q0, targets, groups)
         robot, opts = self.robot, self.options
+        answers = _Answers(robot, opts, problem)
+        q, targets, sides = problem.q0.copy(), problem.targets, problem.sides
         data = robot.data
-        if not (np.all(np.isfinite(q)) and robot.within_limits(q)):
-            return self._result(
-                WholeBodyStatus.INVALID_START,
-                q[None, :],
-                q,
-                targets,
-                sides,
-                0,
-                t_start,
-                "q0 is outside the joint limits or not finite",
-            )
-        cols = active_columns(robot, sides, groups)
+        if not (np.all(np.isfinite(q)) and robot.joints.within_limits(q)):
+            message = "q0 is outside the joint limits or not finite"
+            return answers.result(WholeBodyStatus.INVALID_START, q[None, :], 0, message)
+        cols = active_columns(robot, sides, problem.groups)
         waypoints = np.empty((opts.max_iterations + 1, robot.nq))
         waypoints[0] = q
         if cols.size == 0:
-            return self._finish(waypoints[:1], targets, sides, 0, t_start, stalled=True)
+            return answers.judged(waypoints[:1], 0, stalled=True)
         m, n = 6 * len(sides), int(cols.size)
         qp = self.qp(m, n)
         step = robot.velocity[cols] * opts.dt
@@ -300,43 +276,28 @@ class CasadiQP(WholeBodySolver):
         else:
             it = opts.max_iterations
         self.last_iteration_times = times[:it].copy()
-        if status is None:
-            return self._finish(waypoints[: it + 1], targets, sides, it, t_start)
+        done = waypoints[: it + 1]
         if status is WholeBodyStatus.SOLVER_FAILED:
-            return self._result(
-                status,
-                waypoints[: it + 1],
-                q,
-                targets,
-                sides,
-                it,
-                t_start,
-                f"{opts.solver} failed at iteration {it} ({qp.error})",
-            )
-        return self._finish(
-            waypoints[: it + 1],
-            targets,
-            sides,
-            it,
-            t_start,
-            stalled=status is WholeBodyStatus.UNREACHABLE,
-        )
+            message = f"{opts.solver} failed at iteration {it} ({qp.error})"
+            return answers.result(status, done, it, message)
+        return answers.judged(done, it, stalled=status is WholeBodyStatus.UNREACHABLE)
 
-    def _finish(
-        self,
-        waypoints: FloatArray,
-        targets: Mapping[str, pin.SE3],
-        sides: tuple[str, ...],
-        iterations: int,
-        t_start: float,
-        stalled: bool = False,
+
+class _Answers:
+    """The results of one solve, made from its problem and its start time."""
+
+    def __init__(self, robot: AeroRobot, opts: QPOptions, problem: WholeBodyProblem) -> None:
+        self.t_start = time.perf_counter()
+        self.robot, self.opts, self.problem = robot, opts, problem
+
+    def judged(
+        self, waypoints: FloatArray, iterations: int, stalled: bool = False
     ) -> WholeBodyResult:
-        q = waypoints[-1]
-        errors = self._errors(q, targets, sides)
-        ok = all(
-            p <= self.options.pos_tolerance and r <= self.options.rot_tolerance
-            for p, r in errors.values()
-        )
+        """The result where the iteration ended by itself: success if every hand is within the
+        tolerances at the last waypoint, else unreachable (``stalled``) or out of iterations."""
+        errors = self._errors(waypoints[-1])
+        o = self.opts
+        ok = all(p <= o.pos_tolerance and r <= o.rot_tolerance for p, r in errors.values())
         if ok:
             status, message = WholeBodyStatus.SUCCESS, "reached"
         elif stalled:
@@ -344,36 +305,19 @@ class CasadiQP(WholeBodySolver):
         else:
             status = WholeBodyStatus.MAX_ITERATIONS
             message = f"not reached in {iterations} iterations"
-        return self._result(
-            status, waypoints, q, targets, sides, iterations, t_start, message, errors
-        )
+        return self.result(status, waypoints, iterations, message, errors)
 
-    def _errors(
-        self, q: FloatArray, targets: Mapping[str, pin.SE3], sides: tuple[str, ...]
-    ) -> dict[str, tuple[float, float]]:
-        poses = self.robot.hand_poses(q)
-        out: dict[str, tuple[float, float]] = {}
-        for s in sides:
-            delta = poses[s].actInv(targets[s])
-            out[s] = (
-                float(np.linalg.norm(targets[s].translation - poses[s].translation)),
-                float(np.linalg.norm(pin.log3(delta.rotation))),
-            )
-        return out
-
-    def _result(
+    def result(
         self,
         status: WholeBodyStatus,
         waypoints: FloatArray,
-        q: FloatArray,
-        targets: Mapping[str, pin.SE3],
-        sides: tuple[str, ...],
         iterations: int,
-        t_start: float,
         message: str,
         errors: dict[str, tuple[float, float]] | None = None,
     ) -> WholeBodyResult:
-        errs = self._errors(q, targets, sides) if errors is None else errors
+        """The result: ``waypoints`` (copied), the hands' errors at the last one (``errors``
+        where already known) and ``message`` with the largest errors."""
+        errs = self._errors(waypoints[-1]) if errors is None else errors
         pos = max(p for p, _ in errs.values())
         rot = max(r for _, r in errs.values())
         result = WholeBodyResult(
@@ -382,10 +326,13 @@ class CasadiQP(WholeBodySolver):
             pos_err_m=pos,
             rot_err_rad=rot,
             iterations=iterations,
-            time_s=time.perf_counter() - t_start,
+            time_s=time.perf_counter() - self.t_start,
             errors=errs,
             message=f"{message}: position error {pos * 1e3:.3f} mm, "
             f"rotation error {math.degrees(rot):.3f} deg",
         )
         log.debug("casadi_qp %s after %d iterations: %s", status.value, iterations, result.message)
         return result
+
+    def _errors(self, q: FloatArray) -> dict[str, tuple[float, float]]:
+        return hand_errors(self.robot, q, self.problem.targets, self.problem.sides)

@@ -4,7 +4,10 @@ each room, timed, and every move of the plans measured.
 Per room (each ``domains/*.yaml``, seed 0, default solve config, no physics):
 
 - every base-planner call is timed (``query_ms``: its wall time, map updates included;
-  ``unreachable_ms``: those answered ``UNREACHABLE``);
+  ``unreachable_ms``: those answered ``UNREACHABLE``, and the probes: the robot at its start
+  sent behind each chair of the room as loaded, the world changed before each query so that
+  the proof is redone on a just-updated map; the solve itself rarely asks, since the posture
+  selection leaves unreachable candidates out on the same proof);
 - the path of every successful query is compared with the shortest path on a 2.5 cm lattice
   of the same body in the same room (the conservative 2.5 cm map, 8 neighbours, 72 headings,
   turns all but free): ``detour`` = path length / that length (an 8-connected grid path is up
@@ -187,7 +190,36 @@ def _room(path: Path, seed: int, planner: str | None, reference: bool) -> dict[s
         "build_ms": [m.build_s * 1e3 for m in maps],
         "update_ms": sum(m.update_s for m in maps) * 1e3 / max(updates, 1),
         "area": maps[0].lattice.nx * maps[0].lattice.ny if maps else 0,
+        "probes": _probes(path, seed),
     }
+
+
+def _probes(path: Path, seed: int) -> list[float]:
+    """The time [ms] of every query that the lattice planner answers ``UNREACHABLE`` when the
+    robot, at its start in the room as loaded, is sent behind each chair (where p1 stands);
+    the world changes before each query, so every proof starts from a map just updated (its
+    build is not counted: that is ``map_build_ms``)."""
+    from tamp_chairs.domain import build_world, load_domain
+    from tamp_chairs.planning import LatticePlanner
+
+    domain = load_domain(path, seed=seed)
+    world = build_world(domain)
+    robot = domain.robot.body()
+    planner = LatticePlanner()
+    map_for(world, robot)
+    out = []
+    for chair in domain.chairs:
+        goal = chair.pose @ Pose2(-0.65, 0.0, 0.0)
+        if world.collision.in_collision(robot, goal) or not world.bounds_contain(robot, goal):
+            continue
+        _, body, pose = next(b for b in world.collision.bodies() if b[0] == chair.id)
+        world.add(chair.id, body, pose)  # a new revision: the map is updated, the proof redone
+        problem = MotionProblem(world, robot, domain.robot.start, goal)
+        t0 = time.perf_counter()
+        result = planner.solve(problem, Budget())
+        if result.status is Status.UNREACHABLE:
+            out.append((time.perf_counter() - t0) * 1e3)
+    return out
 
 
 def _pct(values: Sequence[float], q: float) -> float | None:
@@ -211,6 +243,7 @@ def run(
     queries = [q for r in out for q in r["queries"]]
     ms = [q.ms for q in queries]
     unreachable = [q.ms for q in queries if q.status is Status.UNREACHABLE]
+    unreachable += [ms for r in out for ms in r["probes"]]
     detours = [q.length / q.reference for q in queries if q.reference and q.reference > 0.05]
     revs = [n for r in out for n in r["reversals"]]
     largest = max(out, key=lambda r: r["area"])

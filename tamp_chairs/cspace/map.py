@@ -397,20 +397,65 @@ class CSpaceMap:
         self._labels = (self.revision, out)
         return out
 
-    def label_of(self, pose: Pose2) -> int:
-        """The component label of ``pose`` (0: surely occupied or off the lattice)."""
-        k, iy, ix = self.lattice.state_of(pose)
-        if not self.lattice.inside(iy, ix):
-            return 0
-        return int(self.components()[k, iy, ix])
+    def separation(self, a: Pose2, b: Pose2) -> tuple[str, NDArray[np.bool_]] | None:
+        """Whether the map proves that no collision-free motion joins poses ``a`` and ``b``:
+        then which side is closed off (``"a"`` or ``"b"``, the smaller) and its cells
+        ``(ny, nx)``; ``None`` when it cannot.
 
-    def enclosing(self, label: int) -> tuple[str, ...]:
-        """The obstacles that close off component ``label``: those whose footprint lies within
-        reach of the body from the outer edge of the component's cells (sorted names; an
-        obstacle inside the component, such as a chair in an enclosure, is not named)."""
-        region = ndi.binary_fill_holes((self.components() == label).any(axis=0))
-        reach = ndi.binary_dilation(region, iterations=self.kernels.radius) & ~ndi.binary_erosion(
-            region, iterations=1
+        First the robot's disc: every body that holds a box round its origin covers, at any
+        heading, the disc inscribed in that box, so the cells where that disc surely meets an
+        obstacle split the floor in two dimensions (milliseconds); then the possibly free
+        states in three (:meth:`components`)."""
+        lat = self.lattice
+        cells = [lat.cell_of(p.x, p.y) for p in (a, b)]
+        if not all(lat.inside(*c) for c in cells):
+            return None
+        for labels in (self.derived("disc-labels", self._disc_labels), None):
+            if labels is None:
+                states = self.components()
+                ka, kb = lat.heading_of(a.yaw), lat.heading_of(b.yaw)
+                la, lb = int(states[(ka, *cells[0])]), int(states[(kb, *cells[1])])
+                if la and lb and la != lb:
+                    sides = [(states == la).any(axis=0), (states == lb).any(axis=0)]
+                    break
+                return None
+            la, lb = int(labels[cells[0]]), int(labels[cells[1]])
+            if la and lb and la != lb:
+                sides = [labels == la, labels == lb]
+                break
+        small = 0 if sides[0].sum() < sides[1].sum() else 1
+        return "ab"[small], np.asarray(sides[small], bool)
+
+    def _disc_labels(self) -> NDArray[np.int32]:
+        """Labels of the cells where some pose may be free, by the disc test of
+        :meth:`separation` (all 0 when the body has no box round its origin that meets every
+        obstacle height)."""
+        lat, r = self.lattice, self.kernels.radius
+        every = frozenset(range(len(self.kernels.heights)))
+        radius = 0.0
+        for p in self.body.parts:
+            meets = {
+                i for i, z in enumerate(self.kernels.heights) if _overlaps(z, (p.z_min, p.z_max))
+            }
+            if meets != every:
+                continue
+            q = p.box.pose.inverse().transform([[0.0, 0.0]])[0]
+            radius = max(radius, min(p.box.length / 2 - abs(q[0]), p.box.width / 2 - abs(q[1])))
+        if radius <= 0:
+            return np.zeros((lat.ny, lat.nx), np.int32)
+        solid = np.any([c > 0.5 for c in self._cover], axis=0)  # cells inside an obstacle
+        dist = ndi.distance_transform_edt(~solid) * lat.cell
+        sure = dist[r : r + lat.ny, r : r + lat.nx] <= radius - lat.cell / math.sqrt(2)
+        labels, _ = ndi.label(~sure)
+        return np.asarray(labels, np.int32)
+
+    def enclosing(self, region: NDArray[np.bool_]) -> tuple[str, ...]:
+        """The obstacles that close off the cells ``region`` ``(ny, nx)``: those whose footprint
+        lies within reach of the body from the outer edge of the region (sorted names; an
+        obstacle inside the region, such as a chair in an enclosure, is not named)."""
+        filled = ndi.binary_fill_holes(region)
+        reach = ndi.binary_dilation(filled, iterations=self.kernels.radius) & ~ndi.binary_erosion(
+            filled, iterations=1
         )
         names = [
             name
@@ -418,19 +463,6 @@ class CSpaceMap:
             if np.any(reach[iy0:iy1, ix0:ix1] & mask)
         ]
         return tuple(sorted(names))
-
-    def clearance(self) -> NDArray[np.float64]:
-        """Distance [m] from each cell centre to the nearest cell that an obstacle at any
-        height touches (or the room's edge), ``(ny, nx)``."""
-        self.sync()
-        if self._clearance is not None and self._clearance[0] == self.revision:
-            return self._clearance[1]
-        occupied = np.any([t > 0.5 for t in self._touch], axis=0)
-        r, lat = self.kernels.radius, self.lattice
-        dist = ndi.distance_transform_edt(~occupied) * lat.cell
-        field = np.asarray(dist[r : r + lat.ny, r : r + lat.nx], np.float64)
-        self._clearance = (self.revision, field)
-        return field
 
 
 def _rounded(lo: int, hi: int, n: int) -> tuple[int, int]:

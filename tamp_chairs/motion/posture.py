@@ -87,9 +87,9 @@ class PostureService:
             near = None if field is None else _field_near(cmap, field, c.pose)
             if near is not None:
                 return near
-            a, b = cmap.label_of(start), cmap.label_of(c.pose)
-            if a and b and a != b:  # proven: no motion joins them
-                return cmap.enclosing(b) or ("the room",)
+            proof = cmap.separation(start, c.pose)
+            if proof is not None:  # no motion joins them
+                return cmap.enclosing(proof[1]) or ("the room",)
             return start.distance(c.pose)  # not decided on the map: the straight line
 
         return travel

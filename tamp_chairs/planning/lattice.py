@@ -180,16 +180,14 @@ class LatticePlanner(BasePlanner):
     ) -> tuple[str, tuple[str, ...]] | None:
         """Why no motion joins the start and the goal, and the obstacles that close off the
         smaller side, if the map proves it; ``None`` when it cannot."""
-        a, b = cmap.label_of(problem.start), cmap.label_of(problem.goal)
-        if a == b or a == 0 or b == 0:
+        proof = cmap.separation(problem.start, problem.goal)
+        if proof is None:
             return None
-        labels = cmap.components()
-        size_a = int(np.count_nonzero(labels == a))
-        size_b = int(np.count_nonzero(labels == b))
-        which, label = ("goal", b) if size_b <= size_a else ("start", a)
-        names = cmap.enclosing(label)
+        which, region = proof
+        names = cmap.enclosing(region)
         closed = ", ".join(names) if names else "the room"
-        return f"unreachable: the {which} is enclosed by {closed}", names
+        side = "start" if which == "a" else "goal"
+        return f"unreachable: the {side} is enclosed by {closed}", names
 
 
 def _deduplicated(path: list[Pose2]) -> list[Pose2]:

@@ -4,8 +4,10 @@ finds short paths and proves unreachable goals."""
 
 from __future__ import annotations
 
+import json
 import math
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -190,3 +192,32 @@ def test_the_lattice_rejects_bad_options() -> None:
         LatticeOptions(fallback="rrt")
     with pytest.raises(ValueError, match="cell"):
         Lattice.over((0, 0, 1, 1), 0.2, 72)
+
+
+def test_a_chair_enclosed_by_tables_fails_at_once_naming_them_and_the_others_are_arranged(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from tamp_chairs.cli import main
+
+    code = main(
+        [
+            "solve",
+            str(DOMAINS / "enclosed.yaml"),
+            "--no-verify",
+            "--no-html",
+            "--out",
+            str(tmp_path),
+        ]
+    )
+    assert code == 1
+    report = json.loads((tmp_path / "report.json").read_text())
+    status = {c["id"]: c["status"] for c in report["chairs"]}
+    assert status == {"c_in": "failed", "c0": "arranged", "c1": "arranged"}
+    reason = next(c["reason"] for c in report["chairs"] if c["id"] == "c_in")
+    assert "\n" not in reason and "unreachable, enclosed by" in reason
+    ring = ["E0", "E1", "N0", "N1", "N2", "S0", "S1", "S2", "W0", "W1"]
+    assert all(t in reason for t in ring)
+    # the proof comes from the map, before any planner is asked about c_in
+    failure = next(c["failure"] for c in report["chairs"] if c["id"] == "c_in")
+    assert failure["children"][0]["stage"] == "grasp selection"
+    assert "c_in" in capsys.readouterr().out

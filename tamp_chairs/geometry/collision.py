@@ -158,6 +158,8 @@ class CollisionWorld:
 
     def collisions(self, body: Body, pose: Pose2) -> tuple[str, ...]:
         """Names of the obstacles that ``body`` at ``pose`` collides with (sorted)."""
+        if not self.in_collision(body, pose):  # the broadphase answers the common case
+            return ()
         hit = set()
         req = coal.CollisionRequest()
         for obj in self._query(body).place(pose):

@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 
 from tamp_chairs.cspace import CSpaceMap, map_for
 from tamp_chairs.cspace.search import cost_to_go
-from tamp_chairs.geometry import Body, Pose2
+from tamp_chairs.geometry import Pose2
 from tamp_chairs.motion.bodies import BodyFactory
 from tamp_chairs.motion.kinematics import GraspKinematics
 from tamp_chairs.motion.room import RoomState
@@ -67,23 +67,20 @@ class PostureService:
         self._map_ranking = map_ranking
         self._out_of_time = out_of_time
 
-    def _travel(self, bodies: dict[GraspMode, Body], start: Pose2) -> Travel | None:
-        """The robot's travel from ``start`` to a candidate, by the cost-to-go field of the
-        candidate's body on the room's map (``None`` without ``map_ranking``)."""
+    def _travel(self, start: Pose2) -> Travel | None:
+        """The robot's travel from base pose ``start`` to a candidate, by the cost-to-go field
+        of the robot's map (``None`` without ``map_ranking``).
+
+        The robot alone, also for a stow candidate that the robot reaches carrying a chair:
+        the robot is part of every body it moves, so where it cannot go, no body with it can
+        (the proof holds), and its map is kept up to date anyway."""
         if not self._map_ranking or self._out_of_time():
             return None
-        world = self._room.world
-        fields: dict[Body, tuple[CSpaceMap, NDArray[np.float64] | None]] = {}
+        cmap = map_for(self._room.world, self._bodies.robot)
+        cell = _free_cell_near(cmap, start)
+        field = None if cell is None else cost_to_go(cmap, cell)
 
         def travel(c: Candidate) -> float | tuple[str, ...]:
-            body = bodies[c.mode]
-            if body not in fields:
-                if self._out_of_time():
-                    return start.distance(c.pose)
-                cmap = map_for(world, body)
-                cell = _free_cell_near(cmap, start)
-                fields[body] = (cmap, None if cell is None else cost_to_go(cmap, cell))
-            cmap, field = fields[body]
             near = None if field is None else _field_near(cmap, field, c.pose)
             if near is not None:
                 return near
@@ -100,7 +97,7 @@ class PostureService:
         with self._timings.timed("posture"):
             bodies = dict.fromkeys(GraspMode, self._bodies.robot)
             offsets = self._grasps.offsets
-            travel = self._travel(bodies, robot_pose)
+            travel = self._travel(robot_pose)
             sel = Selection((), ())
             for extra in (False, True) if self._extra_stances else (False,):
                 cands = grasp_candidates(self._room.pose(chair), offsets, extra=extra)
@@ -124,7 +121,7 @@ class PostureService:
             grasps = {m: self._grasps.grasp(m) for m in GraspMode}
             bodies = {m: self._bodies.carried(g) for m, g in grasps.items()}
             world = self._room.world
-            travel = self._travel(bodies, robot_pose)
+            travel = self._travel(robot_pose)
             return select_candidates(
                 cands, world, bodies, self._scorer, robot_pose.position, (), travel
             )

@@ -221,3 +221,27 @@ def test_a_chair_enclosed_by_tables_fails_at_once_naming_them_and_the_others_are
     failure = next(c["failure"] for c in report["chairs"] if c["id"] == "c_in")
     assert failure["children"][0]["stage"] == "grasp selection"
     assert "c_in" in capsys.readouterr().out
+
+
+@pytest.mark.slow
+def test_the_default_planner_gives_the_same_plan_in_two_fresh_processes(tmp_path: Path) -> None:
+    import os
+    import subprocess
+    import sys
+
+    from tests.conftest import ROOT
+
+    plans = []
+    for k in (1, 2):
+        out = tmp_path / f"run{k}"
+        cmd = ["solve", str(DOMAINS / "order_matters.yaml"), "--out", str(out), "--no-verify"]
+        subprocess.run(
+            [sys.executable, "-m", "tamp_chairs.cli", *cmd, "--no-html"],
+            cwd=ROOT,
+            env={**os.environ, "PYTHONHASHSEED": str(k)},
+            check=True,
+            capture_output=True,
+        )
+        plans.append((out / "plan.json").read_bytes())
+    assert plans[0] == plans[1]
+    assert json.loads(plans[0])["planner"] == "lattice"

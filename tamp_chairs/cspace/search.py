@@ -279,27 +279,42 @@ def segment_free(cmap: CSpaceMap, a: Pose2, b: Pose2) -> bool:
     return bool(cmap.free[k, iy, ix].all())
 
 
-def shortcut(cmap: CSpaceMap, path: list[Pose2]) -> list[Pose2]:
+def shortcut(
+    cmap: CSpaceMap,
+    path: list[Pose2],
+    exact: Callable[[Pose2, Pose2], bool] | None = None,
+) -> list[Pose2]:
     """``path`` with every stretch that a straight free motion can replace replaced: from each
-    kept pose, the farthest later pose reachable straight (found by doubling, then bisection)."""
+    kept pose, the farthest later pose reachable straight (found by doubling, then bisection).
+
+    A motion is free when it stays in free states of the map, or, for one that starts at the
+    first pose or ends at the last (which may lie off the conservative map, close to an
+    obstacle), when ``exact(a, b)`` says so (a coal check)."""
     if len(path) <= 2:
         return list(path)
+    last = len(path) - 1
+
+    def free(i: int, j: int) -> bool:
+        if segment_free(cmap, path[i], path[j]):
+            return True
+        return exact is not None and (i == 0 or j == last) and exact(path[i], path[j])
+
     out = [path[0]]
-    i, last = 0, len(path) - 1
+    i = 0
     while i < last:
         good, step, bad = i + 1, 1, None
         while True:
             j = min(good + step, last)
             if j == good:
                 break
-            if segment_free(cmap, path[i], path[j]):
+            if free(i, j):
                 good, step = j, step * 2
             else:
                 bad = j
                 break
         while bad is not None and bad - good > 1:
             mid = (good + bad) // 2
-            if segment_free(cmap, path[i], path[mid]):
+            if free(i, mid):
                 good = mid
             else:
                 bad = mid

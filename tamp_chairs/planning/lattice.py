@@ -99,6 +99,11 @@ class LatticePlanner(BasePlanner):
         (see the module docstring)."""
         o = self.options
         body = problem.moving_body()
+        coll = problem.world.collision
+
+        def exact(a: Pose2, b: Pose2) -> bool:
+            return coll.path_free(body, [a, b], o.ompl.resolution)
+
         why = ""
         for cell in self.cells():
             if budget.expired():
@@ -115,7 +120,7 @@ class LatticePlanner(BasePlanner):
                 if found.states is not None:
                     run.stats.extra["cell_m"] = cell
                     nodes = search.poses(found.states)
-                    path = shortcut(cmap, [problem.start, *nodes, problem.goal])
+                    path = shortcut(cmap, [problem.start, *nodes, problem.goal], exact)
                     return run.end(Status.EXACT, _deduplicated(path))
             proof = self._unreachable(cmap, problem)
             if proof is not None:

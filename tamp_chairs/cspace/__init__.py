@@ -3,7 +3,8 @@ and the searches on them (lattice paths, cost-to-go fields, reachability)."""
 
 from tamp_chairs.cspace.cache import DEFAULT_CELL, DEFAULT_HEADINGS, map_for, maps_of
 from tamp_chairs.cspace.grid import Lattice
-from tamp_chairs.cspace.map import BodyKernels, CSpaceMap
+from tamp_chairs.cspace.kernels import BodyKernels
+from tamp_chairs.cspace.map import CSpaceMap
 
 __all__ = [
     "DEFAULT_CELL",

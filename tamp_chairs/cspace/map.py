@@ -14,207 +14,42 @@ Two maps in one, with opposite guarantees:
 
 Heights are kept as the coal bodies keep them: a body box and an obstacle box can only meet when
 their height ranges overlap (a seat passes under a table top, a robot base does not).  The body
-boxes are grouped by height range; each group has its obstacle raster (the boxes of every
-obstacle in its height range, counted per cell) and its kernel per heading bin (the cells the
-box, swept over the cell and the bin, can reach).  A map is the sum over groups of the
-correlations of raster and kernel: an integer count of the obstacle boxes that may touch the
-body there.  The sum is linear in the rasters, so when one obstacle moves only the difference of
-its rasters is correlated, over the window its old and new footprints reach.
+boxes are grouped by the obstacle heights they meet (:mod:`tamp_chairs.cspace.kernels`); each
+group has its obstacle raster (the boxes of every obstacle of those heights, counted per cell)
+and its kernel per heading bin.  A map is the sum over groups of the correlations of raster and
+kernel: a count of the obstacle boxes that may touch the body there.  When an obstacle moves,
+its boxes leave and enter the rasters, and only the states within a kernel's reach of its old
+and new footprints are correlated again.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from collections import OrderedDict
 from collections.abc import Callable
-from dataclasses import dataclass
-from typing import Any, TypeVar, cast
+from typing import TypeVar, cast
 
 import numpy as np
-import scipy.fft as sfft
 import scipy.ndimage as ndi
 from numpy.typing import NDArray
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
-from tamp_chairs.cspace.grid import Lattice, covered_cells, rect_covers, rect_touches, touched_cells
-from tamp_chairs.geometry import Body, Part, Pose2, World
+from tamp_chairs.cspace.grid import Lattice, covered_cells, touched_cells
+from tamp_chairs.cspace.kernels import (
+    FloatArray,
+    correlate_sum,
+    kernels_for,
+    obstacle_heights,
+    overlaps,
+)
+from tamp_chairs.geometry import Body, Pose2, World
 
-__all__ = ["BodyKernels", "CSpaceMap", "correlate_sum", "kernels_for", "obstacle_heights"]
+__all__ = ["CSpaceMap"]
 
-FloatArray = NDArray[np.float32]
 _Window = tuple[int, int, int, int]
 T = TypeVar("T")
-_CHUNK = 24  # heading bins per FFT batch (bounds the memory of a full build)
-_WORKERS = 2  # threads of one FFT
-_CACHED_FFT = 160 * 160  # FFT sizes (cells) whose kernel spectra are kept: local updates
 _WINDOW_STEP = 16  # local update windows are rounded up to this many cells
-_MAX_GROUPS = 3  # height groups of a body (see _merged)
-
-
-@dataclass(frozen=True)
-class _Group:
-    """Body boxes that meet the obstacle height ranges ``meets`` (indices into the map's list
-    of obstacle height ranges; ``core_meets`` for the possibly-free map), with their kernels
-    per heading bin, flipped for correlation: the cells the boxes may touch (``touch``) and
-    those they surely cover (``core``)."""
-
-    meets: frozenset[int]
-    core_meets: frozenset[int]
-    touch: FloatArray
-    core: FloatArray
-
-
-def _merged(
-    parts: dict[frozenset[int], list[Part]], most: int
-) -> list[tuple[frozenset[int], frozenset[int], list[Part]]]:
-    """The groups of boxes by the obstacle heights they meet, merged until at most ``most``
-    remain (each FFT group costs a transform per heading bin): the pair whose union adds the
-    fewest heights first.  A merged group meets the union of the heights in the conservative
-    map (more obstacles: still a free state is free) and their intersection in the possibly-free
-    one (fewer: still a surely occupied state is occupied)."""
-    groups = [(m, m, list(ps)) for m, ps in sorted(parts.items(), key=lambda kv: sorted(kv[0]))]
-    while len(groups) > most:
-        best = None
-        for i in range(len(groups)):
-            for j in range(i + 1, len(groups)):
-                added = len(groups[i][0] | groups[j][0]) - max(len(groups[i][0]), len(groups[j][0]))
-                if best is None or added < best[0]:
-                    best = (added, i, j)
-        assert best is not None
-        _, i, j = best
-        a, b = groups[i], groups[j]
-        merged = (a[0] | b[0], a[1] & b[1], a[2] + b[2])
-        groups = [g for k, g in enumerate(groups) if k not in (i, j)] + [merged]
-    return groups
-
-
-def _overlaps(a: tuple[float, float], b: tuple[float, float]) -> bool:
-    """Whether height ranges ``a`` and ``b`` [m] overlap or touch (coal counts touching)."""
-    return a[0] <= b[1] and b[0] <= a[1]
-
-
-class BodyKernels:
-    """The kernels of ``body`` on ``lattice`` against obstacles of the height ranges
-    ``heights`` [m]: the body boxes grouped by the ranges they meet, and per group and heading
-    bin the cell offsets that the boxes can reach from a state (swept over the cell's square and
-    the heading bin) and those they cover at every pose of it.
-
-    Attributes:
-        radius: the kernels' half-size in cells (they span ``2 * radius + 1`` cells).
-        groups: the groups (boxes that meet no obstacle height are left out).
-    """
-
-    def __init__(
-        self, body: Body, lattice: Lattice, heights: tuple[tuple[float, float], ...]
-    ) -> None:
-        self.lattice = lattice
-        self.heights = heights
-        h, dth = lattice.cell / 2, lattice.dtheta
-        parts: dict[frozenset[int], list[Part]] = {}
-        for p in body.parts:
-            meets = frozenset(i for i, z in enumerate(heights) if _overlaps(z, (p.z_min, p.z_max)))
-            if meets:
-                parts.setdefault(meets, []).append(p)
-        reach = max(float(np.max(np.linalg.norm(p.box.corners(), axis=1))) for p in body.parts)
-        sweep = 2 * reach * math.sin(dth / 4)  # how far a point moves in half a bin of turn
-        self.radius = math.ceil((reach + sweep + 2 * h) / lattice.cell) + 1
-        r = self.radius
-        offs = (np.arange(-r, r + 1) * lattice.cell).astype(np.float64)
-        ox, oy = np.meshgrid(offs, offs)
-        n_k = lattice.headings
-        half_turn = n_k // 2 if n_k % 2 == 0 else None
-        # a half turn maps every box point p to -p: the kernels of the second half of the bins
-        # are those of the first, reflected (exactly, so their spectra follow, see spectra())
-        theta = (np.arange(half_turn or n_k) * dth)[:, None, None]
-        self._half_turn = half_turn
-        groups = []
-        for touch_meets, core_meets, ps in _merged(parts, _MAX_GROUPS):
-            touch = np.zeros((len(theta), 2 * r + 1, 2 * r + 1), bool)
-            core = np.zeros_like(touch)
-            for p in ps:
-                rho = float(np.max(np.linalg.norm(p.box.corners(), axis=1)))
-                rot = 2 * rho * math.sin(dth / 4)  # a point's motion in half a bin of turn
-                q = p.box.pose
-                cx = np.cos(theta) * q.x - np.sin(theta) * q.y
-                cy = np.sin(theta) * q.x + np.cos(theta) * q.y
-                a, b = p.box.length / 2, p.box.width / 2
-                touch |= rect_touches(cx, cy, theta + q.yaw, a + rot, b + rot, ox, oy, 2 * h)
-                shrink = rot + h * math.sqrt(2)
-                core |= rect_covers(cx, cy, theta + q.yaw, a - shrink, b - shrink, ox, oy, h)
-            if half_turn is not None:
-                touch = np.concatenate([touch, touch[:, ::-1, ::-1]])
-                core = np.concatenate([core, core[:, ::-1, ::-1]])
-            groups.append(
-                _Group(
-                    touch_meets,
-                    core_meets,
-                    touch[:, ::-1, ::-1].astype(np.float32),
-                    core[:, ::-1, ::-1].astype(np.float32),
-                )
-            )
-        self.groups: tuple[_Group, ...] = tuple(groups)
-        self._spectra: dict[tuple[str, tuple[int, int]], list[NDArray[np.complex64]]] = {}
-
-    def spectra(
-        self, which: str, shape: tuple[int, int], keep: bool
-    ) -> list[NDArray[np.complex64]]:
-        """The kernels ``which`` ("touch" or "core") of every group, transformed for FFT size
-        ``shape``; kept if ``keep`` (the local updates use a few small sizes again and again).
-
-        Only the first half of the heading bins is transformed: the kernel of bin ``k + n/2``
-        is that of ``k`` reflected through the centre, whose transform is the conjugate times
-        a phase."""
-        key = (which, shape)
-        hit = self._spectra.get(key)
-        if hit is not None:
-            return hit
-        out = []
-        half = self._half_turn
-        for g in self.groups:
-            kernels = getattr(g, which)
-            if half is None:
-                out.append(sfft.rfft2(kernels, s=shape, workers=_WORKERS))
-                continue
-            first = sfft.rfft2(kernels[:half], s=shape, workers=_WORKERS)
-            # a[n] -> a[2r - n] on each axis: conj(A[f]) * exp(-2 pi i f 2r / N)
-            span = 2 * self.radius
-            fy = np.fft.fftfreq(shape[0])[:, None]
-            fx = np.fft.rfftfreq(shape[1])[None, :]
-            phase = np.exp(-2j * np.pi * span * (fy + fx)).astype(np.complex64)
-            out.append(np.concatenate([first, np.conj(first) * phase[None]]))
-        if keep:
-            self._spectra[key] = out
-        return out
-
-
-def _fast_shape(rows: int, cols: int) -> tuple[int, int]:
-    return sfft.next_fast_len(rows, real=True), sfft.next_fast_len(cols, real=True)
-
-
-def correlate_sum(
-    rasters: list[NDArray[np.float32]], kernels: BodyKernels, which: str
-) -> FloatArray:
-    """The sum over groups of each padded raster (``(rows + 2r, cols + 2r)``) correlated with
-    its group's kernels ``which``: the count per state ``(headings, rows, cols)``, rounded."""
-    r = kernels.radius
-    rows, cols = rasters[0].shape
-    shape = _fast_shape(rows, cols)
-    spectra_r = [sfft.rfft2(raster, s=shape, workers=_WORKERS) for raster in rasters]
-    small = shape[0] * shape[1] <= _CACHED_FFT
-    n = kernels.lattice.headings
-    out = np.empty((n, rows - 2 * r, cols - 2 * r), np.float32)
-    kspecs = kernels.spectra(which, shape, keep=small)
-    for k0 in range(0, n, _CHUNK):
-        total: NDArray[np.complex64] | None = None
-        for kspec, spec in zip(kspecs, spectra_r, strict=True):
-            term = kspec[k0 : k0 + _CHUNK] * spec[None]
-            total = term if total is None else total + term
-        assert total is not None
-        full = sfft.irfft2(total, s=shape, workers=_WORKERS)
-        out[k0 : k0 + _CHUNK] = full[:, 2 * r : rows, 2 * r : cols]
-    return np.rint(out)
 
 
 class CSpaceMap:
@@ -257,7 +92,6 @@ class CSpaceMap:
         self.free = self._count < 0.5
         self._sure: FloatArray | None = None
         self._labels: tuple[int, NDArray[np.int32]] | None = None
-        self._clearance: tuple[int, NDArray[np.float64]] | None = None
         self._derived: dict[str, tuple[int, object]] = {}
         self.updates = 0
         self.update_s = 0.0
@@ -355,7 +189,6 @@ class CSpaceMap:
         self.updates += 1
         self.update_states += lat.headings * (c1 - c0) * (d1 - d0)
         self._labels = None
-        self._clearance = None
 
     # -- queries -----------------------------------------------------------------------------
     def derived(self, key: str, build: Callable[[], T]) -> T:
@@ -435,7 +268,7 @@ class CSpaceMap:
         radius = 0.0
         for p in self.body.parts:
             meets = {
-                i for i, z in enumerate(self.kernels.heights) if _overlaps(z, (p.z_min, p.z_max))
+                i for i, z in enumerate(self.kernels.heights) if overlaps(z, (p.z_min, p.z_max))
             }
             if meets != every:
                 continue
@@ -471,29 +304,3 @@ def _rounded(lo: int, hi: int, n: int) -> tuple[int, int]:
     size = min(n, -(-(hi - lo) // _WINDOW_STEP) * _WINDOW_STEP)
     lo = max(0, min(lo, n - size))
     return lo, lo + size
-
-
-def obstacle_heights(world: World) -> tuple[tuple[float, float], ...]:
-    """The distinct height ranges [m] of the obstacle boxes of ``world``, sorted."""
-    return tuple(
-        sorted({(p.z_min, p.z_max) for _, b, _ in world.collision.bodies() for p in b.parts})
-    )
-
-
-_KERNELS: OrderedDict[Any, BodyKernels] = OrderedDict()
-_KERNELS_KEPT = 16
-
-
-def kernels_for(
-    body: Body, lattice: Lattice, heights: tuple[tuple[float, float], ...]
-) -> BodyKernels:
-    """The kernels of ``body`` (kept for the last few bodies: the same robot in room after
-    room of an experiment)."""
-    key = (body.parts, lattice, heights)
-    kernels = _KERNELS.get(key)
-    if kernels is None:
-        kernels = _KERNELS[key] = BodyKernels(body, lattice, heights)
-        while len(_KERNELS) > _KERNELS_KEPT:
-            _KERNELS.popitem(last=False)
-    _KERNELS.move_to_end(key)
-    return kernels

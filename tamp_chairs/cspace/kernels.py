@@ -1,0 +1,221 @@
+"""The kernels of a moving body on a lattice and the FFT correlation that turns obstacle
+rasters into state counts (see :mod:`tamp_chairs.cspace.map`).
+
+The body's boxes are grouped by the obstacle height ranges they meet (at most ``_MAX_GROUPS``
+groups, merged conservatively); per group and heading bin a kernel holds the cell offsets the
+boxes can reach from a state, swept over the cell's square and the heading bin (``touch``), and
+those they cover at every pose of it (``core``).  The bins of the second half-turn are the
+first half's kernels reflected, and their spectra follow from the first half's.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import OrderedDict
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import scipy.fft as sfft
+from numpy.typing import NDArray
+
+from tamp_chairs.cspace.grid import Lattice, rect_covers, rect_touches
+from tamp_chairs.geometry import Body, Part, World
+
+__all__ = ["BodyKernels", "correlate_sum", "kernels_for", "obstacle_heights", "overlaps"]
+
+FloatArray = NDArray[np.float32]
+_CHUNK = 24  # heading bins per FFT batch (bounds the memory of a full build)
+_WORKERS = 2  # threads of one FFT
+_CACHED_FFT = 160 * 160  # FFT sizes (cells) whose kernel spectra are kept: local updates
+_MAX_GROUPS = 3  # height groups of a body (see _merged)
+
+
+@dataclass(frozen=True)
+class _Group:
+    """Body boxes that meet the obstacle height ranges ``meets`` (indices into the map's list
+    of obstacle height ranges; ``core_meets`` for the possibly-free map), with their kernels
+    per heading bin, flipped for correlation: the cells the boxes may touch (``touch``) and
+    those they surely cover (``core``)."""
+
+    meets: frozenset[int]
+    core_meets: frozenset[int]
+    touch: FloatArray
+    core: FloatArray
+
+
+def _merged(
+    parts: dict[frozenset[int], list[Part]], most: int
+) -> list[tuple[frozenset[int], frozenset[int], list[Part]]]:
+    """The groups of boxes by the obstacle heights they meet, merged until at most ``most``
+    remain (each FFT group costs a transform per heading bin): the pair whose union adds the
+    fewest heights first.  A merged group meets the union of the heights in the conservative
+    map (more obstacles: still a free state is free) and their intersection in the possibly-free
+    one (fewer: still a surely occupied state is occupied)."""
+    groups = [(m, m, list(ps)) for m, ps in sorted(parts.items(), key=lambda kv: sorted(kv[0]))]
+    while len(groups) > most:
+        best = None
+        for i in range(len(groups)):
+            for j in range(i + 1, len(groups)):
+                added = len(groups[i][0] | groups[j][0]) - max(len(groups[i][0]), len(groups[j][0]))
+                if best is None or added < best[0]:
+                    best = (added, i, j)
+        assert best is not None
+        _, i, j = best
+        a, b = groups[i], groups[j]
+        merged = (a[0] | b[0], a[1] & b[1], a[2] + b[2])
+        groups = [g for k, g in enumerate(groups) if k not in (i, j)] + [merged]
+    return groups
+
+
+def overlaps(a: tuple[float, float], b: tuple[float, float]) -> bool:
+    """Whether height ranges ``a`` and ``b`` [m] overlap or touch (coal counts touching)."""
+    return a[0] <= b[1] and b[0] <= a[1]
+
+
+class BodyKernels:
+    """The kernels of ``body`` on ``lattice`` against obstacles of the height ranges
+    ``heights`` [m]: the body boxes grouped by the ranges they meet, and per group and heading
+    bin the cell offsets that the boxes can reach from a state (swept over the cell's square and
+    the heading bin) and those they cover at every pose of it.
+
+    Attributes:
+        radius: the kernels' half-size in cells (they span ``2 * radius + 1`` cells).
+        groups: the groups (boxes that meet no obstacle height are left out).
+    """
+
+    def __init__(
+        self, body: Body, lattice: Lattice, heights: tuple[tuple[float, float], ...]
+    ) -> None:
+        self.lattice = lattice
+        self.heights = heights
+        h, dth = lattice.cell / 2, lattice.dtheta
+        parts: dict[frozenset[int], list[Part]] = {}
+        for p in body.parts:
+            meets = frozenset(i for i, z in enumerate(heights) if overlaps(z, (p.z_min, p.z_max)))
+            if meets:
+                parts.setdefault(meets, []).append(p)
+        reach = max(float(np.max(np.linalg.norm(p.box.corners(), axis=1))) for p in body.parts)
+        sweep = 2 * reach * math.sin(dth / 4)  # how far a point moves in half a bin of turn
+        self.radius = math.ceil((reach + sweep + 2 * h) / lattice.cell) + 1
+        r = self.radius
+        offs = (np.arange(-r, r + 1) * lattice.cell).astype(np.float64)
+        ox, oy = np.meshgrid(offs, offs)
+        n_k = lattice.headings
+        half_turn = n_k // 2 if n_k % 2 == 0 else None
+        # a half turn maps every box point p to -p: the kernels of the second half of the bins
+        # are those of the first, reflected (exactly, so their spectra follow, see spectra())
+        theta = (np.arange(half_turn or n_k) * dth)[:, None, None]
+        self._half_turn = half_turn
+        groups = []
+        for touch_meets, core_meets, ps in _merged(parts, _MAX_GROUPS):
+            touch = np.zeros((len(theta), 2 * r + 1, 2 * r + 1), bool)
+            core = np.zeros_like(touch)
+            for p in ps:
+                rho = float(np.max(np.linalg.norm(p.box.corners(), axis=1)))
+                rot = 2 * rho * math.sin(dth / 4)  # a point's motion in half a bin of turn
+                q = p.box.pose
+                cx = np.cos(theta) * q.x - np.sin(theta) * q.y
+                cy = np.sin(theta) * q.x + np.cos(theta) * q.y
+                a, b = p.box.length / 2, p.box.width / 2
+                touch |= rect_touches(cx, cy, theta + q.yaw, a + rot, b + rot, ox, oy, 2 * h)
+                shrink = rot + h * math.sqrt(2)
+                core |= rect_covers(cx, cy, theta + q.yaw, a - shrink, b - shrink, ox, oy, h)
+            if half_turn is not None:
+                touch = np.concatenate([touch, touch[:, ::-1, ::-1]])
+                core = np.concatenate([core, core[:, ::-1, ::-1]])
+            groups.append(
+                _Group(
+                    touch_meets,
+                    core_meets,
+                    touch[:, ::-1, ::-1].astype(np.float32),
+                    core[:, ::-1, ::-1].astype(np.float32),
+                )
+            )
+        self.groups: tuple[_Group, ...] = tuple(groups)
+        self._spectra: dict[tuple[str, tuple[int, int]], list[NDArray[np.complex64]]] = {}
+
+    def spectra(
+        self, which: str, shape: tuple[int, int], keep: bool
+    ) -> list[NDArray[np.complex64]]:
+        """The kernels ``which`` ("touch" or "core") of every group, transformed for FFT size
+        ``shape``; kept if ``keep`` (the local updates use a few small sizes again and again).
+
+        Only the first half of the heading bins is transformed: the kernel of bin ``k + n/2``
+        is that of ``k`` reflected through the centre, whose transform is the conjugate times
+        a phase."""
+        key = (which, shape)
+        hit = self._spectra.get(key)
+        if hit is not None:
+            return hit
+        out = []
+        half = self._half_turn
+        for g in self.groups:
+            kernels = getattr(g, which)
+            if half is None:
+                out.append(sfft.rfft2(kernels, s=shape, workers=_WORKERS))
+                continue
+            first = sfft.rfft2(kernels[:half], s=shape, workers=_WORKERS)
+            # a[n] -> a[2r - n] on each axis: conj(A[f]) * exp(-2 pi i f 2r / N)
+            span = 2 * self.radius
+            fy = np.fft.fftfreq(shape[0])[:, None]
+            fx = np.fft.rfftfreq(shape[1])[None, :]
+            phase = np.exp(-2j * np.pi * span * (fy + fx)).astype(np.complex64)
+            out.append(np.concatenate([first, np.conj(first) * phase[None]]))
+        if keep:
+            self._spectra[key] = out
+        return out
+
+
+def _fast_shape(rows: int, cols: int) -> tuple[int, int]:
+    return sfft.next_fast_len(rows, real=True), sfft.next_fast_len(cols, real=True)
+
+
+def correlate_sum(
+    rasters: list[NDArray[np.float32]], kernels: BodyKernels, which: str
+) -> FloatArray:
+    """The sum over groups of each padded raster (``(rows + 2r, cols + 2r)``) correlated with
+    its group's kernels ``which``: the count per state ``(headings, rows, cols)``, rounded."""
+    r = kernels.radius
+    rows, cols = rasters[0].shape
+    shape = _fast_shape(rows, cols)
+    spectra_r = [sfft.rfft2(raster, s=shape, workers=_WORKERS) for raster in rasters]
+    small = shape[0] * shape[1] <= _CACHED_FFT
+    n = kernels.lattice.headings
+    out = np.empty((n, rows - 2 * r, cols - 2 * r), np.float32)
+    kspecs = kernels.spectra(which, shape, keep=small)
+    for k0 in range(0, n, _CHUNK):
+        total: NDArray[np.complex64] | None = None
+        for kspec, spec in zip(kspecs, spectra_r, strict=True):
+            term = kspec[k0 : k0 + _CHUNK] * spec[None]
+            total = term if total is None else total + term
+        assert total is not None
+        full = sfft.irfft2(total, s=shape, workers=_WORKERS)
+        out[k0 : k0 + _CHUNK] = full[:, 2 * r : rows, 2 * r : cols]
+    return np.rint(out)
+
+
+def obstacle_heights(world: World) -> tuple[tuple[float, float], ...]:
+    """The distinct height ranges [m] of the obstacle boxes of ``world``, sorted."""
+    return tuple(
+        sorted({(p.z_min, p.z_max) for _, b, _ in world.collision.bodies() for p in b.parts})
+    )
+
+
+_KERNELS: OrderedDict[Any, BodyKernels] = OrderedDict()
+_KERNELS_KEPT = 16
+
+
+def kernels_for(
+    body: Body, lattice: Lattice, heights: tuple[tuple[float, float], ...]
+) -> BodyKernels:
+    """The kernels of ``body`` (kept for the last few bodies: the same robot in room after
+    room of an experiment)."""
+    key = (body.parts, lattice, heights)
+    kernels = _KERNELS.get(key)
+    if kernels is None:
+        kernels = _KERNELS[key] = BodyKernels(body, lattice, heights)
+        while len(_KERNELS) > _KERNELS_KEPT:
+            _KERNELS.popitem(last=False)
+    _KERNELS.move_to_end(key)
+    return kernels

@@ -172,6 +172,15 @@ def test_the_lattice_path_goes_round_a_wall_short_smooth_and_collision_free() ->
     assert corner * 0.95 < length < corner * 1.1
     xy = np.array([[p.x, p.y] for p in result.path])
     assert reversals(xy) == 0
+    # the corner in the open (past the wall's end, toward the goal) is rounded
+    d = np.diff(xy, axis=0)
+    d = d[np.linalg.norm(d, axis=1) > 1e-9]
+    cos = (
+        np.sum(d[:-1] * d[1:], axis=1)
+        / np.linalg.norm(d[:-1], axis=1)
+        / np.linalg.norm(d[1:], axis=1)
+    )
+    assert np.count_nonzero(np.degrees(np.arccos(np.clip(cos, -1, 1))) < 10.0) >= 4
 
 
 def test_reversals_counts_a_zigzag_and_not_a_straight_line() -> None:

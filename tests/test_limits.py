@@ -189,3 +189,23 @@ def test_bad_velocity_limits_are_refused(limits: list[float], fraction: float) -
             joint_velocity=limits,
             velocity_fraction=fraction,
         )
+
+
+def test_a_held_chair_never_moves_faster_than_the_held_speed(paper_plan: SolveResult) -> None:
+    """A base that turns swings the chair it holds: the timing follows the chair too."""
+    from tamp_chairs.geometry import Pose2
+    from tamp_chairs.motion import MotionOptions
+
+    traj = paper_plan.plan.trajectory
+    limit = MotionOptions().base_speed_held
+    t = np.array(traj.t)
+    fastest = 0.0
+    for k in range(1, len(t)):
+        a, b = traj.held_pose[k - 1], traj.held_pose[k]
+        if a is None or b is None or traj.held[k] != traj.held[k - 1] or t[k] <= t[k - 1]:
+            continue
+        if traj.base[k] == traj.base[k - 1]:
+            continue  # the arms push the chair (timed by the joint limits), the base stands
+        d = Pose2(*a).distance(Pose2(*b))
+        fastest = max(fastest, d / (t[k] - t[k - 1]))
+    assert fastest <= limit * 1.001

@@ -16,6 +16,7 @@ detour or a turn, so the search expands little more than the path.
 from __future__ import annotations
 
 import heapq
+import itertools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -29,7 +30,14 @@ from scipy.sparse.csgraph import dijkstra
 from tamp_chairs.cspace.map import CSpaceMap
 from tamp_chairs.geometry import Pose2
 
-__all__ = ["LatticeSearch", "SearchOptions", "cost_to_go", "segment_free", "shortcut"]
+__all__ = [
+    "LatticeSearch",
+    "SearchOptions",
+    "cost_to_go",
+    "round_corners",
+    "segment_free",
+    "shortcut",
+]
 
 _MOVES = ((0, 1), (1, 0), (0, -1), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1))
 
@@ -321,3 +329,71 @@ def shortcut(
         out.append(path[good])
         i = good
     return out
+
+
+def round_corners(
+    cmap: CSpaceMap,
+    path: list[Pose2],
+    radius: float = 0.30,
+    turn_step: float = math.radians(10.0),
+    exact: Callable[[Pose2, Pose2], bool] | None = None,
+) -> list[Pose2]:
+    """``path`` with each corner replaced by a curve, so that the direction of travel turns by
+    at most ``turn_step`` [rad] from one pose to the next (a chair on casters pushed round a
+    sharp corner is jerked sideways and may tip).
+
+    Each corner is cut from ``radius`` [m] before it to ``radius`` after it (at most half of
+    each side) along a quadratic Bezier curve through it, the heading interpolated along; a curve
+    that leaves the free states (or, at the path's ends, fails ``exact``) is tried at half and a
+    quarter of the radius, and the corner is kept sharp if none fits."""
+    if len(path) <= 2:
+        return list(path)
+    out = [path[0]]
+    for i in range(1, len(path) - 1):
+        a, v, b = out[-1], path[i], path[i + 1]
+        curve = _corner(cmap, a, v, b, radius, turn_step, exact, first=i == 1)
+        out.extend(curve if curve is not None else [v])
+    out.append(path[-1])
+    return out
+
+
+def _corner(
+    cmap: CSpaceMap,
+    a: Pose2,
+    v: Pose2,
+    b: Pose2,
+    radius: float,
+    turn_step: float,
+    exact: Callable[[Pose2, Pose2], bool] | None,
+    first: bool,
+) -> list[Pose2] | None:
+    """The poses of a free curve round corner ``v`` (between ``a`` and ``b``), or ``None``."""
+    la, lb = v.distance(a), v.distance(b)
+    if la < 1e-6 or lb < 1e-6:
+        return None
+    ua = np.array([a.x - v.x, a.y - v.y]) / la
+    ub = np.array([b.x - v.x, b.y - v.y]) / lb
+    turn = math.pi - math.acos(float(np.clip(ua @ ub, -1.0, 1.0)))
+    if turn <= turn_step:
+        return None
+    n = 2 * math.ceil(turn / turn_step) + 1  # the tangent of a Bezier turns unevenly
+    t = np.linspace(0.0, 1.0, n + 1)
+    for d in (radius, radius / 2, radius / 4):
+        da, db = min(d, la / 2), min(d, lb / 2)
+        p_pose = v.interpolate(a, da / la)
+        q_pose = v.interpolate(b, db / lb)
+        p, q, c = p_pose.position, q_pose.position, v.position
+        xy = (1 - t)[:, None] ** 2 * p + (2 * (1 - t) * t)[:, None] * c + (t**2)[:, None] * q
+        poses = [p_pose.interpolate(q_pose, float(s)) for s in t]
+        poses = [Pose2(float(x), float(y), pz.yaw) for (x, y), pz in zip(xy, poses, strict=True)]
+        steps = [(a, poses[0]), *itertools.pairwise(poses)]
+        ok = True
+        for k, (s0, s1) in enumerate(steps):
+            if segment_free(cmap, s0, s1):
+                continue
+            if not (exact is not None and first and k == 0 and exact(s0, s1)):
+                ok = False
+                break
+        if ok:
+            return poses
+    return None

@@ -179,12 +179,18 @@ class PlanBuilder:
 
     def move(self, path: Sequence[Pose2]) -> None:
         """Drive the base along ``path`` (its first pose is the current pose), timed by the
-        speed limits."""
+        speed limits: the base's speed and turn rate, and while a chair is held, the chair's
+        speed too (a base that turns swings a chair held in front of it faster than it drives
+        itself, and a chair swung fast on one hand tips)."""
         speed = self.speed if self.held is None else self.speed_held
         dense = interpolate_path(list(path), 0.0, self.sample)
+        grip = self.held_in_base if self.held is not None else None
         t = self.time
         for a, b in itertools.pairwise(dense):
-            t += max(a.distance(b) / speed, a.yaw_error(b) / self.turn_rate, 1e-3)
+            step = max(a.distance(b) / speed, a.yaw_error(b) / self.turn_rate, 1e-3)
+            if grip is not None:
+                step = max(step, (a @ grip).distance(b @ grip) / self.speed_held)
+            t += step
             self._append(t, b)
 
     def wait(self, duration: float) -> None:

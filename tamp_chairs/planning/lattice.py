@@ -7,7 +7,8 @@ shortcuts; an unreachable goal is proven on the map and answered at once.
 2. A* over the map's free states (:class:`~tamp_chairs.cspace.search.LatticeSearch`), guided by
    a cost-to-go field from the goal.
 3. Shortcuts: each stretch of the path that a straight motion through free states can replace
-   is replaced (the path a time parametrisation then follows is short and has no zigzag).
+   is replaced (the path a time parametrisation then follows is short and has no zigzag), and
+   its corners are rounded (the direction of travel turns by at most 10 deg per step).
 4. No path: if the start and the goal lie in different components of the map's possibly free
    states, no collision-free motion joins them at all, and the answer is ``UNREACHABLE``, with
    the obstacles that close off the smaller component (``stats.extra["enclosing"]``).  Else
@@ -24,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from tamp_chairs.cspace import DEFAULT_CELL, DEFAULT_HEADINGS, CSpaceMap, map_for
-from tamp_chairs.cspace.search import LatticeSearch, SearchOptions, shortcut
+from tamp_chairs.cspace.search import LatticeSearch, SearchOptions, round_corners, shortcut
 from tamp_chairs.geometry import Body, Pose2
 from tamp_chairs.planning.base import (
     BasePlanner,
@@ -56,6 +57,10 @@ class LatticeOptions:
         connect_radius: how far from the start or the goal [m] a free lattice state may be
             joined to it by a straight motion (checked with coal) when its own state is not
             free on the conservative map.
+        corner_radius: the shortcut path's corners are rounded from this far [m] before to
+            this far after them, so that the base turns its direction of travel by at most 10
+            deg per step (a chair pushed round a sharp corner is jerked and may tip); 0: sharp
+            corners.
         fallback: ``ompl`` plans with OMPL where the map has no path but cannot prove that
             none exists (a passage narrower than the map's margins); ``none`` answers
             ``INFEASIBLE`` there.
@@ -68,6 +73,7 @@ class LatticeOptions:
     headings: int = DEFAULT_HEADINGS
     search: SearchOptions = field(default_factory=SearchOptions)
     connect_radius: float = 0.30
+    corner_radius: float = 0.30
     fallback: str = "ompl"
     ompl: OmplOptions = field(default_factory=lambda: OmplOptions(max_iterations=1500))
 
@@ -78,6 +84,8 @@ class LatticeOptions:
             raise ValueError(f"fine_cell must be in (0, cell), got {self.fine_cell}")
         if not 72 <= self.headings <= 720:
             raise ValueError(f"headings must be in [72, 720], got {self.headings}")
+        if not 0 <= self.corner_radius <= 1.0:
+            raise ValueError(f"corner_radius must be in [0, 1] m, got {self.corner_radius}")
         if not 0 <= self.connect_radius <= 1.0:
             raise ValueError(f"connect_radius must be in [0, 1] m, got {self.connect_radius}")
         if self.fallback not in _FALLBACKS:
@@ -121,6 +129,8 @@ class LatticePlanner(BasePlanner):
                     run.stats.extra["cell_m"] = cell
                     nodes = search.poses(found.states)
                     path = shortcut(cmap, [problem.start, *nodes, problem.goal], exact)
+                    if o.corner_radius > 0:
+                        path = round_corners(cmap, path, o.corner_radius, exact=exact)
                     return run.end(Status.EXACT, _deduplicated(path))
             proof = self._unreachable(cmap, problem)
             if proof is not None:

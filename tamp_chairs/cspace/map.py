@@ -215,20 +215,18 @@ class CSpaceMap:
             return self._labels[1]
         if self._sure is None:
             self._sure = correlate_sum(self._cover, self.kernels, "core")
-        possible = self._sure < 0.5
-        labels, n = ndi.label(possible)
-        # the last heading bin neighbours the first: join the labels that meet there
-        both = possible[0] & possible[-1]
-        pairs = np.stack([labels[0][both], labels[-1][both]], axis=1)
-        if len(pairs):
-            graph = coo_matrix(
-                (np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n + 1, n + 1)
-            )
-            _, roots = connected_components(graph, directed=False)
-            labels = np.where(labels > 0, roots[labels] + 1, 0).astype(np.int32)
-        out = np.asarray(labels, np.int32)
+        out = ring_labels(self._sure < 0.5)
         self._labels = (self.revision, out)
         return out
+
+    def lattice_components(self) -> NDArray[np.int32]:
+        """Labels of the free states by the lattice's own moves (the 8 neighbouring cells at
+        one heading, the neighbouring heading bins in one cell): a search between states of
+        different labels cannot succeed on this map."""
+        structure = np.zeros((3, 3, 3), bool)
+        structure[1] = True
+        structure[0, 1, 1] = structure[2, 1, 1] = True
+        return self.derived("lattice-labels", lambda: ring_labels(self.free, structure))
 
     def separation(self, a: Pose2, b: Pose2) -> tuple[str, NDArray[np.bool_]] | None:
         """Whether the map proves that no collision-free motion joins poses ``a`` and ``b``:
@@ -296,6 +294,23 @@ class CSpaceMap:
             if np.any(reach[iy0:iy1, ix0:ix1] & mask)
         ]
         return tuple(sorted(names))
+
+
+def ring_labels(
+    states: NDArray[np.bool_], structure: NDArray[np.bool_] | None = None
+) -> NDArray[np.int32]:
+    """Connected-component labels of ``states`` ``(headings, ny, nx)`` with the neighbours of
+    ``structure`` (:func:`scipy.ndimage.label`'s; default: the 6 that share a face), the last
+    heading bin joined to the first; 0 where ``states`` is false."""
+    labels, n = ndi.label(states, structure=structure)
+    # the last heading bin neighbours the first: join the labels that meet there
+    both = states[0] & states[-1]
+    pairs = np.stack([labels[0][both], labels[-1][both]], axis=1)
+    if len(pairs):
+        graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n + 1, n + 1))
+        _, roots = connected_components(graph, directed=False)
+        labels = np.where(labels > 0, roots[labels] + 1, 0)
+    return np.asarray(labels, np.int32)
 
 
 def _rounded(lo: int, hi: int, n: int) -> tuple[int, int]:

@@ -40,6 +40,9 @@ __all__ = [
 ]
 
 _MOVES = ((0, 1), (1, 0), (0, -1), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1))
+#: After this many expansions (a multiple of 1024) a search checks once that the goal can be
+#: reached on the lattice at all, instead of exhausting the start's component to find out.
+_LONG_SEARCH = 20 * 1024
 
 
 @dataclass(frozen=True)
@@ -226,8 +229,11 @@ class LatticeSearch:
             expansions += 1
             if expansions > cap:
                 break
-            if stop is not None and not expansions & 1023 and stop(expansions):
-                return _Found(None, expansions, timed_out=True)
+            if not expansions & 1023:
+                if stop is not None and stop(expansions):
+                    return _Found(None, expansions, timed_out=True)
+                if expansions == _LONG_SEARCH and not self._joined(start, goal):
+                    break  # the goal lies in another component of the lattice: no path
             g = -neg_g
             c = s % nyx
             k = s // nyx
@@ -253,6 +259,12 @@ class LatticeSearch:
                     parent[t] = s
                     push(heap, (ng + hl[c] + turns[(k + dk) % n_k], -ng, t))
         return _Found(None, expansions)
+
+    def _joined(self, start: tuple[int, int, int], goal: tuple[int, int, int]) -> bool:
+        """Whether states ``start`` and ``goal`` lie in one component of the lattice (asked
+        only of a search that runs long: the labels take a pass over the whole map)."""
+        labels = self.cmap.lattice_components()
+        return bool(labels[start] == labels[goal])
 
     def poses(self, states: tuple[int, ...]) -> list[Pose2]:
         """The centre poses of ``states``."""

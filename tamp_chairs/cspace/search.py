@@ -303,21 +303,37 @@ def shortcut(
     cmap: CSpaceMap,
     path: list[Pose2],
     exact: Callable[[Pose2, Pose2], bool] | None = None,
+    near: float = 0.3,
 ) -> list[Pose2]:
     """``path`` with every stretch that a straight free motion can replace replaced: from each
     kept pose, the farthest later pose reachable straight (found by doubling, then bisection).
 
     A motion is free when it stays in free states of the map, or, for one that starts at the
     first pose or ends at the last (which may lie off the conservative map, close to an
-    obstacle), when ``exact(a, b)`` says so (a coal check)."""
+    obstacle), when its first (last) ``near`` [m] pass ``exact(a, b)`` (a coal check) and the
+    rest stays in free states."""
     if len(path) <= 2:
         return list(path)
     last = len(path) - 1
 
     def free(i: int, j: int) -> bool:
-        if segment_free(cmap, path[i], path[j]):
+        a, b = path[i], path[j]
+        if segment_free(cmap, a, b):
             return True
-        return exact is not None and (i == 0 or j == last) and exact(path[i], path[j])
+        if exact is None or not (i == 0 or j == last):
+            return False
+        # off the map near the path's end only: coal for that stretch, the map for the rest
+        length = a.distance(b)
+        if length <= near:
+            return exact(a, b)
+        if i == 0 and j == last:
+            m0, m1 = a.interpolate(b, near / length), a.interpolate(b, 1 - near / length)
+            return exact(a, m0) and exact(m1, b) and segment_free(cmap, m0, m1)
+        if i == 0:
+            m = a.interpolate(b, near / length)
+            return exact(a, m) and segment_free(cmap, m, b)
+        m = a.interpolate(b, 1 - near / length)
+        return segment_free(cmap, a, m) and exact(m, b)
 
     out = [path[0]]
     i = 0

@@ -128,7 +128,8 @@ class LatticePlanner(BasePlanner):
                 if found.states is not None:
                     run.stats.extra["cell_m"] = cell
                     nodes = search.poses(found.states)
-                    path = shortcut(cmap, [problem.start, *nodes, problem.goal], exact)
+                    ends = [problem.start, *nodes, problem.goal]
+                    path = shortcut(cmap, ends, exact, o.connect_radius)
                     if o.corner_radius > 0:
                         path = round_corners(cmap, path, o.corner_radius, exact=exact)
                     return run.end(Status.EXACT, _deduplicated(path))

@@ -229,7 +229,11 @@ def test_the_readme_examples_are_valid(tmp_path: Path) -> None:
     config = next(b for b in blocks if b.startswith("planner:"))
     (tmp_path / "config.yaml").write_text(config)
     cfg = load_config(tmp_path / "config.yaml")
-    assert cfg.planner == "hybrid" and cfg.sequencer == "graph"
+    assert cfg.planner == "lattice" and cfg.sequencer == "graph"
+    from tamp_chairs import registry
+
+    planner = registry.create("planner", cfg.planner, cfg.planner_options)
+    assert planner.options.fine_cell == 0.025 and planner.options.ompl.planner == "BITstar"
     domain = next(b for b in blocks if b.startswith("name: school"))
     (tmp_path / "room.yaml").write_text(domain)
     d = load_domain(tmp_path / "room.yaml")

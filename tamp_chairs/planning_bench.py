@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 
 from tamp_chairs.cspace import CSpaceMap, map_for, maps_of
-from tamp_chairs.cspace.search import LatticeSearch, SearchOptions
+from tamp_chairs.cspace.search import LatticeSearch, SearchOptions, free_cell_near
 from tamp_chairs.geometry import Pose2, World
 from tamp_chairs.planning import BasePlanner, Budget, MotionProblem, MotionResult, Status
 
@@ -97,23 +97,6 @@ def path_length(path: Sequence[Pose2]) -> float:
     return sum(a.distance(b) for a, b in itertools.pairwise(path))
 
 
-def _nearest_free(free: np.ndarray, iy: int, ix: int, reach: int) -> tuple[int, int] | None:
-    """The free cell nearest to ``(iy, ix)`` within ``reach`` cells, if any."""
-    ny, nx = free.shape
-    y0, y1, x0, x1 = (
-        max(0, iy - reach),
-        min(ny, iy + reach + 1),
-        max(0, ix - reach),
-        min(nx, ix + reach + 1),
-    )
-    ys, xs = np.nonzero(free[y0:y1, x0:x1])
-    if not len(ys):
-        return None
-    d = (ys + y0 - iy) ** 2 + (xs + x0 - ix) ** 2
-    k = int(np.argmin(d))
-    return int(ys[k] + y0), int(xs[k] + x0)
-
-
 def reference_length(problem: MotionProblem) -> float | None:
     """The shortest path [m] from the start to the goal of ``problem`` on a 2.5 cm lattice of
     the moving body (the conservative map, 8 neighbours and 72 headings, turns all but free),
@@ -124,8 +107,8 @@ def reference_length(problem: MotionProblem) -> float | None:
     ends = []
     extra = 0.0
     for pose in (problem.start, problem.goal):
-        k, iy, ix = lat.state_of(pose)
-        cell = _nearest_free(cmap.free[k], iy, ix, math.ceil(0.3 / lat.cell))
+        k = lat.heading_of(pose.yaw)
+        cell = free_cell_near(cmap, pose, 0.3, k)
         if cell is None:
             return None
         extra += pose.distance(lat.pose_of(k, *cell))

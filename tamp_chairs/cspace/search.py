@@ -34,6 +34,7 @@ __all__ = [
     "LatticeSearch",
     "SearchOptions",
     "cost_to_go",
+    "free_cell_near",
     "round_corners",
     "segment_free",
     "shortcut",
@@ -425,3 +426,21 @@ def _corner(
         if ok:
             return poses
     return None
+
+
+def free_cell_near(
+    cmap: CSpaceMap, pose: Pose2, reach_m: float = 0.3, heading: int | None = None
+) -> tuple[int, int] | None:
+    """The cell ``(iy, ix)`` nearest to ``pose`` within ``reach_m`` [m] where the map's body is
+    free at heading bin ``heading`` (``None``: at some heading), if any."""
+    lat = cmap.lattice
+    iy, ix = lat.cell_of(pose.x, pose.y)
+    r = math.ceil(reach_m / lat.cell)
+    y0, x0 = max(0, iy - r), max(0, ix - r)
+    states = cmap.free[:, y0 : iy + r + 1, x0 : ix + r + 1]
+    window = states.any(axis=0) if heading is None else states[heading]
+    ys, xs = np.nonzero(window)
+    if not len(ys):
+        return None
+    k = int(np.argmin((ys + y0 - iy) ** 2 + (xs + x0 - ix) ** 2))
+    return int(ys[k] + y0), int(xs[k] + x0)

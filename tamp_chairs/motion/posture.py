@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from tamp_chairs.cspace import CSpaceMap, map_for
-from tamp_chairs.cspace.search import cost_to_go
+from tamp_chairs.cspace.search import cost_to_go, free_cell_near
 from tamp_chairs.geometry import Pose2
 from tamp_chairs.motion.bodies import BodyFactory
 from tamp_chairs.motion.kinematics import GraspKinematics
@@ -77,7 +77,7 @@ class PostureService:
         if not self._map_ranking or self._out_of_time():
             return None
         cmap = map_for(self._room.world, self._bodies.robot)
-        cell = _free_cell_near(cmap, start)
+        cell = free_cell_near(cmap, start)
         field = None if cell is None else cost_to_go(cmap, cell)
 
         def travel(c: Candidate) -> float | tuple[str, ...]:
@@ -144,21 +144,6 @@ class PostureService:
         if not world.bounds_contain(robot, base):
             return False
         return world.collision.clearance(robot, base) > clearance
-
-
-def _free_cell_near(cmap: CSpaceMap, pose: Pose2, reach_m: float = 0.3) -> tuple[int, int] | None:
-    """The cell nearest to ``pose`` within ``reach_m`` [m] where some heading of the map's body
-    is free, as ``(iy, ix)``."""
-    lat = cmap.lattice
-    iy, ix = lat.cell_of(pose.x, pose.y)
-    r = math.ceil(reach_m / lat.cell)
-    y0, x0 = max(0, iy - r), max(0, ix - r)
-    window = cmap.free[:, y0 : iy + r + 1, x0 : ix + r + 1].any(axis=0)
-    ys, xs = np.nonzero(window)
-    if not len(ys):
-        return None
-    k = int(np.argmin((ys + y0 - iy) ** 2 + (xs + x0 - ix) ** 2))
-    return int(ys[k] + y0), int(xs[k] + x0)
 
 
 def _field_near(

@@ -70,21 +70,12 @@ class MotionLayer:
             o.one_arm_margin,
             o.arm_margin,
         )
-        self.room = RoomState(
-            domain,
-            self.bodies.obstacle_chair,
-            o.element_spacing,
-            o.arranged_tolerance,
-            o.push_distance,
-        )
+        self.room = RoomState(domain, self.bodies.obstacle_chair, o)
         self.paths = PathService(
             self.room,
             self.bodies,
             planner,
-            o.resolution,
-            o.motion_time_s,
-            o.turn_step,
-            o.push_step,
+            o,
             self.timings,
         )
         self.posture = PostureService(
@@ -92,9 +83,8 @@ class MotionLayer:
             self.bodies,
             self.grasps,
             scorer,
-            o.extra_stances,
+            o,
             self.timings,
-            o.map_ranking,
             lambda: self.paths.out_of_time,
         )
 

@@ -17,6 +17,7 @@ from typing import Any
 
 from tamp_chairs.geometry import Body, Pose2
 from tamp_chairs.motion.bodies import BodyFactory
+from tamp_chairs.motion.options import MotionOptions
 from tamp_chairs.motion.room import RoomState
 from tamp_chairs.motion.timings import Timings
 from tamp_chairs.planning import (
@@ -52,10 +53,9 @@ class PathService:
         room: the room (its obstacles now).
         bodies: the bodies that move.
         planner: the base-planner plugin.
-        resolution: largest motion of any body point between two collision checks [m].
-        motion_time_s: safety cap on one planner call [s].
-        turn_step: heading increment of a turn in place [rad].
-        push_step: largest chair motion between two poses of a push [m].
+        options: the motion options; this service reads ``resolution`` (between two
+            collision checks [m]), ``motion_time_s`` (the cap on one planner call [s]),
+            ``turn_step`` (of a turn in place [rad]) and ``push_step`` (of a push [m]).
         timings: where the time goes (phases ``planning`` and ``validation``).
 
     Attributes:
@@ -67,19 +67,13 @@ class PathService:
         room: RoomState,
         bodies: BodyFactory,
         planner: BasePlanner,
-        resolution: float,
-        motion_time_s: float,
-        turn_step: float,
-        push_step: float,
+        options: MotionOptions,
         timings: Timings,
     ) -> None:
         self._room = room
         self._bodies = bodies
         self._planner = planner
-        self._resolution = resolution
-        self._motion_time_s = motion_time_s
-        self._turn_step = turn_step
-        self._push_step = push_step
+        self._options = options
         self._timings = timings
         self._cache: dict[Any, PathResult] = {}
         self._budget = Budget()  # the solve's budget (unlimited outside :meth:`within`)
@@ -132,7 +126,7 @@ class PathService:
         robot = self._bodies.robot
         problem = MotionProblem(self._room.world, robot, start, goal, held, body=body)
         t0 = time.perf_counter()
-        result = self._planner.solve(problem, Budget(self._motion_time_s) & self._budget)
+        result = self._planner.solve(problem, Budget(self._options.motion_time_s) & self._budget)
         self._timings.add("planning", time.perf_counter() - t0)
         self.calls += 1
         if not result:
@@ -152,7 +146,8 @@ class PathService:
         path as ``INFEASIBLE`` with the obstacles hit (``blocking``, and with the place in its
         message)."""
         t0 = time.perf_counter()
-        hit = self._room.world.collision.first_collision(body, result.path, self._resolution)
+        collision = self._room.world.collision
+        hit = collision.first_collision(body, result.path, self._options.resolution)
         self._timings.add("validation", time.perf_counter() - t0)
         if hit is None:
             return PathResult(result.status, result.path, result.stats, result.message)
@@ -169,13 +164,13 @@ class PathService:
     def turn(self, held: HeldChair, chair_from: Pose2, chair_to: Pose2) -> PathResult:
         """The base turning the held chair about its centre from ``chair_from`` to ``chair_to``
         (same position), ``turn_step`` at a time, checked."""
-        n = max(1, math.ceil(chair_from.yaw_error(chair_to) / self._turn_step))
+        n = max(1, math.ceil(chair_from.yaw_error(chair_to) / self._options.turn_step))
         path = [held.base_for(chair_from.interpolate(chair_to, k / n)) for k in range(n + 1)]
         return self.straight(self._bodies.moving(held), path)
 
     def push(self, held: HeldChair, chair_from: Pose2, chair_to: Pose2) -> PathResult:
         """The base pushing the held chair straight from ``chair_from`` to ``chair_to``,
         ``push_step`` at a time, checked."""
-        n = max(1, math.ceil(chair_from.distance(chair_to) / self._push_step))
+        n = max(1, math.ceil(chair_from.distance(chair_to) / self._options.push_step))
         path = [held.base_for(chair_from.interpolate(chair_to, k / n)) for k in range(n + 1)]
         return self.straight(self._bodies.moving(held), path)

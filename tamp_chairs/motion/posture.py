@@ -14,6 +14,7 @@ from tamp_chairs.cspace.search import cost_to_go, free_cell_near
 from tamp_chairs.geometry import Pose2
 from tamp_chairs.motion.bodies import BodyFactory
 from tamp_chairs.motion.kinematics import GraspKinematics
+from tamp_chairs.motion.options import MotionOptions
 from tamp_chairs.motion.room import RoomState
 from tamp_chairs.motion.timings import Timings
 from tamp_chairs.posture import (
@@ -40,11 +41,13 @@ class PostureService:
         bodies: the bodies that move.
         grasps: the grasp kinematics (candidate offsets and grasp postures).
         scorer: the posture-scorer plugin.
-        extra_stances: try the robot's extra stances after p1..p3.
+        options: the motion options; this service reads ``extra_stances`` (try the robot's
+            extra stances after p1..p3) and ``map_ranking`` (rank the candidates by the
+            robot's travel round the obstacles, the cost-to-go field of the room's
+            configuration-space map, instead of the straight line, and leave out those the map
+            proves unreachable, before any planner runs).
         timings: where the time goes (phase ``posture``).
-        map_ranking: rank the candidates by the robot's travel round the obstacles (the
-            cost-to-go field of the room's configuration-space map) instead of the straight
-            line, and leave out those the map proves unreachable, before any planner runs.
+        out_of_time: whether the solve's budget is spent (then no map is built).
     """
 
     def __init__(
@@ -53,18 +56,16 @@ class PostureService:
         bodies: BodyFactory,
         grasps: GraspKinematics,
         scorer: PostureScorer,
-        extra_stances: bool,
+        options: MotionOptions,
         timings: Timings,
-        map_ranking: bool = True,
         out_of_time: Callable[[], bool] = lambda: False,
     ) -> None:
         self._room = room
         self._bodies = bodies
         self._grasps = grasps
         self._scorer = scorer
-        self._extra_stances = extra_stances
+        self._options = options
         self._timings = timings
-        self._map_ranking = map_ranking
         self._out_of_time = out_of_time
 
     def _travel(self, start: Pose2) -> Travel | None:
@@ -74,7 +75,7 @@ class PostureService:
         The robot alone, also for a stow candidate that the robot reaches carrying a chair:
         the robot is part of every body it moves, so where it cannot go, no body with it can
         (the proof holds), and its map is kept up to date anyway."""
-        if not self._map_ranking or self._out_of_time():
+        if not self._options.map_ranking or self._out_of_time():
             return None
         cmap = map_for(self._room.world, self._bodies.robot)
         cell = free_cell_near(cmap, start)
@@ -99,7 +100,7 @@ class PostureService:
             offsets = self._grasps.offsets
             travel = self._travel(robot_pose)
             sel = Selection((), ())
-            for extra in (False, True) if self._extra_stances else (False,):
+            for extra in (False, True) if self._options.extra_stances else (False,):
                 cands = grasp_candidates(self._room.pose(chair), offsets, extra=extra)
                 more = select_candidates(
                     cands,

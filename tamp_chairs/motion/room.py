@@ -12,6 +12,7 @@ from contextlib import contextmanager
 
 from tamp_chairs.domain import Domain, build_world
 from tamp_chairs.geometry import Body, CollisionWorld, Pose2, World
+from tamp_chairs.motion.options import MotionOptions
 
 __all__ = ["Lift", "RoomState"]
 
@@ -52,10 +53,10 @@ class RoomState:
     Args:
         domain: the room.
         chair_body: the obstacle body of a chair by id.
-        element_spacing: spacing of obstacle elements on contours [m].
-        arranged_tolerance: (position [m], heading [rad]) within which a chair counts as in
-            its slot.
-        push_distance: how far in front of its slot the chair starts the final push [m].
+        options: the motion options; the room reads ``element_spacing`` (of the obstacle
+            elements on contours [m]), ``arranged_tolerance`` ((position [m], heading [rad])
+            within which a chair counts as in its slot) and ``push_distance`` (how far in
+            front of its slot the chair starts the final push [m]).
 
     Attributes:
         world: the obstacles, for collision queries and the planners (read them, do not change
@@ -66,15 +67,12 @@ class RoomState:
         self,
         domain: Domain,
         chair_body: Callable[[str], Body],
-        element_spacing: float,
-        arranged_tolerance: tuple[float, float],
-        push_distance: float,
+        options: MotionOptions,
     ) -> None:
         self._domain = domain
         self._chair_body = chair_body
-        self._tolerance = arranged_tolerance
-        self._push_distance = push_distance
-        self.world: World = build_world(domain, element_spacing=element_spacing)
+        self._options = options
+        self.world: World = build_world(domain, element_spacing=options.element_spacing)
         self._poses: dict[str, Pose2] = {c.id: c.pose for c in domain.chairs}
 
     # -- what stands where -----------------------------------------------------------------------
@@ -88,13 +86,13 @@ class RoomState:
 
     def pre_slot(self, chair: str) -> Pose2:
         """The chair pose ``push_distance`` in front of its slot, facing the table."""
-        return self.slot(chair) @ Pose2(-self._push_distance, 0.0, 0.0)
+        return self.slot(chair) @ Pose2(-self._options.push_distance, 0.0, 0.0)
 
     def in_slot(self, chair: str) -> bool:
         """Whether ``chair`` is in its slot within ``arranged_tolerance``."""
         slot = self.slot(chair)
         pose = self._poses[chair]
-        tol_m, tol_rad = self._tolerance
+        tol_m, tol_rad = self._options.arranged_tolerance
         return pose.distance(slot) <= tol_m and pose.yaw_error(slot) <= tol_rad
 
     def key(self) -> tuple[tuple[str, float, float, float], ...]:

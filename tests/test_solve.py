@@ -16,18 +16,11 @@ from tamp_chairs.cli import main
 from tamp_chairs.domain import load_domain
 from tamp_chairs.geometry import Pose2
 from tamp_chairs.plan import Plan
-from tamp_chairs.planning import (
-    BasePlanner,
-    Budget,
-    MotionProblem,
-    MotionResult,
-    MotionStats,
-    Status,
-)
 from tamp_chairs.solve import SolveConfig, solve
 
 from .conftest import DOMAINS, TINY
 from .support.failures import nodes
+from .support.planners import Blind
 
 
 def _check_report(report: dict[str, Any], domain_file: Path, seed: int | None = None) -> None:
@@ -123,21 +116,12 @@ def test_same_seed_same_plan(tmp_path: Path) -> None:
     assert plans[0] == plans[1]
 
 
-class _Straight(BasePlanner):
-    """A broken planner: claims the straight line is a solution."""
-
-    name = "test_straight"
-
-    def solve(self, problem: MotionProblem, budget: Budget) -> MotionResult:
-        return MotionResult(Status.EXACT, (problem.start, problem.goal), MotionStats())
-
-
 def test_a_colliding_path_fails_the_chair_with_its_reason(tmp_path: Path) -> None:
     text = TINY.replace("[1.5, 3.8, 30]", "[3.0, 2.35, 90]")  # chair just north of the table
     text = text.replace("[5.0, 4.2, 180]", "[3.0, 0.4, 0]")  # robot south of the table
     path = tmp_path / "blocked.yaml"
     path.write_text(text)
-    registry.register("planner", override=True)(_Straight)
+    registry.register("planner", override=True)(Blind)
     try:
         res = solve(path, config=SolveConfig(planner="test_straight"))
     finally:

@@ -116,6 +116,10 @@ CONFIG_CASES = [
     ("unknown planner", "planner: nope\n", "unknown planner 'nope'"),
     ("wholebody options of no solver", "wholebody: nope\n", "unknown wholebody"),
     ("NaN", "time_limit_s: .nan\n", "finite"),
+    ("option out of its range", "planner_options: {cell: 0.2}\n", "cell must be in (0, 0.05]"),
+    ("option not one of", "planner_options: {fallback: rrt}\n", "fallback must be one of"),
+    ("nested option", "planner_options: {search: {field_pool: 0}}\n", "field_pool must be"),
+    ("motion option", "motion: {chair_margin: -0.01}\n", "chair_margin must be in [0, 0.2]"),
 ]
 
 

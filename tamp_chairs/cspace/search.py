@@ -29,6 +29,7 @@ from scipy.sparse.csgraph import dijkstra
 
 from tamp_chairs.cspace.map import CSpaceMap
 from tamp_chairs.geometry import Pose2
+from tamp_chairs.ranges import Checked, at_least, nonnegative, positive, within
 
 __all__ = [
     "LatticeSearch",
@@ -47,7 +48,7 @@ _LONG_SEARCH = 20 * 1024
 
 
 @dataclass(frozen=True)
-class SearchOptions:
+class SearchOptions(Checked):
     """Costs and limits of the lattice search.
 
     Attributes:
@@ -63,24 +64,12 @@ class SearchOptions:
         max_expansions: the search gives up after expanding this many states.
     """
 
-    clearance_weight: float = 0.5
-    clearance_band: float = 0.25
-    turn_weight: float = 1.0
-    heuristic_weight: float = 1.5
-    field_pool: int = 2
-    max_expansions: int = 300_000
-
-    def __post_init__(self) -> None:
-        if not (self.clearance_weight >= 0 and self.turn_weight >= 0):
-            raise ValueError("clearance_weight and turn_weight must be >= 0")
-        if not self.clearance_band > 0:
-            raise ValueError(f"clearance_band must be positive, got {self.clearance_band}")
-        if not 1.0 <= self.heuristic_weight <= 10.0:
-            raise ValueError(f"heuristic_weight must be in [1, 10], got {self.heuristic_weight}")
-        if not 1 <= self.field_pool <= 8:
-            raise ValueError(f"field_pool must be in [1, 8], got {self.field_pool}")
-        if self.max_expansions < 1:
-            raise ValueError(f"max_expansions must be >= 1, got {self.max_expansions}")
+    clearance_weight: float = nonnegative(0.5)
+    clearance_band: float = positive(0.25)
+    turn_weight: float = nonnegative(1.0)
+    heuristic_weight: float = within(1.0, 10.0, 1.5)
+    field_pool: int = within(1, 8, 2)
+    max_expansions: int = at_least(1, 300_000)
 
 
 def _free2d(cmap: CSpaceMap) -> NDArray[np.bool_]:

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
 from tamp_chairs.geometry import Body, Box2, Part, Pose2
+from tamp_chairs.ranges import check_ranges, nonnegative, positive
 from tamp_chairs.robot.chair import ChairGeometry
 
 __all__ = [
@@ -20,15 +20,6 @@ __all__ = [
     "Table",
     "TableSpec",
 ]
-
-
-def _positive(owner: str, obj: object, *names: str) -> None:
-    """Check that the attributes ``names`` of ``obj`` are positive and finite (``owner`` names
-    it in the message)."""
-    for name in names:
-        v = getattr(obj, name)
-        if not (math.isfinite(v) and v > 0):
-            raise ValueError(f"{owner}.{name} must be positive, got {v}")
 
 
 #: The chair's dimensions, as the domain names them: the robot layer's
@@ -47,16 +38,16 @@ class TableSpec:
         top_thickness: [m]. leg_size: square legs, side [m]. leg_inset: from the edges [m].
     """
 
-    depth: float = 0.70
-    width: float = 1.20
-    height: float = 0.70
-    top_thickness: float = 0.03
-    leg_size: float = 0.05
-    leg_inset: float = 0.02
+    depth: float = positive(0.70)
+    width: float = positive(1.20)
+    height: float = positive(0.70)
+    top_thickness: float = positive(0.03)
+    leg_size: float = positive(0.05)
+    leg_inset: float = nonnegative(0.02)
 
     def __post_init__(self) -> None:
-        _positive("table", self, "depth", "width", "height", "top_thickness", "leg_size")
-        if self.leg_inset < 0 or 2 * (self.leg_inset + self.leg_size) > min(self.depth, self.width):
+        check_ranges(self, "table.")
+        if 2 * (self.leg_inset + self.leg_size) > min(self.depth, self.width):
             raise ValueError("table legs do not fit under the top")
         if not self.top_thickness < self.height:
             raise ValueError("table.top_thickness must be less than table.height")
@@ -94,13 +85,13 @@ class Room:
     """A rectangular room ``[0, width] x [0, depth]`` [m] with walls of ``wall_thickness``
     outside it, ``height`` tall."""
 
-    width: float
-    depth: float
-    wall_thickness: float = 0.10
-    height: float = 2.50
+    width: float = positive()
+    depth: float = positive()
+    wall_thickness: float = positive(0.10)
+    height: float = positive(2.50)
 
     def __post_init__(self) -> None:
-        _positive("room", self, "width", "depth", "wall_thickness", "height")
+        check_ranges(self, "room.")
 
     def walls(self) -> list[tuple[str, Body, Pose2]]:
         """The four walls as ``(name, body, pose)``, just outside the floor area."""

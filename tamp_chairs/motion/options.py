@@ -5,11 +5,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from tamp_chairs.ranges import Checked, positive, within
+
 __all__ = ["MotionOptions"]
 
 
 @dataclass(frozen=True)
-class MotionOptions:
+class MotionOptions(Checked):
     """Options of the motion layer.
 
     Attributes:
@@ -53,44 +55,27 @@ class MotionOptions:
         sample_step: largest base motion between two trajectory samples [m].
     """
 
-    resolution: float = 0.02
-    motion_time_s: float = 40.0
-    arm_push: float = 0.10
-    push_distance: float = 0.40
-    push_step: float = 0.05
-    turn_step: float = math.radians(5.0)
+    resolution: float = within(0.0, 0.025, 0.02, lo_open=True)  # a 5 cm obstacle is not missed
+    motion_time_s: float = positive(40.0)
+    arm_push: float = within(0.0, 0.2, 0.10)
+    push_distance: float = positive(0.40)
+    push_step: float = positive(0.05)
+    turn_step: float = positive(math.radians(5.0))
     one_arm_turns: tuple[float, ...] = (math.pi / 2, -math.pi / 2, 0.0)
-    element_spacing: float = 0.05
+    element_spacing: float = positive(0.05)
     arranged_tolerance: tuple[float, float] = (0.05, math.radians(5.0))
-    chair_margin: float = 0.05
-    one_arm_margin: float = 0.08
-    arm_margin: float = 0.03
+    chair_margin: float = within(0.0, 0.2, 0.05)
+    one_arm_margin: float = within(0.0, 0.2, 0.08)
+    arm_margin: float = within(0.0, 0.2, 0.03)
     extra_stances: bool = True
     map_ranking: bool = True
-    base_speed: float = 0.30
-    base_speed_held: float = 0.20
-    turn_rate: float = 0.6
-    sample_step: float = 0.05
+    base_speed: float = positive(0.30)
+    base_speed_held: float = positive(0.20)
+    turn_rate: float = positive(0.6)
+    sample_step: float = positive(0.05)
 
     def __post_init__(self) -> None:
-        if not 0 < self.resolution <= 0.025:
-            raise ValueError(
-                f"resolution must be in (0, 0.025] m so that a 5 cm obstacle cannot be missed, "
-                f"got {self.resolution}"
-            )
-        for name in ("chair_margin", "one_arm_margin", "arm_margin"):
-            if not 0 <= getattr(self, name) <= 0.2:
-                raise ValueError(f"{name} must be in [0, 0.2] m, got {getattr(self, name)}")
-        if not 0 <= self.arm_push <= 0.2:
-            raise ValueError(f"arm_push must be in [0, 0.2] m, got {self.arm_push}")
-        for name in ("motion_time_s", "turn_step", "element_spacing"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"{name} must be positive, got {getattr(self, name)!r}")
-        finite = ("push_distance", "push_step", "base_speed", "base_speed_held", "turn_rate")
-        for name in (*finite, "sample_step"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+        super().__post_init__()
         if not self.one_arm_turns or not all(
             math.isfinite(t) and abs(t) <= math.pi for t in self.one_arm_turns
         ):

@@ -8,6 +8,7 @@ from tamp_chairs.planning.base import (
     MotionResult,
     MotionStats,
     PlannerRun,
+    Stall,
     Status,
     endpoint_failure,
 )
@@ -33,6 +34,7 @@ __all__ = [
     "PlannerRun",
     "SimilarityOptions",
     "SimilarityPlanner",
+    "Stall",
     "Status",
     "endpoint_failure",
 ]

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from tamp_chairs.geometry import Body, Pose2, World
-from tamp_chairs.plugin import Plugin
+from tamp_chairs.plugin import OptionsT, Plugin
 
 __all__ = [
     "BasePlanner",
@@ -22,6 +22,7 @@ __all__ = [
     "MotionResult",
     "MotionStats",
     "PlannerRun",
+    "Stall",
     "Status",
     "endpoint_failure",
 ]
@@ -175,6 +176,23 @@ class MotionResult:
         return self.status.solved
 
 
+class Stall:
+    """The progress watch of a step-by-step planner: stalled once the distance to the target
+    has not shrunk by ``progress`` [m] in more than ``window`` steps."""
+
+    def __init__(self, window: int, progress: float) -> None:
+        self.window, self.progress = window, progress
+        self._best, self._since = math.inf, 0
+
+    def stalled(self, dist: float) -> bool:
+        """Count one step at ``dist`` [m] from the target; whether the planner has stalled."""
+        if dist < self._best - self.progress:
+            self._best, self._since = dist, 0
+            return False
+        self._since += 1
+        return self._since > self.window
+
+
 def endpoint_failure(
     problem: MotionProblem, valid: Callable[[Pose2], bool]
 ) -> tuple[Status, str] | None:
@@ -215,7 +233,7 @@ class PlannerRun:
         return None if bad is None else self.end(bad[0], [self.problem.start], bad[1])
 
 
-class BasePlanner(Plugin, abc.ABC):
+class BasePlanner(Plugin[OptionsT], abc.ABC):
     """A base-motion planner plugin (role ``planner``).
 
     Subclasses set ``name`` and optionally ``Options`` (a frozen dataclass), implement

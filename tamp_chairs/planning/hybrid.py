@@ -26,12 +26,10 @@ class HybridOptions:
 
 
 @register("planner")
-class HybridPlanner(BasePlanner):
+class HybridPlanner(BasePlanner[HybridOptions]):
     """Similarity first, OMPL from the deadlock pose on failure (registered as ``hybrid``)."""
 
     name = "hybrid"
-    Options = HybridOptions
-    options: HybridOptions
 
     def solve(self, problem: MotionProblem, budget: Budget) -> MotionResult:
         """Plan with the local method; fall back to OMPL where it deadlocks or times out."""

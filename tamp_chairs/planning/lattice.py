@@ -36,6 +36,7 @@ from tamp_chairs.planning.base import (
     Status,
 )
 from tamp_chairs.planning.ompl_planner import OmplOptions, OmplPlanner
+from tamp_chairs.ranges import Checked, one_of, within
 from tamp_chairs.registry import register
 
 __all__ = ["LatticeOptions", "LatticePlanner"]
@@ -44,7 +45,7 @@ _FALLBACKS = ("ompl", "none")
 
 
 @dataclass(frozen=True)
-class LatticeOptions:
+class LatticeOptions(Checked):
     """Options of the lattice planner.
 
     Attributes:
@@ -68,39 +69,26 @@ class LatticeOptions:
             gets the queries that two maps could not answer, which are seldom solvable).
     """
 
-    cell: float = DEFAULT_CELL
+    cell: float = within(0.0, 0.05, DEFAULT_CELL, lo_open=True)
     fine_cell: float | None = 0.025
-    headings: int = DEFAULT_HEADINGS
+    headings: int = within(72, 720, DEFAULT_HEADINGS)
     search: SearchOptions = field(default_factory=SearchOptions)
-    connect_radius: float = 0.30
-    corner_radius: float = 0.30
-    fallback: str = "ompl"
+    connect_radius: float = within(0.0, 1.0, 0.30)
+    corner_radius: float = within(0.0, 1.0, 0.30)
+    fallback: str = one_of(_FALLBACKS, "ompl")
     ompl: OmplOptions = field(default_factory=lambda: OmplOptions(max_iterations=1500))
 
     def __post_init__(self) -> None:
-        if not 0 < self.cell <= 0.05:
-            raise ValueError(f"cell must be in (0, 0.05] m, got {self.cell}")
+        super().__post_init__()
         if self.fine_cell is not None and not 0 < self.fine_cell < self.cell:
             raise ValueError(f"fine_cell must be in (0, cell), got {self.fine_cell}")
-        if not 72 <= self.headings <= 720:
-            raise ValueError(f"headings must be in [72, 720], got {self.headings}")
-        if not 0 <= self.corner_radius <= 1.0:
-            raise ValueError(f"corner_radius must be in [0, 1] m, got {self.corner_radius}")
-        if not 0 <= self.connect_radius <= 1.0:
-            raise ValueError(f"connect_radius must be in [0, 1] m, got {self.connect_radius}")
-        if self.fallback not in _FALLBACKS:
-            raise ValueError(
-                f"fallback must be one of {', '.join(_FALLBACKS)}, got {self.fallback!r}"
-            )
 
 
 @register("planner")
-class LatticePlanner(BasePlanner):
+class LatticePlanner(BasePlanner[LatticeOptions]):
     """A* on the configuration-space map (registered as ``lattice``)."""
 
     name = "lattice"
-    Options = LatticeOptions
-    options: LatticeOptions
 
     def search(self, problem: MotionProblem, budget: Budget, run: PlannerRun) -> MotionResult:
         """Plan on the map, then on the finer map; prove unreachability; fall back to OMPL

@@ -23,6 +23,7 @@ from tamp_chairs.planning.base import (
     PlannerRun,
     Status,
 )
+from tamp_chairs.ranges import Checked, at_least, nonnegative, one_of, positive
 from tamp_chairs.registry import register
 
 __all__ = ["OMPL_PLANNERS", "OmplOptions", "OmplPlanner"]
@@ -84,7 +85,7 @@ def seed_ompl(seed: int) -> bool:
 
 
 @dataclass(frozen=True)
-class OmplOptions:
+class OmplOptions(Checked):
     """Options of the OMPL planner.
 
     Attributes:
@@ -110,36 +111,20 @@ class OmplOptions:
         range: planner step range [m], 0 for OMPL's default.
     """
 
-    planner: str = "RRTConnect"
-    max_iterations: int = 5000
-    time_s: float = 30.0
-    resolution: float = 0.02
-    simplify_passes: int = 1
-    seed: int = 1
-    range: float = 0.0
-
-    def __post_init__(self) -> None:
-        if self.planner not in OMPL_PLANNERS:
-            raise ValueError(
-                f"unknown OMPL planner {self.planner!r}; known: {', '.join(OMPL_PLANNERS)}"
-            )
-        if self.seed < 1:
-            raise ValueError(f"seed must be >= 1 (OMPL rejects 0), got {self.seed}")
-        if self.max_iterations < 1:
-            raise ValueError(f"max_iterations must be >= 1, got {self.max_iterations}")
-        if self.simplify_passes < 0:
-            raise ValueError(f"simplify_passes must be >= 0, got {self.simplify_passes}")
-        if not self.time_s > 0 or not self.resolution > 0 or self.range < 0:
-            raise ValueError("time_s and resolution must be positive, range >= 0")
+    planner: str = one_of(OMPL_PLANNERS, "RRTConnect")
+    max_iterations: int = at_least(1, 5000)
+    time_s: float = positive(30.0)
+    resolution: float = positive(0.02)
+    simplify_passes: int = nonnegative(1)
+    seed: int = at_least(1, 1)  # OMPL refuses the seed 0
+    range: float = nonnegative(0.0)
 
 
 @register("planner")
-class OmplPlanner(BasePlanner):
+class OmplPlanner(BasePlanner[OmplOptions]):
     """OMPL SE(2) planning (registered as ``ompl``); RRTConnect by default."""
 
     name = "ompl"
-    Options = OmplOptions
-    options: OmplOptions
 
     def validity(self, problem: MotionProblem) -> Callable[[Pose2], bool]:
         """A pose is valid when the moving body is inside the room bounds and free of

@@ -30,8 +30,10 @@ from tamp_chairs.planning.base import (
     MotionResult,
     MotionStats,
     PlannerRun,
+    Stall,
     Status,
 )
+from tamp_chairs.ranges import Checked, at_least, nonnegative, positive, within
 from tamp_chairs.registry import register
 
 __all__ = [
@@ -99,7 +101,7 @@ def select_direction(
 
 
 @dataclass(frozen=True)
-class SimilarityOptions:
+class SimilarityOptions(Checked):
     """Options of the similarity planner (defaults from the paper where it gives them).
 
     Attributes:
@@ -129,57 +131,38 @@ class SimilarityOptions:
     run to run).
     """
 
-    observation_points: int = 36
-    alpha: float = 0.05
-    beta: float = 0.04
-    similarity_threshold: float = 0.95
-    threshold_step: float = 0.01
-    threshold_max: float = 0.999
-    influence_radius: float = 0.9
-    chair_influence_radius: float = 0.7
-    max_yaw_step: float = 0.15
-    align_radius: float = 1.2
-    final_approach_radius: float = 0.6
+    observation_points: int = at_least(3, 36)
+    alpha: float = positive(0.05)
+    beta: float = positive(0.04)
+    similarity_threshold: float = within(0.0, 1.0, 0.95, lo_open=True)
+    threshold_step: float = positive(0.01)
+    threshold_max: float = within(0.0, 1.0, 0.999, lo_open=True)
+    influence_radius: float = positive(0.9)
+    chair_influence_radius: float = positive(0.7)
+    max_yaw_step: float = positive(0.15)
+    align_radius: float = nonnegative(1.2)
+    final_approach_radius: float = nonnegative(0.6)
     check_steps: bool = True
     keep_course: bool = True
-    resolution: float = 0.02
-    stall_window: int = 80
-    stall_progress: float = 0.10
-    max_iterations: int = 4000
+    resolution: float = positive(0.02)
+    stall_window: int = at_least(1, 80)
+    stall_progress: float = positive(0.10)
+    max_iterations: int = at_least(1, 4000)
 
     def __post_init__(self) -> None:
-        if self.observation_points < 3:
-            raise ValueError("observation_points must be at least 3")
-        for name in (
-            "alpha",
-            "beta",
-            "influence_radius",
-            "chair_influence_radius",
-            "max_yaw_step",
-            "resolution",
-            "stall_progress",
-            "threshold_step",
-        ):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
-        if not 0.0 < self.similarity_threshold <= self.threshold_max <= 1.0:
+        super().__post_init__()
+        if not self.similarity_threshold <= self.threshold_max:
             raise ValueError(
-                "need 0 < similarity_threshold <= threshold_max <= 1, got "
+                "need similarity_threshold <= threshold_max, got "
                 f"{self.similarity_threshold} and {self.threshold_max}"
             )
-        if self.align_radius < 0 or self.final_approach_radius < 0:
-            raise ValueError("align_radius and final_approach_radius must be >= 0")
-        if self.stall_window < 1 or self.max_iterations < 1:
-            raise ValueError("stall_window and max_iterations must be >= 1")
 
 
 @register("planner")
-class SimilarityPlanner(BasePlanner):
+class SimilarityPlanner(BasePlanner[SimilarityOptions]):
     """The paper's vector-similarity local planner (Sec. IV-C), registered as ``similarity``."""
 
     name = "similarity"
-    Options = SimilarityOptions
-    options: SimilarityOptions
 
     def search(self, problem: MotionProblem, budget: Budget, run: PlannerRun) -> MotionResult:
         """Step toward the goal with Eq. (2)-(5) until it is reached or the method deadlocks."""
@@ -193,8 +176,7 @@ class SimilarityPlanner(BasePlanner):
         goal = problem.goal
         pose = problem.start
         path = [pose]
-        best = math.inf
-        since_best = 0
+        stall = Stall(o.stall_window, o.stall_progress)
         heading: FloatArray | None = None  # the direction of the last step
         for it in range(o.max_iterations):
             stats.iterations = it
@@ -215,17 +197,12 @@ class SimilarityPlanner(BasePlanner):
             ):
                 path.append(goal)
                 return run.end(Status.EXACT, path)
-            if dist < best - o.stall_progress:
-                best, since_best = dist, 0
-            else:
-                since_best += 1
-                if since_best > o.stall_window:
-                    return run.end(
-                        Status.DEADLOCK,
-                        path,
-                        f"stalled {dist:.2f} m from the goal "
-                        f"(no progress in {o.stall_window} steps)",
-                    )
+            if stall.stalled(dist):
+                return run.end(
+                    Status.DEADLOCK,
+                    path,
+                    f"stalled {dist:.2f} m from the goal (no progress in {o.stall_window} steps)",
+                )
             nxt = self._step(problem, pose, ctrl, target, dist, g, elements, stats, heading)
             if nxt is None:
                 return run.end(

@@ -12,7 +12,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from tamp_chairs.geometry import Pose2
-from tamp_chairs.plugin import Plugin
+from tamp_chairs.plugin import OptionsT, Plugin
 from tamp_chairs.robot.modes import GraspMode
 
 __all__ = ["Candidate", "GraspMode", "PostureScorer", "ScoringContext"]
@@ -51,7 +51,7 @@ class ScoringContext:
         return float(np.linalg.norm(position - self.robot_position))
 
 
-class PostureScorer(Plugin, abc.ABC):
+class PostureScorer(Plugin[OptionsT], abc.ABC):
     """A posture-scorer plugin (role ``posture_scorer``): lower cost is better."""
 
     @abc.abstractmethod

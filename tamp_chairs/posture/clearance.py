@@ -18,13 +18,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from tamp_chairs.posture.base import Candidate, PostureScorer, ScoringContext
+from tamp_chairs.ranges import Checked, nonnegative, positive
 from tamp_chairs.registry import register
 
 __all__ = ["ClearanceScorer", "ClearanceScorerOptions"]
 
 
 @dataclass(frozen=True)
-class ClearanceScorerOptions:
+class ClearanceScorerOptions(Checked):
     """Weights of the clearance score.
 
     Attributes:
@@ -34,26 +35,17 @@ class ClearanceScorerOptions:
         travel_weight: w_t, cost per metre between the robot and the candidate [1/m].
     """
 
-    clearance_weight: float = 2.0
-    clearance_scale: float = 0.25
-    one_arm_penalty: float = 0.5
-    travel_weight: float = 0.05
-
-    def __post_init__(self) -> None:
-        if not self.clearance_scale > 0:
-            raise ValueError("clearance_scale must be positive")
-        for name in ("clearance_weight", "one_arm_penalty", "travel_weight"):
-            if getattr(self, name) < 0:
-                raise ValueError(f"{name} must be >= 0")
+    clearance_weight: float = nonnegative(2.0)
+    clearance_scale: float = positive(0.25)
+    one_arm_penalty: float = nonnegative(0.5)
+    travel_weight: float = nonnegative(0.05)
 
 
 @register("posture_scorer")
-class ClearanceScorer(PostureScorer):
+class ClearanceScorer(PostureScorer[ClearanceScorerOptions]):
     """Bounded crowding cost, a fixed one-arm penalty and travel (registered as ``clearance``)."""
 
     name = "clearance"
-    Options = ClearanceScorerOptions
-    options: ClearanceScorerOptions
 
     def score(self, candidates: list[Candidate], context: ScoringContext) -> NDArray[np.float64]:
         """C_m for each candidate (see the module docstring)."""

@@ -8,6 +8,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from tamp_chairs.posture.base import Candidate, GraspMode, PostureScorer, ScoringContext
+from tamp_chairs.ranges import Checked, nonnegative, positive
 from tamp_chairs.registry import register
 
 __all__ = ["PaperScorer", "PaperScorerOptions", "paper_score"]
@@ -45,22 +46,16 @@ def paper_score(
 
 
 @dataclass(frozen=True)
-class PaperScorerOptions:
+class PaperScorerOptions(Checked):
     """Weights w_m of Eq. (1) [m^2] and the radius [m] within which obstacle elements count.
 
     Read literally, a larger w_m lowers the denominator and raises P_m while it is positive, so
     the two-arm candidate gets the smaller weight to be favoured, as the paper intends.
     """
 
-    w_two_arm: float = 0.05
-    w_one_arm: float = 0.15
-    influence_radius: float = 1.5
-
-    def __post_init__(self) -> None:
-        if self.w_two_arm < 0 or self.w_one_arm < 0:
-            raise ValueError("weights must be >= 0")
-        if not self.influence_radius > 0:
-            raise ValueError("influence_radius must be positive")
+    w_two_arm: float = nonnegative(0.05)
+    w_one_arm: float = nonnegative(0.15)
+    influence_radius: float = positive(1.5)
 
     def weight(self, mode: GraspMode) -> float:
         """w_m for a candidate of ``mode``."""
@@ -68,12 +63,10 @@ class PaperScorerOptions:
 
 
 @register("posture_scorer")
-class PaperScorer(PostureScorer):
+class PaperScorer(PostureScorer[PaperScorerOptions]):
     """Eq. (1) exactly as printed, over the obstacle elements within ``influence_radius``."""
 
     name = "paper"
-    Options = PaperScorerOptions
-    options: PaperScorerOptions
 
     def score(self, candidates: list[Candidate], context: ScoringContext) -> NDArray[np.float64]:
         """Eq. (1) for each candidate."""

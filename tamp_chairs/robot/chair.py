@@ -12,10 +12,10 @@ bottom to ``height``.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from tamp_chairs.geometry import Body, Box2, Part, Pose2
+from tamp_chairs.ranges import check_ranges, positive
 
 __all__ = ["ChairGeometry"]
 
@@ -37,29 +37,16 @@ class ChairGeometry:
             the chair is deep).
     """
 
-    width: float = 0.50
-    depth: float = 0.50
-    height: float = 0.90
-    seat_height: float = 0.47
-    backrest_thickness: float = 0.06
-    seat_thickness: float = 0.08
-    base_height: float = 0.12
+    width: float = positive(0.50)
+    depth: float = positive(0.50)
+    height: float = positive(0.90)
+    seat_height: float = positive(0.47)
+    backrest_thickness: float = positive(0.06)
+    seat_thickness: float = positive(0.08)
+    base_height: float = positive(0.12)
 
     def __post_init__(self) -> None:
-        for name in (
-            "width",
-            "depth",
-            "height",
-            "seat_height",
-            "seat_thickness",
-            "backrest_thickness",
-            "base_height",
-        ):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int | float):
-                raise ValueError(f"chair.{name} must be a positive number, got {v!r}")
-            if not (math.isfinite(v) and v > 0):
-                raise ValueError(f"chair.{name} must be positive, got {v}")
+        check_ranges(self, "chair.")
         if not self.base_height < self.seat_height - self.seat_thickness:
             raise ValueError("chair.base_height must be below the seat")
         if not self.seat_height < self.height:

@@ -11,7 +11,7 @@ from tamp_chairs.geometry import Pose2
 from tamp_chairs.motion import MotionLayer
 from tamp_chairs.plan import Plan
 from tamp_chairs.planning import Budget
-from tamp_chairs.plugin import Plugin
+from tamp_chairs.plugin import OptionsT, Plugin
 from tamp_chairs.sequencer.failures import RefineFailure
 
 __all__ = ["ChairOutcome", "ChairStatus", "SequenceResult", "Sequencer"]
@@ -54,7 +54,7 @@ class SequenceResult:
         return all(o.status is ChairStatus.ARRANGED for o in self.outcomes.values())
 
 
-class Sequencer(Plugin, abc.ABC):
+class Sequencer(Plugin[OptionsT], abc.ABC):
     """A sequencer plugin (role ``sequencer``)."""
 
     @abc.abstractmethod

@@ -18,7 +18,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from tamp_chairs.errors import ConfigError
-from tamp_chairs.plugin import Plugin
+from tamp_chairs.plugin import OptionsT, Plugin
 from tamp_chairs.robot import SIDES, AeroRobot
 
 __all__ = [
@@ -118,7 +118,7 @@ class WholeBodyResult:
         }
 
 
-class WholeBodySolver(Plugin, abc.ABC):
+class WholeBodySolver(Plugin[OptionsT], abc.ABC):
     """A solver that drives the hands' grasp frames to targets (the plugin role ``wholebody``).
 
     Subclasses set ``name`` (and optionally ``Options``), implement :meth:`reach` and register

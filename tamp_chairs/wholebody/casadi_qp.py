@@ -170,7 +170,7 @@ class StepQP:
 
 
 @register("wholebody")
-class CasadiQP(WholeBodySolver):
+class CasadiQP(WholeBodySolver[QPOptions]):
     """The paper's whole-body QP (Eq. 6–11) iterated to hand pose targets, solved by CasADi.
 
     Args:
@@ -183,9 +183,6 @@ class CasadiQP(WholeBodySolver):
     """
 
     name: ClassVar[str] = "casadi_qp"
-    Options: ClassVar[type[QPOptions]] = QPOptions
-
-    options: QPOptions
 
     def __init__(
         self, options: QPOptions | Mapping[str, Any] | None = None, *, robot: AeroRobot

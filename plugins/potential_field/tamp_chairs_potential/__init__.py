@@ -24,14 +24,16 @@ from tamp_chairs.planning import (
     MotionProblem,
     MotionResult,
     PlannerRun,
+    Stall,
     Status,
 )
+from tamp_chairs.ranges import Checked, at_least, nonnegative, positive
 
 __all__ = ["PotentialFieldOptions", "PotentialFieldPlanner"]
 
 
 @dataclass(frozen=True)
-class PotentialFieldOptions:
+class PotentialFieldOptions(Checked):
     """Gains and limits of the potential field.
 
     Attributes:
@@ -43,31 +45,22 @@ class PotentialFieldOptions:
             ``stall_progress`` [m] in ``stall_window`` steps. max_iterations: step cap.
     """
 
-    k_att: float = 1.0
-    k_rep: float = 0.01
-    rho_0: float = 0.8
-    step: float = 0.05
-    max_yaw_step: float = 0.15
+    k_att: float = positive(1.0)
+    k_rep: float = nonnegative(0.01)
+    rho_0: float = positive(0.8)
+    step: float = positive(0.05)
+    max_yaw_step: float = positive(0.15)
     final_approach_radius: float = 0.6
-    resolution: float = 0.02
-    stall_window: int = 80
-    stall_progress: float = 0.10
-    max_iterations: int = 4000
-
-    def __post_init__(self) -> None:
-        for name in ("k_att", "rho_0", "step", "max_yaw_step", "resolution", "stall_progress"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"{name} must be positive")
-        if self.k_rep < 0 or self.stall_window < 1 or self.max_iterations < 1:
-            raise ValueError("k_rep >= 0, stall_window >= 1 and max_iterations >= 1 needed")
+    resolution: float = positive(0.02)
+    stall_window: int = at_least(1, 80)
+    stall_progress: float = positive(0.10)
+    max_iterations: int = at_least(1, 4000)
 
 
-class PotentialFieldPlanner(BasePlanner):
+class PotentialFieldPlanner(BasePlanner[PotentialFieldOptions]):
     """Gradient descent on an attractive + repulsive potential (plugin name ``potential``)."""
 
     name = "potential"
-    Options = PotentialFieldOptions
-    options: PotentialFieldOptions
 
     def search(self, problem: MotionProblem, budget: Budget, run: PlannerRun) -> MotionResult:
         """Descend the potential from ``problem.start`` toward ``problem.goal`` (the base
@@ -79,7 +72,7 @@ class PotentialFieldPlanner(BasePlanner):
         held = problem.held
         elements = problem.world.elements().points
         pose, path = problem.start, [problem.start]
-        best, since = math.inf, 0
+        stall = Stall(o.stall_window, o.stall_progress)
         for it in range(o.max_iterations):
             stats.iterations = it
             if budget.expired(it):
@@ -92,14 +85,8 @@ class PotentialFieldPlanner(BasePlanner):
                 and coll.first_collision(body, [pose, problem.goal], o.resolution) is None
             ):
                 return run.end(Status.EXACT, [*path, problem.goal])
-            if dist < best - o.stall_progress:
-                best, since = dist, 0
-            else:
-                since += 1
-                if since > o.stall_window:
-                    return run.end(
-                        Status.DEADLOCK, path, f"local minimum {dist:.2f} m from the goal"
-                    )
+            if stall.stalled(dist):
+                return run.end(Status.DEADLOCK, path, f"local minimum {dist:.2f} m from the goal")
             p = ctrl.position
             force = o.k_att * (target.position - p)
             v = elements - p

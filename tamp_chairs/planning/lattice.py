@@ -25,7 +25,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from tamp_chairs.cspace import DEFAULT_CELL, DEFAULT_HEADINGS, CSpaceMap, map_for
-from tamp_chairs.cspace.search import LatticeSearch, SearchOptions, round_corners, shortcut
+from tamp_chairs.cspace.search import LatticeSearch, SearchOptions
+from tamp_chairs.cspace.smoothing import round_corners, shortcut
 from tamp_chairs.geometry import Body, Pose2
 from tamp_chairs.planning.base import (
     BasePlanner,

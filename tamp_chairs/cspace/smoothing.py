@@ -1,0 +1,162 @@
+"""Smoothing of lattice paths on a configuration-space map: straight shortcuts between path
+states that the map (or, off the map near the path's ends, an exact check) proves free, and
+corners rounded by Bezier turns where the rounded turn stays free."""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from tamp_chairs.cspace.map import CSpaceMap
+from tamp_chairs.geometry import Pose2
+
+__all__ = ["round_corners", "segment_free", "shortcut"]
+
+
+def segment_free(cmap: CSpaceMap, a: Pose2, b: Pose2) -> bool:
+    """Whether the straight motion from ``a`` to ``b`` (heading the short way) stays in free
+    states of ``cmap``, sampled every third of a cell and of a heading bin."""
+    lat = cmap.lattice
+    dyaw = math.remainder(b.yaw - a.yaw, 2 * math.pi)
+    n = max(1, math.ceil(a.distance(b) / (lat.cell / 3)), math.ceil(abs(dyaw) / (lat.dtheta / 3)))
+    s = np.linspace(0.0, 1.0, n + 1)
+    x = a.x + s * (b.x - a.x)
+    y = a.y + s * (b.y - a.y)
+    yaw = a.yaw + s * dyaw
+    ix = np.floor((x - lat.x0) / lat.cell).astype(np.intp)
+    iy = np.floor((y - lat.y0) / lat.cell).astype(np.intp)
+    if ix.min() < 0 or iy.min() < 0 or ix.max() >= lat.nx or iy.max() >= lat.ny:
+        return False
+    k = np.rint(yaw / lat.dtheta).astype(np.intp) % lat.headings
+    return bool(cmap.free[k, iy, ix].all())
+
+
+def shortcut(
+    cmap: CSpaceMap,
+    path: list[Pose2],
+    exact: Callable[[Pose2, Pose2], bool] | None = None,
+    near: float = 0.3,
+) -> list[Pose2]:
+    """``path`` with every stretch that a straight free motion can replace replaced: from each
+    kept pose, the farthest later pose reachable straight (found by doubling, then bisection).
+
+    A motion is free when it stays in free states of the map, or, for one that starts at the
+    first pose or ends at the last (which may lie off the conservative map, close to an
+    obstacle), when its first (last) ``near`` [m] pass ``exact(a, b)`` (a coal check) and the
+    rest stays in free states."""
+    if len(path) <= 2:
+        return list(path)
+    last = len(path) - 1
+
+    def free(i: int, j: int) -> bool:
+        a, b = path[i], path[j]
+        if segment_free(cmap, a, b):
+            return True
+        if exact is None or not (i == 0 or j == last):
+            return False
+        # off the map near the path's end only: coal for that stretch, the map for the rest
+        length = a.distance(b)
+        if length <= near:
+            return exact(a, b)
+        if i == 0 and j == last:
+            m0, m1 = a.interpolate(b, near / length), a.interpolate(b, 1 - near / length)
+            return exact(a, m0) and exact(m1, b) and segment_free(cmap, m0, m1)
+        if i == 0:
+            m = a.interpolate(b, near / length)
+            return exact(a, m) and segment_free(cmap, m, b)
+        m = a.interpolate(b, 1 - near / length)
+        return segment_free(cmap, a, m) and exact(m, b)
+
+    out = [path[0]]
+    i = 0
+    while i < last:
+        good, step, bad = i + 1, 1, None
+        while True:
+            j = min(good + step, last)
+            if j == good:
+                break
+            if free(i, j):
+                good, step = j, step * 2
+            else:
+                bad = j
+                break
+        while bad is not None and bad - good > 1:
+            mid = (good + bad) // 2
+            if free(i, mid):
+                good = mid
+            else:
+                bad = mid
+        out.append(path[good])
+        i = good
+    return out
+
+
+def round_corners(
+    cmap: CSpaceMap,
+    path: list[Pose2],
+    radius: float = 0.30,
+    turn_step: float = math.radians(10.0),
+    exact: Callable[[Pose2, Pose2], bool] | None = None,
+) -> list[Pose2]:
+    """``path`` with each corner replaced by a curve, so that the direction of travel turns by
+    at most ``turn_step`` [rad] from one pose to the next (a chair on casters pushed round a
+    sharp corner is jerked sideways and may tip).
+
+    Each corner is cut from ``radius`` [m] before it to ``radius`` after it (at most half of
+    each side) along a quadratic Bezier curve through it, the heading interpolated along; a curve
+    that leaves the free states (or, at the path's ends, fails ``exact``) is tried at half and a
+    quarter of the radius, and the corner is kept sharp if none fits."""
+    if len(path) <= 2:
+        return list(path)
+    out = [path[0]]
+    for i in range(1, len(path) - 1):
+        a, v, b = out[-1], path[i], path[i + 1]
+        curve = _corner(cmap, a, v, b, radius, turn_step, exact, first=i == 1)
+        out.extend(curve if curve is not None else [v])
+    out.append(path[-1])
+    return out
+
+
+def _corner(
+    cmap: CSpaceMap,
+    a: Pose2,
+    v: Pose2,
+    b: Pose2,
+    radius: float,
+    turn_step: float,
+    exact: Callable[[Pose2, Pose2], bool] | None,
+    first: bool,
+) -> list[Pose2] | None:
+    """The poses of a free curve round corner ``v`` (between ``a`` and ``b``), or ``None``."""
+    la, lb = v.distance(a), v.distance(b)
+    if la < 1e-6 or lb < 1e-6:
+        return None
+    ua = np.array([a.x - v.x, a.y - v.y]) / la
+    ub = np.array([b.x - v.x, b.y - v.y]) / lb
+    turn = math.pi - math.acos(float(np.clip(ua @ ub, -1.0, 1.0)))
+    if turn <= turn_step:
+        return None
+    n = 2 * math.ceil(turn / turn_step) + 1  # the tangent of a Bezier turns unevenly
+    t = np.linspace(0.0, 1.0, n + 1)
+    for d in (radius, radius / 2, radius / 4):
+        da, db = min(d, la / 2), min(d, lb / 2)
+        p_pose = v.interpolate(a, da / la)
+        q_pose = v.interpolate(b, db / lb)
+        p, q, c = p_pose.position, q_pose.position, v.position
+        xy = (1 - t)[:, None] ** 2 * p + (2 * (1 - t) * t)[:, None] * c + (t**2)[:, None] * q
+        poses = [p_pose.interpolate(q_pose, float(s)) for s in t]
+        poses = [Pose2(float(x), float(y), pz.yaw) for (x, y), pz in zip(xy, poses, strict=True)]
+        steps = [(a, poses[0]), *itertools.pairwise(poses)]
+        ok = True
+        for k, (s0, s1) in enumerate(steps):
+            if segment_free(cmap, s0, s1):
+                continue
+            if not (exact is not None and first and k == 0 and exact(s0, s1)):
+                ok = False
+                break
+        if ok:
+            return poses
+    return None

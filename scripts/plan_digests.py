@@ -5,6 +5,9 @@ refactor keeps the plans: same seed, same plan.
     ... change the code ...
     python scripts/plan_digests.py --seeds 0 1 2 3 4 > after.txt && diff before.txt after.txt
 
+or, with ``--root``, the code of another checkout (a worktree of the commit before).  The
+domain is named by its path relative to the checkout, as plan.json records it, so that two
+checkouts of one plan give the same digest.
 Each room is solved in a fresh process (OMPL seeds its RNG once per process, so solves in one
 process would depend on their order).  Each line: layout, seed, sha256 of plan.json (its first
 16 hex digits), the number of OMPL fallbacks, the chairs arranged of all, how many planner calls
@@ -18,6 +21,7 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -31,14 +35,22 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
     ap.add_argument("--layouts", nargs="+", default=["school", "face_to_face", "u_shape"])
+    ap.add_argument(
+        "--root", type=Path, default=ROOT, help="the checkout whose code and domains are solved"
+    )
     args = ap.parse_args()
+    root = args.root.resolve()
     for layout in args.layouts:
         for seed in args.seeds:
             with tempfile.TemporaryDirectory() as tmp:
-                domain = str(ROOT / "domains" / f"{layout}.yaml")
+                # a path relative to the checkout: plan.json names its domain file, and two
+                # checkouts must give the same bytes for the same plan
+                domain = f"domains/{layout}.yaml"
                 cmd = ["solve", domain, "--seed", str(seed), "--out", tmp, "--no-verify"]
                 proc = subprocess.run(
                     [sys.executable, "-m", "tamp_chairs.cli", *cmd, "--no-html"],
+                    cwd=root,
+                    env={**os.environ, "PYTHONPATH": str(root)},
                     check=False,
                     capture_output=True,
                     text=True,

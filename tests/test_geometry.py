@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import coal
@@ -17,6 +18,7 @@ from tamp_chairs.geometry import (
     Part,
     Pose2,
     World,
+    interpolate_path,
     sample_contour,
     wrap_angle,
 )
@@ -129,3 +131,43 @@ def test_moving_body_queries_agree_with_boxes_built_at_the_pose() -> None:
         inside = bool((corners >= 0.0).all() and (corners <= 3.0).all())
         assert world.bounds_contain(body, pose) == inside, pose
     assert 0 < hits < 400  # both answers occur
+
+
+def _every_sample(
+    world: CollisionWorld, body: Body, poses: list[Pose2]
+) -> tuple[int, Pose2] | None:
+    """The first colliding sample, every sample of ``interpolate_path`` checked."""
+    if world.in_collision(body, poses[0]):
+        return 0, poses[0]
+    for i, (a, b) in enumerate(itertools.pairwise(poses)):
+        for p in interpolate_path([a, b], body.radius, 0.02)[1:]:
+            if world.in_collision(body, p):
+                return i, p
+    return None
+
+
+def test_the_first_collision_skipping_by_clearance_is_that_of_every_sample() -> None:
+    """Samples that the clearance proves free are skipped; the answer must be the one that
+    checking every sample of ``interpolate_path`` gives (same segment, same pose), and a
+    grazing pass between two samples stays as undetected as before."""
+    world = CollisionWorld()
+    table = TableSpec().body("T")
+    for k, (x, y, yaw) in enumerate([(2.0, 2.0, 0.3), (4.0, 1.2, 1.2), (3.2, 3.6, 0.0)]):
+        world.add(f"T{k}", table, Pose2(x, y, yaw))
+    chair = ChairSpec().body("c")
+    robot = Body.box("robot", 0.7, 0.45, 1.3)
+    rng = np.random.default_rng(7)
+    hits = 0
+    for trial in range(150):
+        body = robot if trial % 2 else chair
+        poses = [
+            Pose2(rng.uniform(0.0, 6.0), rng.uniform(0.0, 5.0), rng.uniform(-math.pi, math.pi))
+            for _ in range(int(rng.integers(2, 5)))
+        ]
+        expected = _every_sample(world, body, poses)
+        got = world.first_collision(body, poses, 0.02)
+        assert (got is None) == (expected is None), trial
+        if got is not None and expected is not None:
+            hits += 1
+            assert got.index == expected[0] and got.pose.is_close(expected[1]), trial
+    assert 30 < hits < 150  # both free and colliding paths were tried

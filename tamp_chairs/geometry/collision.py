@@ -39,6 +39,11 @@ def _objects(body: Body, pose: Pose2) -> list[coal.CollisionObject]:
     return objs
 
 
+#: The clearance [m] below which a sample is decided by the exact collision check alone (the
+#: distance query is trusted only above it).
+_CLEAR_MARGIN = 1e-4
+
+
 @dataclass(frozen=True)
 class PathCollision:
     """The first colliding sample of a path: the segment ``index`` (from pose ``index`` to
@@ -183,17 +188,49 @@ class CollisionWorld:
             best = min(best, float(cb.data.result.min_distance))
         return best
 
+    def _clear(self, body: Body, pose: Pose2) -> float | None:
+        """``None`` if ``body`` at ``pose`` collides; otherwise how far [m] any of its points may
+        move from there with no collision possible (its clearance less a safety margin; 0 where
+        only the exact collision check could tell)."""
+        self.checks += 1
+        best = math.inf
+        for obj in self._query(body).place(pose):
+            cb = coal.DistanceCallBackDefault()
+            self._manager.distance(obj, cb)
+            best = min(best, float(cb.data.result.min_distance))
+        if best > _CLEAR_MARGIN:
+            return best - _CLEAR_MARGIN
+        return None if self.in_collision(body, pose) else 0.0
+
     def _first_hit(
         self, body: Body, poses: Sequence[Pose2], resolution: float
     ) -> tuple[int, Pose2] | None:
-        """Segment index and pose of the first colliding sample along ``poses``."""
+        """Segment index and pose of the first colliding sample along ``poses``.
+
+        The samples are those of :func:`interpolate_path`.  A sample is skipped when the
+        clearance at the last sample checked exceeds the distance [m] that any body point can
+        have moved since (translation plus radius times rotation): it is provably free, so the
+        answer is the one that checking every sample would give, with fewer queries where the
+        path keeps away from the obstacles."""
         radius = body.radius
-        if poses and self.in_collision(body, poses[0]):
+        if not poses:
+            return None
+        clear = self._clear(body, poses[0])
+        if clear is None:
             return 0, poses[0]
+        moved = 0.0  # how far a body point can have moved since the last sample checked [m]
         for i, (a, b) in enumerate(itertools.pairwise(poses)):
-            for p in interpolate_path([a, b], radius, resolution)[1:]:
-                if self.in_collision(body, p):
+            travel = a.distance(b) + radius * a.yaw_error(b)
+            n = max(1, math.ceil(travel / resolution))
+            for k in range(1, n + 1):
+                moved += travel / n
+                if moved < clear:
+                    continue
+                p = a.interpolate(b, k / n)
+                c = self._clear(body, p)
+                if c is None:
                     return i, p
+                clear, moved = c, 0.0
         return None
 
     def first_collision(

@@ -131,9 +131,10 @@ def at_least(lo: float, default: N) -> N:
     return out
 
 
-def within(lo: float, hi: float, default: N, *, lo_open: bool = False) -> N:
-    """A field whose value must be in ``[lo, hi]`` (``(lo, hi]`` with ``lo_open``)."""
-    out: N = _field(default, Range(lo, hi, lo_open=lo_open))
+def within(lo: float, hi: float, default: N, *, lo_open: bool = False, hi_open: bool = False) -> N:
+    """A field whose value must be in ``[lo, hi]`` (an end left out with ``lo_open`` or
+    ``hi_open``)."""
+    out: N = _field(default, Range(lo, hi, lo_open=lo_open, hi_open=hi_open))
     return out
 
 

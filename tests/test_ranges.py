@@ -37,7 +37,7 @@ def _outside(rng: Range) -> list[float]:
     if rng.lo is not None:
         out.append(rng.lo if rng.lo_open else rng.lo - step)
     if rng.hi is not None:
-        out.append(rng.hi + step)
+        out.append(rng.hi if rng.hi_open else rng.hi + step)
     if not rng.integer:
         out.append(float("nan"))
     return out

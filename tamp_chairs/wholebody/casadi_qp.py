@@ -30,6 +30,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
+from tamp_chairs.ranges import Checked, at_least, one_of, positive, within
 from tamp_chairs.registry import register
 from tamp_chairs.robot import AeroRobot
 from tamp_chairs.wholebody.base import (
@@ -68,7 +69,7 @@ _QUIET: dict[str, dict[str, Any]] = {
 
 
 @dataclass(frozen=True)
-class QPOptions:
+class QPOptions(Checked):
     """Options of :class:`CasadiQP`.
 
     Attributes:
@@ -87,35 +88,16 @@ class QPOptions:
             benchmark's fixed-length run; stall detection is then off too).
     """
 
-    solver: str = "daqp"
-    damping: float = 1e-4
-    max_iterations: int = 500
-    pos_tolerance: float = 1e-4
-    rot_tolerance: float = 1e-3
-    gain: float = 1.0
-    dt: float = 0.1
-    stall_iterations: int = 40
-    stall_improvement: float = 0.01
+    solver: str = one_of(QP_SOLVERS + REFERENCE_SOLVERS, "daqp")
+    damping: float = positive(1e-4)
+    max_iterations: int = at_least(1, 500)
+    pos_tolerance: float = positive(1e-4)
+    rot_tolerance: float = positive(1e-3)
+    gain: float = within(0.0, 1.0, 1.0, lo_open=True)
+    dt: float = positive(0.1)
+    stall_iterations: int = at_least(1, 40)
+    stall_improvement: float = within(0.0, 1.0, 0.01, hi_open=True)
     stop_at_tolerance: bool = True
-
-    def __post_init__(self) -> None:
-        known = QP_SOLVERS + REFERENCE_SOLVERS
-        if self.solver not in known:
-            raise ValueError(
-                f"solver: unknown {self.solver!r}; expected one of: {', '.join(known)}"
-            )
-        for name in ("damping", "pos_tolerance", "rot_tolerance", "dt"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"{name}: must be a positive number, got {value!r}")
-        if not 0 < self.gain <= 1:
-            raise ValueError(f"gain: must be in (0, 1], got {self.gain!r}")
-        if not 0 <= self.stall_improvement < 1:
-            raise ValueError(f"stall_improvement: must be in [0, 1), got {self.stall_improvement}")
-        for name in ("max_iterations", "stall_iterations"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise ValueError(f"{name}: must be a positive integer, got {value!r}")
 
 
 class StepQP:

@@ -254,3 +254,44 @@ def test_the_default_planner_gives_the_same_plan_in_two_fresh_processes(tmp_path
         plans.append((out / "plan.json").read_bytes())
     assert plans[0] == plans[1]
     assert json.loads(plans[0])["planner"] == "lattice"
+
+
+_OMPL_RUN = """
+import json, sys
+from tamp_chairs.cspace import map_for
+from tamp_chairs.domain import build_world, load_domain
+from tamp_chairs.geometry import Body, Pose2
+from tamp_chairs.planning import Budget, MotionProblem, OmplOptions, OmplPlanner
+world = build_world(load_domain(sys.argv[1], seed=0))
+robot = Body.box("robot", 0.72, 0.45, 1.5)
+planner = OmplPlanner(OmplOptions(max_iterations=3000, seed=3))
+if sys.argv[2] == "map":
+    planner.known_free = map_for(world, robot, 0.05, 72).pose_free
+checks = world.collision.checks
+res = planner.solve(MotionProblem(world, robot, Pose2(0.8, 0.8, 0), Pose2(9.2, 7.2, 1.5)), Budget())
+print(json.dumps({"status": res.status.name, "path": [p.as_list() for p in res.path],
+                  "coal": world.collision.checks - checks}))
+"""
+
+
+def test_the_map_spares_the_ompl_fallback_coal_queries_and_changes_no_answer() -> None:
+    """A pose the conservative map calls free is valid without coal: OMPL gets the same
+    answers, so the same path (each run in a fresh process: OMPL seeds once per process)."""
+    import subprocess
+    import sys
+
+    from tests.conftest import ROOT
+
+    runs = []
+    for mode in ("coal", "map"):
+        out = subprocess.run(
+            [sys.executable, "-c", _OMPL_RUN, str(DOMAINS / "school.yaml"), mode],
+            cwd=ROOT,
+            check=True,
+            capture_output=True,
+            text=True,
+        )
+        runs.append(json.loads(out.stdout.strip().splitlines()[-1]))
+    assert runs[0]["status"] == "EXACT"
+    assert runs[1]["path"] == runs[0]["path"]
+    assert runs[1]["coal"] < runs[0]["coal"] / 2, (runs[0]["coal"], runs[1]["coal"])

@@ -203,6 +203,12 @@ class CSpaceMap:
         """Whether state ``(k, iy, ix)`` is on the lattice and free (conservative)."""
         return self.lattice.inside(iy, ix) and bool(self.free[k % self.lattice.headings, iy, ix])
 
+    def pose_free(self, pose: Pose2) -> bool:
+        """Whether the map proves the body free at ``pose`` (its state is free: then every
+        pose of that cell and heading bin is); ``False`` says nothing."""
+        self.sync()
+        return self.is_free(*self.lattice.state_of(pose))
+
     def components(self) -> NDArray[np.int32]:
         """Labels of the possibly free states, ``(headings, ny, nx)``: states with different
         labels (or label 0, surely occupied) cannot be joined by a collision-free motion.

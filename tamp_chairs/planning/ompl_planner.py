@@ -126,13 +126,22 @@ class OmplPlanner(BasePlanner[OmplOptions]):
 
     name = "ompl"
 
+    #: A proof of freedom for the problem's moving body, if the caller has one (the lattice
+    #: planner's conservative map, for its fallback): a pose it calls free is valid without a
+    #: coal query.  It must never call a colliding pose free; then the answers, and so the
+    #: plans, are those of coal alone, only faster.
+    known_free: Callable[[Pose2], bool] | None = None
+
     def validity(self, problem: MotionProblem) -> Callable[[Pose2], bool]:
         """A pose is valid when the moving body is inside the room bounds and free of
         collisions (the endpoints' test and OMPL's state validity checker)."""
         world, coll, body = problem.world, problem.world.collision, problem.moving_body()
+        known = self.known_free
 
         def valid_pose(p: Pose2) -> bool:
-            return world.bounds_contain(body, p) and not coll.in_collision(body, p)
+            if not world.bounds_contain(body, p):
+                return False
+            return (known is not None and known(p)) or not coll.in_collision(body, p)
 
         return valid_pose
 

@@ -114,7 +114,7 @@ class CSpaceMap:
                 continue
             x, y = lat.centres(iy0, iy1, ix0, ix1)
             touch = touched_cells(box, x, y, h)
-            cover = covered_cells(box, x, y, h)
+            cover = covered_cells(part.core_box.placed(pose), x, y, h)
             foot.append((iy0, iy1, ix0, ix1, touch))
             z = heights.index((part.z_min, part.z_max))
             rows, cols = slice(iy0 + r, iy1 + r), slice(ix0 + r, ix1 + r)

@@ -20,12 +20,14 @@ __all__ = ["ChairSite", "read_assignment", "read_chairs"]
 class ChairSite:
     """Where a domain's chairs go: the ``room``, the chair's sizes (``spec``), the furniture as
     a collision ``world`` (the listed chairs are added to it as they are read) and the
-    ``robot`` at its start pose."""
+    ``robot`` at its start pose; ``keep_clear``: the ids of the keep-clear regions in
+    ``world`` (for messages)."""
 
     room: Room
     spec: ChairSpec
     world: CollisionWorld
     robot: RobotSpec
+    keep_clear: frozenset[str] = frozenset()
 
 
 def read_chairs(
@@ -62,6 +64,9 @@ def _listed_chairs(node: YNode, site: ChairSite, reserved: dict[str, str]) -> li
         if not room.contains(body.placed_outline(pose)):
             raise cnode.fail(f"chair {cid} is not inside the room")
         hits = world.collisions(body, pose)
+        regions = [h for h in hits if h in site.keep_clear]
+        if regions:
+            raise cnode.fail(f"chair {cid} stands in keep-clear region {regions[0]}")
         if hits:
             raise cnode.fail(f"chair {cid} overlaps {', '.join(hits)}")
         if _hits_robot(body, pose, robot):
@@ -95,10 +100,11 @@ def _random_chairs(node: YNode, site: ChairSite, seed: int, n_slots: int) -> lis
         x0, y0, x1, y1 = reg.floats(4)
         if not (x1 > x0 and y1 > y0):
             raise reg.fail("region must be [x_min, y_min, x_max, y_max] with min < max")
-        if x0 < 0 or y0 < 0 or x1 > room.width or y1 > room.depth:
+        bx0, by0, bx1, by1 = room.bounds
+        if x0 < bx0 or y0 < by0 or x1 > bx1 or y1 > by1:
             raise reg.fail("region must lie inside the room")
     else:
-        x0, y0, x1, y1 = 0.0, 0.0, room.width, room.depth
+        x0, y0, x1, y1 = room.bounds
     rnd.check_keys(("count", "clearance", "region"))
     rng = np.random.default_rng(seed)
     try:
@@ -110,6 +116,7 @@ def _random_chairs(node: YNode, site: ChairSite, seed: int, n_slots: int) -> lis
             clearance,
             rng,
             keep_out=[(robot.body(), robot.start)],
+            inside=None if room.outline is None else lambda box: room.contains(box, clearance),
         )
     except ValueError as exc:
         raise rnd.fail(str(exc)) from None

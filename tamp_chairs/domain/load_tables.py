@@ -174,10 +174,16 @@ def _layout(node: YNode, spec: TableSpec, chair: ChairSpec, first_index: int) ->
     return out
 
 
-def furniture_world(room: Room, spec: TableSpec, tables: list[Table]) -> CollisionWorld:
-    """The walls and tables of a room as a collision world."""
+def furniture_world(
+    room: Room,
+    spec: TableSpec,
+    tables: list[Table],
+    extra: list[tuple[str, Body, Pose2]] | None = None,
+) -> CollisionWorld:
+    """The walls and tables of a room, and the bodies ``extra`` (name, body, pose), as a
+    collision world."""
     world = CollisionWorld()
-    for name, body, pose in room.walls():
+    for name, body, pose in room.walls() + list(extra or []):
         world.add(name, body, pose)
     for t in tables:
         world.add(t.id, spec.body(t.id), t.pose)

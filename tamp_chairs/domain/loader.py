@@ -12,12 +12,19 @@ from pathlib import Path
 
 from tamp_chairs.config import YNode, read_yaml
 from tamp_chairs.domain.load_chairs import ChairSite, read_assignment, read_chairs
+from tamp_chairs.domain.load_static import (
+    MAX_ROOM_SIDE,
+    placed_solids,
+    read_keep_clear,
+    read_obstacles,
+    read_room,
+)
 from tamp_chairs.domain.load_tables import furniture_world, read_tables, slot_pose
-from tamp_chairs.domain.model import ChairSpec, Domain, RobotSpec, Room, TableSpec
+from tamp_chairs.domain.model import ChairSpec, Domain, RobotSpec, TableSpec
 from tamp_chairs.domain.values import read_pose, read_spec
 from tamp_chairs.errors import DomainError
 
-__all__ = ["load_domain", "slot_pose"]
+__all__ = ["MAX_ROOM_SIDE", "load_domain", "slot_pose"]
 
 _TOP_KEYS = (
     "name",
@@ -29,9 +36,9 @@ _TOP_KEYS = (
     "chairs",
     "assignment",
     "robot",
+    "obstacles",
+    "keep_clear",
 )
-#: Largest room side [m]: a bound on the work any file can ask for.
-MAX_ROOM_SIDE = 200.0
 
 
 def load_domain(path: str | Path, *, seed: int | None = None) -> Domain:
@@ -50,13 +57,21 @@ def load_domain(path: str | Path, *, seed: int | None = None) -> Domain:
     file_seed = seed_node.as_int(minimum=0) if seed_node is not None else 0
     use_seed = file_seed if seed is None else seed
 
-    room = _room(top.req("room"))
+    room = read_room(top.req("room"))
     chair_spec, table_spec, insertion = _furniture(top.get("furniture"))
     tables = read_tables(top, room, table_spec, chair_spec, insertion)
     robot, rnode = _robot(top.get("robot"))
+    taken = {
+        **{name: "a wall" for name, _, _ in room.walls()},
+        **{t.id: "a table" for t in tables},
+    }
+    obstacles = read_obstacles(top.get("obstacles"), room, tables, table_spec, chair_spec, taken)
+    keep_clear = read_keep_clear(
+        top.get("keep_clear"), room, tables, table_spec, chair_spec, obstacles, taken
+    )
 
     # chairs
-    world = furniture_world(room, table_spec, tables)
+    world = furniture_world(room, table_spec, tables, placed_solids(room, obstacles, keep_clear))
     where = rnode.req("start") if rnode is not None and rnode.has("start") else top
     if not room.contains(robot.body().placed_outline(robot.start)):
         raise where.fail("the robot's start pose is not inside the room")
@@ -65,13 +80,8 @@ def load_domain(path: str | Path, *, seed: int | None = None) -> Domain:
         raise where.fail(f"the robot's start pose collides with {', '.join(hits)}")
     all_slots = {s.id: s for t in tables for s in t.slots}
     cnode = top.req("chairs")
-    walls = [name for name, _, _ in room.walls()]
-    reserved = {
-        **dict.fromkeys(walls, "a wall"),
-        **dict.fromkeys((t.id for t in tables), "a table"),
-    }
-    site = ChairSite(room, chair_spec, world, robot)
-    chairs = read_chairs(cnode, site, use_seed, len(all_slots), reserved)
+    site = ChairSite(room, chair_spec, world, robot, frozenset(k.id for k in keep_clear))
+    chairs = read_chairs(cnode, site, use_seed, len(all_slots), taken)
     if len(chairs) > len(all_slots):
         raise cnode.fail(f"{len(chairs)} chairs but only {len(all_slots)} slots")
     assignment = read_assignment(top.get("assignment"), chairs, all_slots)
@@ -88,19 +98,9 @@ def load_domain(path: str | Path, *, seed: int | None = None) -> Domain:
         slot_insertion=insertion,
         seed=use_seed,
         source=str(path),
+        obstacles=tuple(obstacles),
+        keep_clear=tuple(keep_clear),
     )
-
-
-def _room(node: YNode) -> Room:
-    """The ``room:`` mapping."""
-    room = Room(
-        width=node.req("width").as_float(positive=True, maximum=MAX_ROOM_SIDE),
-        depth=node.req("depth").as_float(positive=True, maximum=MAX_ROOM_SIDE),
-        wall_thickness=_opt_float(node, "wall_thickness", 0.10),
-        height=_opt_float(node, "height", 2.50),
-    )
-    node.check_keys()
-    return room
 
 
 def _furniture(node: YNode | None) -> tuple[ChairSpec, TableSpec, float]:
@@ -125,8 +125,3 @@ def _robot(node: YNode | None) -> tuple[RobotSpec, YNode | None]:
             robot = RobotSpec(start=read_pose(start))
         node.check_keys(("start",))
     return robot, node
-
-
-def _opt_float(node: YNode, key: str, default: float) -> float:
-    v = node.get(key)
-    return default if v is None else v.as_float(positive=True)

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
 from tamp_chairs.geometry import Body, Box2, Part, Pose2
+from tamp_chairs.geometry.solids import Polygon, cylinder_body
 from tamp_chairs.ranges import check_ranges, nonnegative, positive
 from tamp_chairs.robot.chair import ChairGeometry
 
@@ -14,6 +16,8 @@ __all__ = [
     "Chair",
     "ChairSpec",
     "Domain",
+    "KeepClear",
+    "Obstacle",
     "RobotSpec",
     "Room",
     "Slot",
@@ -82,40 +86,130 @@ class RobotSpec:
 
 @dataclass(frozen=True)
 class Room:
-    """A rectangular room ``[0, width] x [0, depth]`` [m] with walls of ``wall_thickness``
-    outside it, ``height`` tall."""
+    """The floor: by default the rectangle ``origin + [0, width] x [0, depth]`` [m] with four
+    walls of ``wall_thickness`` outside it, ``height`` tall.
+
+    ``outline`` (a simple polygon, counter-clockwise points [m]) gives a room of any shape:
+    its walls run outside each edge (``wall_0``, ``wall_1``, ...), and ``origin``, ``width``
+    and ``depth`` are then its bounding rectangle.  ``occupied`` are the static boxes of an
+    occupancy map (``map_0``, ``map_1``, ..., as tall as the room), inside the rectangle's
+    walls; ``source`` is the map file they came from (empty: none).
+    """
 
     width: float = positive()
     depth: float = positive()
     wall_thickness: float = positive(0.10)
     height: float = positive(2.50)
+    outline: tuple[tuple[float, float], ...] | None = None
+    origin: tuple[float, float] = (0.0, 0.0)
+    occupied: tuple[Box2, ...] = ()
+    source: str = ""
 
     def __post_init__(self) -> None:
         check_ranges(self, "room.")
+        if self.outline is not None:
+            poly = Polygon(self.outline)  # raises on a bad outline
+            object.__setattr__(self, "outline", tuple(map(tuple, poly.points.tolist())))
+
+    @property
+    def bounds(self) -> tuple[float, float, float, float]:
+        """``(x_min, y_min, x_max, y_max)`` of the floor [m]."""
+        x0, y0 = self.origin
+        return x0, y0, x0 + self.width, y0 + self.depth
+
+    def polygon(self) -> Polygon | None:
+        """The outline as a :class:`~tamp_chairs.geometry.solids.Polygon` (``None``: the
+        rectangle)."""
+        return None if self.outline is None else _polygon(self.outline)
 
     def walls(self) -> list[tuple[str, Body, Pose2]]:
-        """The four walls as ``(name, body, pose)``, just outside the floor area."""
-        t, w, d = self.wall_thickness, self.width, self.depth
-        spec = [
-            ("wall_south", w + 2 * t, t, w / 2, -t / 2),
-            ("wall_north", w + 2 * t, t, w / 2, d + t / 2),
-            ("wall_west", t, d, -t / 2, d / 2),
-            ("wall_east", t, d, w + t / 2, d / 2),
-        ]
-        return [
-            (name, Body.box(name, lx, ly, self.height), Pose2(x, y, 0.0))
-            for name, lx, ly, x, y in spec
-        ]
+        """The room's static shell as ``(name, body, pose)``: the walls just outside the floor
+        area (along the outline when there is one) and the occupied boxes of its map."""
+        t, h = self.wall_thickness, self.height
+        poly = self.polygon()
+        out: list[tuple[str, Body, Pose2]] = []
+        if poly is not None:
+            for k, box in enumerate(poly.walls(t)):
+                out.append((f"wall_{k}", Body.box(f"wall_{k}", box.length, box.width, h), box.pose))
+        else:
+            x0, y0, x1, y1 = self.bounds
+            w, d = self.width, self.depth
+            spec = [
+                ("wall_south", w + 2 * t, t, x0 + w / 2, y0 - t / 2),
+                ("wall_north", w + 2 * t, t, x0 + w / 2, y1 + t / 2),
+                ("wall_west", t, d, x0 - t / 2, y0 + d / 2),
+                ("wall_east", t, d, x1 + t / 2, y0 + d / 2),
+            ]
+            out += [
+                (name, Body.box(name, lx, ly, h), Pose2(x, y, 0.0)) for name, lx, ly, x, y in spec
+            ]
+        for k, box in enumerate(self.occupied):
+            out.append((f"map_{k}", Body.box(f"map_{k}", box.length, box.width, h), box.pose))
+        return out
 
     def contains(self, box: Box2, margin: float = 0.0) -> bool:
-        """Whether ``box`` lies on the floor, at least ``margin`` [m] from every wall."""
+        """Whether ``box`` lies on the floor, at least ``margin`` [m] from every wall (of the
+        outline too; a map's occupied boxes are obstacles, not walls, here)."""
         c = box.corners()
-        return bool(
-            (c[:, 0] >= margin - 1e-9).all()
-            and (c[:, 0] <= self.width - margin + 1e-9).all()
-            and (c[:, 1] >= margin - 1e-9).all()
-            and (c[:, 1] <= self.depth - margin + 1e-9).all()
+        x0, y0, x1, y1 = self.bounds
+        inside = bool(
+            (c[:, 0] >= x0 + margin - 1e-9).all()
+            and (c[:, 0] <= x1 - margin + 1e-9).all()
+            and (c[:, 1] >= y0 + margin - 1e-9).all()
+            and (c[:, 1] <= y1 - margin + 1e-9).all()
         )
+        poly = self.polygon()
+        if not inside or poly is None:
+            return inside
+        grow = 2 * margin - 2e-6  # touching the outline is inside
+        grown = Box2(box.pose, max(box.length + grow, 1e-9), max(box.width + grow, 1e-9))
+        return poly.contains_box(grown)
+
+
+@functools.lru_cache(maxsize=64)
+def _polygon(outline: tuple[tuple[float, float], ...]) -> Polygon:
+    return Polygon(outline)
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """A static obstacle ``id`` standing on the floor at ``pose`` (its centre), ``height`` [m]
+    tall: a box of ``size`` = (length along its x, width along its y) [m] when ``shape`` is
+    ``box``, an upright cylinder of ``radius`` [m] when it is ``cylinder``."""
+
+    id: str
+    shape: str
+    pose: Pose2
+    height: float
+    size: tuple[float, float] = (0.0, 0.0)
+    radius: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.shape not in ("box", "cylinder"):
+            raise ValueError(f"obstacle shape must be box or cylinder, got {self.shape!r}")
+        if not self.height > 0:
+            raise ValueError(f"obstacle height must be positive, got {self.height}")
+
+    def body(self) -> Body:
+        """The planning body (body frame): one box, or a cylinder's slabs
+        (:func:`~tamp_chairs.geometry.solids.cylinder_body`)."""
+        if self.shape == "cylinder":
+            return cylinder_body(self.id, self.radius, self.height)
+        return Body.box(self.id, self.size[0], self.size[1], self.height)
+
+
+@dataclass(frozen=True)
+class KeepClear:
+    """A region ``id`` of the floor that the robot and the chairs must not enter or stop in
+    (a door, a fire exit): the rectangle ``area`` [m].  Not a physical body: planning treats it
+    as an obstacle at every height, the physics check reports any entry."""
+
+    id: str
+    area: Box2
+
+    def body(self, height: float) -> Body:
+        """The region as a planning obstacle ``height`` [m] tall (body frame at its centre)."""
+        return Body.box(self.id, self.area.length, self.area.width, height)
 
 
 @dataclass(frozen=True)
@@ -167,9 +261,20 @@ class Domain:
     slot_insertion: float = 0.25
     seed: int = 0
     source: str = "<code>"
+    obstacles: tuple[Obstacle, ...] = ()
+    keep_clear: tuple[KeepClear, ...] = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "assignment", MappingProxyType(dict(self.assignment)))
+
+    def static_bodies(self) -> list[tuple[str, Body, Pose2]]:
+        """Everything physical that never moves, as ``(name, body, pose)``: the room's walls
+        (and map boxes), then the obstacles (tables are apart: see ``table_spec``)."""
+        return self.room.walls() + [(o.id, o.body(), o.pose) for o in self.obstacles]
+
+    def keep_clear_bodies(self) -> list[tuple[str, Body, Pose2]]:
+        """The keep-clear regions as planning obstacles as tall as the room."""
+        return [(k.id, k.body(self.room.height), k.area.pose) for k in self.keep_clear]
 
     @property
     def slots(self) -> dict[str, Slot]:

@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 
 import networkx as nx
 import numpy as np
 
 from tamp_chairs.domain.model import Chair, ChairSpec, Slot
-from tamp_chairs.geometry import Body, CollisionWorld, Pose2
+from tamp_chairs.geometry import Body, Box2, CollisionWorld, Pose2
 
 __all__ = ["auto_assignment", "place_chairs_randomly"]
 
@@ -24,10 +24,12 @@ def place_chairs_randomly(
     *,
     max_attempts: int = 20000,
     keep_out: Sequence[tuple[Body, Pose2]] = (),
+    inside: Callable[[Box2], bool] | None = None,
 ) -> list[Chair]:
     """Place ``count`` chairs uniformly at random in ``region`` = (x_min, y_min, x_max, y_max)
     [m] with random headings, each at least ``clearance`` [m] from every obstacle of ``world``,
-    from the bodies in ``keep_out`` and from the chairs placed before it.
+    from the bodies in ``keep_out`` and from the chairs placed before it; ``inside`` (where
+    given) must accept the chair's outline (a room's outline: a non-rectangular floor).
 
     The chairs are added to ``world`` as they are placed (names ``c0``, ``c1``, ...).
 
@@ -51,6 +53,8 @@ def place_chairs_randomly(
         x, y = rng.uniform(x0, x1), rng.uniform(y0, y1)
         pose = Pose2(float(x), float(y), float(rng.uniform(-math.pi, math.pi)))
         if world.in_collision(grown, pose):
+            continue
+        if inside is not None and not inside(body.placed_outline(pose)):
             continue
         chair = Chair(f"c{len(chairs)}", pose)
         world.add(chair.id, body, pose)

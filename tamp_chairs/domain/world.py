@@ -13,10 +13,11 @@ __all__ = ["build_world"]
 def build_world(
     domain: Domain, chair_poses: Mapping[str, Pose2] | None = None, element_spacing: float = 0.05
 ) -> World:
-    """Walls, tables and chairs of ``domain`` as obstacles; chairs at ``chair_poses`` (default:
-    their start poses).  Obstacle names are the wall names, table ids and chair ids."""
-    world = World((0.0, 0.0, domain.room.width, domain.room.depth), element_spacing)
-    for name, body, pose in domain.room.walls():
+    """Walls, obstacles, keep-clear regions, tables and chairs of ``domain`` as obstacles;
+    chairs at ``chair_poses`` (default: their start poses).  Obstacle names are the wall names
+    and the ids of the obstacles, regions, tables and chairs."""
+    world = World(domain.room.bounds, element_spacing)
+    for name, body, pose in domain.static_bodies() + domain.keep_clear_bodies():
         world.add(name, body, pose)
     for t in domain.tables:
         world.add(t.id, domain.table_spec.body(t.id), t.pose)

@@ -58,15 +58,28 @@ class Box2:
 @dataclass(frozen=True, slots=True)
 class Part:
     """One box of a body: plan-view rectangle ``box`` in the body frame and its height
-    range ``z_min``..``z_max`` above the floor [m]."""
+    range ``z_min``..``z_max`` above the floor [m].
+
+    ``core`` is a rectangle (body frame) that the solid the part stands for surely fills; the
+    default ``None`` means the box itself.  A part that bounds a round solid from outside (one
+    slab of :func:`~tamp_chairs.geometry.solids.cylinder_body`) keeps its inner rectangle
+    here, so that a map that asks where the solid *surely* is never claims more than the
+    solid, while collision checks (coal) use ``box``, which holds it.
+    """
 
     box: Box2
     z_min: float
     z_max: float
+    core: Box2 | None = None
 
     def __post_init__(self) -> None:
         if not self.z_max > self.z_min:
             raise ValueError(f"Part needs z_max > z_min, got {self.z_min}..{self.z_max}")
+
+    @property
+    def core_box(self) -> Box2:
+        """The rectangle the solid surely fills (body frame): ``core``, else ``box``."""
+        return self.box if self.core is None else self.core
 
     @property
     def height(self) -> float:
@@ -105,7 +118,13 @@ class Body:
         this body's frame.
         """
         parts = self.parts + tuple(
-            Part(p.box.placed(other_in_self), p.z_min, p.z_max) for p in other.parts
+            Part(
+                p.box.placed(other_in_self),
+                p.z_min,
+                p.z_max,
+                None if p.core is None else p.core.placed(other_in_self),
+            )
+            for p in other.parts
         )
         pts = np.vstack([self.outline.corners(), other.outline.placed(other_in_self).corners()])
         lo, hi = pts.min(axis=0), pts.max(axis=0)

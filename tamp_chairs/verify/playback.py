@@ -30,6 +30,7 @@ from tamp_chairs.robot import AeroRobot, GraspMode, default_robot
 from tamp_chairs.verify.backend import sapien, yaw_quat
 from tamp_chairs.verify.contacts import ChairTrack, ContactMonitor
 from tamp_chairs.verify.judge import judge_chair
+from tamp_chairs.verify.keep_clear import KeepClearWatch
 from tamp_chairs.verify.options import VerifyOptions
 from tamp_chairs.verify.result import Verification
 from tamp_chairs.verify.scene import BASE_JOINTS, SimScene, build_scene
@@ -159,6 +160,11 @@ class _Player:
         self.grasps = _Grasps(self.sim, options, robot)
         self.driver = _RobotDriver(self.sim, self.tl)
         self.driver.place()
+        self.keep_clear = KeepClearWatch(
+            domain, robot.envelope_body().outline, options.penetration_tolerance_m
+        )
+        names = [j.name for j in self.sim.robot.active_joints]
+        self._base_index = [names.index(n) for n in BASE_JOINTS]
 
     def _apply(self, ev: GraspEvent) -> None:
         chair = self.sim.chairs.get(ev.chair)
@@ -182,10 +188,16 @@ class _Player:
             self.grasps.detach(ev.chair)
 
     def _track(self, t: float) -> None:
-        """Every chair's tilt, and the held chair's distance to its planned pose."""
+        """Every chair's tilt, the held chair's distance to its planned pose, and entries into
+        the keep-clear regions."""
         for cid, chair in self.sim.chairs.items():
             tr = self.tracks[cid]
             tr.max_tilt = max(tr.max_tilt, chair.tilt())
+        if self.keep_clear.regions:
+            q = self.sim.robot.get_qpos()
+            base = Pose2(*(float(q[i]) for i in self._base_index))
+            chairs = {cid: c.pose() for cid, c in self.sim.chairs.items()}
+            self.keep_clear.check(t, base, chairs)
         held = self.contacts.held
         if held is not None:
             k, a = self.tl.segment(t)
@@ -221,6 +233,8 @@ class _Player:
         self.contacts.close_all()
         wall = time.perf_counter() - t0
         contacts = self.contacts
+        for cid, tr in self.tracks.items():
+            tr.collisions.extend(self.keep_clear.of(cid))
         chairs = {
             cid: judge_chair(
                 self.domain,
@@ -234,7 +248,7 @@ class _Player:
             )
             for cid, chair in self.sim.chairs.items()
         }
-        robot_collisions = contacts.robot_collisions
+        robot_collisions = contacts.robot_collisions + self.keep_clear.of("robot")
         ok = all(c.success for c in chairs.values()) and not robot_collisions
         robot_collisions.sort(key=lambda c: c.time)
         log.info(

@@ -1,6 +1,7 @@
 """The SAPIEN scene of a :class:`~tamp_chairs.domain.Domain` (CPU PhysX, no renderer).
 
-Floor, walls and tables are static boxes; every chair is an articulation
+Floor, walls, tables and obstacles are static boxes (a cylinder is a true cylinder here, which
+its planning slabs hold); keep-clear regions are not in the scene; every chair is an articulation
 (:mod:`~tamp_chairs.verify.sim_chair`); the robot is the URDF generated from its config on a
 planar x, y, yaw joint chain, every joint position-driven (:mod:`~tamp_chairs.verify.sim_robot`).
 
@@ -15,10 +16,11 @@ handled (the intended hand-backrest contact).
 from __future__ import annotations
 
 import logging
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from tamp_chairs.domain import Domain
+from tamp_chairs.domain import Domain, Obstacle
 from tamp_chairs.geometry import Body, Pose2
 from tamp_chairs.robot import AeroRobot
 from tamp_chairs.verify.backend import (
@@ -84,6 +86,23 @@ def _add_static_body(scene: Any, name: str, body: Body, pose: Pose2, material: A
     return builder.build_static(name=name)
 
 
+def _add_obstacle(scene: Any, obstacle: Obstacle, material: Any) -> Any:
+    """A static obstacle: its box, or the true cylinder (which the planning slabs hold)."""
+    if obstacle.shape == "box":
+        return _add_static_body(scene, obstacle.id, obstacle.body(), obstacle.pose, material)
+    builder = scene.create_actor_builder()
+    h = obstacle.height
+    # SAPIEN's cylinder runs along its x axis: turn it upright (x to z)
+    upright = sapien.Pose([0.0, 0.0, h / 2], [math.sqrt(0.5), 0.0, -math.sqrt(0.5), 0.0])
+    builder.add_cylinder_collision(
+        pose=upright, radius=obstacle.radius, half_length=h / 2, material=material
+    )
+    builder.collision_groups = groups(FURNITURE, ROBOT | CHAIR | WHEEL | GRASP)
+    p = obstacle.pose
+    builder.set_initial_pose(sapien.Pose([p.x, p.y, 0.0], yaw_quat(p.yaw)))
+    return builder.build_static(name=obstacle.id)
+
+
 def build_scene(
     domain: Domain,
     chair_poses: dict[str, Pose2],
@@ -113,6 +132,10 @@ def build_scene(
         actor = _add_static_body(scene, name, body, pose, body_mat)
         bodies.append(actor.find_component_by_type(physx.PhysxRigidStaticComponent))
         owners[name] = (name, name)
+    for obstacle in domain.obstacles:  # keep-clear regions are not bodies (see keep_clear.py)
+        actor = _add_obstacle(scene, obstacle, body_mat)
+        bodies.append(actor.find_component_by_type(physx.PhysxRigidStaticComponent))
+        owners[obstacle.id] = (obstacle.id, obstacle.shape)
     table_body = domain.table_spec.body()
     for table in domain.tables:
         actor = _add_static_body(scene, table.id, table_body, table.pose, body_mat)

@@ -29,6 +29,19 @@ from tamp_chairs.plan import Plan, active_modes
 from tamp_chairs.robot.modes import FREE_COLOUR, GraspMode
 from tamp_chairs.viz.animation import DEFAULT_FPS, Animation, FloatArray, pose_matrix
 from tamp_chairs.viz.frames import PlanFrames, mode_code, sample_plan, yaw_quaternions
+from tamp_chairs.viz.room_scene import (
+    _CHAIR_BASE_HEX,
+    _CHAIR_HEX,
+    _ROBOT_BASE_HEX,
+    _ROBOT_HEX,
+    _ROOT,
+    _box,
+    _draw_room,
+    _draw_static,
+    _draw_tables,
+    _node,
+    _path,
+)
 
 __all__ = ["MODE_HEX", "build_scene"]
 
@@ -37,98 +50,6 @@ log = logging.getLogger(__name__)
 MODE_HEX = {m.value: m.colour for m in GraspMode}
 """Grasp mode name -> :attr:`GraspMode.colour <tamp_chairs.robot.modes.GraspMode.colour>`
 (kept for :mod:`tamp_chairs.viz.meshcat`, which re-exports it)."""
-
-_ROOT = "tamp"
-_WALL_CUT = 0.35  # walls are drawn this high [m]
-_FLOOR_HEX, _WALL_HEX = 0xE6E2DA, 0x7A7A7A
-_TABLE_TOP_HEX, _TABLE_LEG_HEX = 0xDEB887, 0x8B5A2B
-_SLOT_HEX = 0x8E44AD
-_CHAIR_HEX, _CHAIR_BASE_HEX = 0xC0392B, 0x2B2B2B
-_ROBOT_HEX, _ROBOT_BASE_HEX = 0xD8D8D8, 0x4A4A4A
-
-
-# -- nodes -------------------------------------------------------------------------------------
-def _node(vis: Any, *parts: str) -> Any:
-    """The meshcat node ``tamp/PART/...`` of ``vis``."""
-    return vis["/".join((_ROOT, *parts))]
-
-
-def _path(vis: Any, *parts: str) -> str:
-    """The full meshcat path of a node, as the animation command names it."""
-    return str(_node(vis, *parts).path.lower())
-
-
-def _box(
-    vis: Any, parts: tuple[str, ...], size: Any, colour: int, m: FloatArray, **mat: Any
-) -> None:
-    """A box of ``size`` (x, y, z) [m] at pose ``m`` (4x4), Lambert-shaded in ``colour``."""
-    import meshcat.geometry as g
-
-    node = _node(vis, *parts)
-    node.set_object(g.Box([float(s) for s in size]), g.MeshLambertMaterial(color=colour, **mat))
-    node.set_transform(m)
-
-
-# -- the room ----------------------------------------------------------------------------------
-def _draw_room(vis: Any, domain: Domain) -> None:
-    room = domain.room
-    floor = 0.02
-    _box(
-        vis,
-        ("room", "floor"),
-        (room.width, room.depth, floor),
-        _FLOOR_HEX,
-        pose_matrix(room.width / 2, room.depth / 2, 0.0, -floor / 2),
-    )
-    # cut-away walls: full-height walls would hide the room from any camera above it
-    height = min(room.height, _WALL_CUT)
-    for name, body, pose in room.walls():
-        for k, part in enumerate(body.parts):
-            p = pose @ part.box.pose
-            _box(
-                vis,
-                ("room", "walls", f"{name}_{k}"),
-                (part.box.length, part.box.width, height),
-                _WALL_HEX,
-                pose_matrix(p.x, p.y, p.yaw, height / 2),
-            )
-
-
-def _draw_tables(vis: Any, domain: Domain) -> None:
-    body = domain.table_spec.body()
-    top_z = max(p.z_max for p in body.parts)
-    for table in domain.tables:
-        for k, part in enumerate(body.parts):
-            p = table.pose @ part.box.pose
-            colour = _TABLE_TOP_HEX if part.z_max >= top_z - 1e-9 else _TABLE_LEG_HEX
-            _box(
-                vis,
-                ("tables", table.id, f"part{k}"),
-                (part.box.length, part.box.width, part.height),
-                colour,
-                pose_matrix(p.x, p.y, p.yaw, part.z_center),
-            )
-        for slot in table.slots:
-            spec = domain.chair_spec
-            pose = slot.pose
-            _box(
-                vis,
-                ("slots", slot.id, "area"),
-                (spec.depth, spec.width, 0.004),
-                _SLOT_HEX,
-                pose_matrix(pose.x, pose.y, pose.yaw, 0.002),
-                opacity=0.35,
-                transparent=True,
-            )
-            # an arrow-like bar from the slot centre along the chair's facing direction
-            front = pose.x + 0.15 * math.cos(pose.yaw), pose.y + 0.15 * math.sin(pose.yaw)
-            _box(
-                vis,
-                ("slots", slot.id, "facing"),
-                (0.3, 0.04, 0.006),
-                _SLOT_HEX,
-                pose_matrix(front[0], front[1], pose.yaw, 0.003),
-            )
 
 
 def _draw_chair(vis: Any, domain: Domain, cid: str) -> None:
@@ -209,7 +130,8 @@ def _frame_camera(vis: Any, domain: Domain) -> None:
     point the viewer's orbit controls turn about), and the default camera looks at it from the
     south, high enough to see the whole floor."""
     room = domain.room
-    vis[_ROOT].set_transform(pose_matrix(-room.width / 2, -room.depth / 2, 0.0))
+    x0, y0, x1, y1 = room.bounds
+    vis[_ROOT].set_transform(pose_matrix(-(x0 + x1) / 2, -(y0 + y1) / 2, 0.0))
     span = max(room.width * 0.75, room.depth)
     dx, dy, dz = 0.0, -0.55 * span, 0.95 * span  # camera offset from the room centre [m]
     vis["/Cameras/default"].set_transform(np.eye(4))
@@ -359,6 +281,7 @@ def build_scene(vis: Any, domain: Domain, plan: Plan, *, fps: float = DEFAULT_FP
     vis["/Axes"].set_property("visible", False)
     _frame_camera(vis, domain)
     _draw_room(vis, domain)
+    _draw_static(vis, domain)
     _draw_tables(vis, domain)
     _draw_path(vis, plan)
 

@@ -49,6 +49,24 @@ def _chair(ax: Any, domain: Domain, pose: Pose2, colour: str, alpha: float, ls: 
     _poly(ax, back, fill=True, fc="k", ec="k", lw=0.4, alpha=alpha)
 
 
+def _draw_static(ax: Any, domain: Domain) -> tuple[bool, bool]:
+    """The obstacles (cylinders as circles) and the keep-clear regions (hatched); whether
+    there were any of each."""
+    from matplotlib.patches import Circle
+
+    for o in domain.obstacles:
+        kw: dict[str, Any] = {"fc": "slategray", "ec": "k", "lw": 0.8, "zorder": 2}
+        if o.shape == "cylinder":
+            ax.add_patch(Circle((o.pose.x, o.pose.y), o.radius, **kw))
+        else:
+            _poly(ax, Box2(o.pose, *o.size), **kw)
+        ax.text(o.pose.x, o.pose.y, o.id, ha="center", va="center", fontsize=6, color="w")
+    for k in domain.keep_clear:
+        _poly(ax, k.area, fc="gold", ec="darkorange", lw=1.0, alpha=0.45, hatch="//", zorder=1)
+        ax.text(k.area.pose.x, k.area.pose.y, k.id, ha="center", va="center", fontsize=7)
+    return bool(domain.obstacles), bool(domain.keep_clear)
+
+
 def draw_topview(
     domain: Domain, plan: Plan | None, path: str | Path, report: dict[str, Any] | None = None
 ) -> None:
@@ -62,8 +80,10 @@ def draw_topview(
     room = domain.room
     fig, ax = plt.subplots(figsize=(9, 9 * room.depth / room.width + 0.8), dpi=110)
     t = room.wall_thickness
+    rx0, ry0, rx1, ry1 = room.bounds
     for _, body, pose in room.walls():
         _poly(ax, body.placed_outline(pose), fc="0.3", ec="0.3")
+    has_static = _draw_static(ax, domain)
     for table in domain.tables:
         spec = domain.table_spec
         _poly(ax, Box2(table.pose, spec.depth, spec.width), fc="burlywood", ec="saddlebrown", lw=1)
@@ -85,6 +105,12 @@ def draw_topview(
         Line2D([], [], color="tab:red", marker="s", ls="", mec="k", label="chair at end"),
         Line2D([], [], color="purple", ls="--", label="slot"),
     ]
+    if has_static[0]:
+        handles.append(Line2D([], [], color="slategray", marker="s", ls="", label="obstacle"))
+    if has_static[1]:
+        handles.append(
+            Line2D([], [], color="gold", marker="s", ls="", mec="darkorange", label="keep clear")
+        )
     if plan is not None and len(plan.trajectory):
         from matplotlib.collections import LineCollection
 
@@ -155,8 +181,8 @@ def draw_topview(
             ),
         ]
     # scale bar: 1 m
-    ax.plot([0.2, 1.2], [-0.35 - t, -0.35 - t], "k-", lw=3, clip_on=False)
-    ax.text(0.7, -0.55 - t, "1 m", ha="center", va="top", fontsize=8)
+    ax.plot([rx0 + 0.2, rx0 + 1.2], [ry0 - 0.35 - t, ry0 - 0.35 - t], "k-", lw=3, clip_on=False)
+    ax.text(rx0 + 0.7, ry0 - 0.55 - t, "1 m", ha="center", va="top", fontsize=8)
     title = f"{domain.name} (seed {domain.seed})"
     if report is not None:
         title += (
@@ -164,8 +190,8 @@ def draw_topview(
             f"planner {report['planner']}"
         )
     ax.set_title(title, fontsize=10)
-    ax.set_xlim(-t - 0.1, room.width + t + 0.1)
-    ax.set_ylim(-t - 0.8, room.depth + t + 0.1)
+    ax.set_xlim(rx0 - t - 0.1, rx1 + t + 0.1)
+    ax.set_ylim(ry0 - t - 0.8, ry1 + t + 0.1)
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")

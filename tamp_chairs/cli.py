@@ -134,6 +134,16 @@ def _parser() -> argparse.ArgumentParser:
     vw.add_argument("--duration", type=_positive, help="close the viewer after this long [s]")
     vw.add_argument("--open", action="store_true", help="open the viewer in a web browser")
 
+    x = sub.add_parser("export", help="write a saved plan in another format (a ROS 2 bag)")
+    x.add_argument("plan", help="a plan.json written by solve")
+    x.add_argument("--rosbag", required=True, metavar="OUT", help="the bag folder to create")
+    x.add_argument(
+        "--storage",
+        choices=["mcap", "sqlite3"],
+        default="mcap",
+        help="the bag's storage: mcap (default; Foxglove opens it) or sqlite3",
+    )
+
     r = sub.add_parser("robot", help="the robot model: write its URDF")
     r.add_argument("--urdf", required=True, metavar="OUT", help="where to write the URDF")
     return p
@@ -297,6 +307,18 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_export(args: argparse.Namespace) -> int:
+    from tamp_chairs.export import export_rosbag
+    from tamp_chairs.plan import load_plan_and_domain
+    from tamp_chairs.robot import default_robot
+
+    domain, plan = load_plan_and_domain(args.plan)  # a bad plan: exit 2, nothing written
+    bag = export_rosbag(domain, plan, args.rosbag, default_robot(), storage=args.storage)
+    total = sum(bag.counts.values())
+    print(f"wrote {bag.path} ({bag.storage}): {total} messages on {len(bag.counts)} topics")
+    return 0
+
+
 def _cmd_robot(args: argparse.Namespace) -> int:
     from tamp_chairs.robot import write_urdf
 
@@ -324,6 +346,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "verify": _cmd_verify,
         "view": _cmd_view,
         "robot": _cmd_robot,
+        "export": _cmd_export,
     }
     previous = _sigterm_as_interrupt()
     try:

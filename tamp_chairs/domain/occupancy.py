@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from tamp_chairs.config import YNode, read_yaml
-from tamp_chairs.domain.model import Room
+from tamp_chairs.domain.model import Domain, Room
 from tamp_chairs.errors import DomainError
 from tamp_chairs.geometry import Box2, Pose2
 
@@ -33,6 +33,7 @@ __all__ = [
     "MAX_MAP_CELLS",
     "OccupancyGrid",
     "grid_boxes",
+    "rasterise_room",
     "read_map_room",
     "read_occupancy",
     "write_map",
@@ -199,6 +200,37 @@ def write_map(
     return image
 
 
-def cells_of(extent: float, resolution: float) -> int:
-    """How many cells of ``resolution`` [m] span ``extent`` [m] (rounded up)."""
-    return max(1, math.ceil(extent / resolution - 1e-9))
+def rasterise_room(
+    domain: Domain, resolution: float
+) -> tuple[OccupancyGrid, NDArray[np.bool_]]:
+    """The static room of ``domain`` (walls, a map's boxes, obstacles; not the tables, the
+    chairs or the keep-clear regions, which a domain gives beside its map) as solid cells of
+    ``resolution`` [m], and the cells outside its outline that no body covers (unknown).
+
+    The map spans the room's bounds grown by whole cells to hold the walls.  A cell is solid
+    when a body's box overlaps its square (touching an edge is not enough), so grid-aligned
+    boxes come back exactly and anything else grows by less than a cell."""
+    from tamp_chairs.cspace.grid import touched_cells
+
+    if not 0 < resolution <= 1.0:
+        raise ValueError(f"resolution must be in (0, 1] m, got {resolution}")
+    room = domain.room
+    pad = math.ceil(room.wall_thickness / resolution - 1e-9) * resolution
+    x0, y0, x1, y1 = room.bounds
+    ox, oy = x0 - pad, y0 - pad
+    nx = max(1, math.ceil((x1 - x0 + 2 * pad) / resolution - 1e-9))
+    ny = max(1, math.ceil((y1 - y0 + 2 * pad) / resolution - 1e-9))
+    xs = ox + (np.arange(nx) + 0.5) * resolution
+    ys = oy + (np.arange(ny) + 0.5) * resolution
+    X, Y = np.meshgrid(xs, ys)
+    solid = np.zeros((ny, nx), bool)
+    half = resolution / 2 - 1e-6
+    for _, body, pose in domain.static_bodies():
+        for part in body.parts:
+            solid |= touched_cells(part.box.placed(pose), X, Y, half)
+    poly = room.polygon()
+    unknown = np.zeros_like(solid)
+    if poly is not None:
+        inside = poly.contains_points(np.stack([X.ravel(), Y.ravel()], axis=1)).reshape(X.shape)
+        unknown = ~inside & ~solid
+    return OccupancyGrid(solid, resolution, (ox, oy)), unknown

@@ -6,6 +6,7 @@ The ``extra_stances`` of ``configs/robots/aero.yaml`` were picked from this list
 
     python scripts/grasp_stances.py right
     python scripts/grasp_stances.py two_arm --yaw-step 20 --yaw-max 40
+    python scripts/grasp_stances.py right --robot configs/robots/aero_long_reach.yaml
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ import numpy as np
 
 from tamp_chairs.domain import ChairSpec
 from tamp_chairs.geometry import CollisionWorld, Pose2
-from tamp_chairs.robot import ChairGeometry, default_robot
+from tamp_chairs.robot import ChairGeometry, robot_from
 from tamp_chairs.wholebody import ARMS, CasadiQP
 
 
@@ -29,9 +30,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--step", type=float, default=0.1, help="grid step of x and y [m]")
     ap.add_argument("--yaw-step", type=float, default=30.0, help="grid step of the yaw [deg]")
     ap.add_argument("--yaw-max", type=float, default=90.0, help="largest |yaw| [deg]")
+    ap.add_argument("--robot", help="robot config YAML (default: the shipped Aero)")
     args = ap.parse_args(argv)
 
-    robot = default_robot()
+    robot = robot_from(args.robot)
     qp = CasadiQP(robot=robot)
     spec = ChairSpec()
     geometry = ChairGeometry(

@@ -84,6 +84,11 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument(
         "--force", action="store_true", help="write into an --out folder that holds other files"
     )
+    s.add_argument(
+        "--robot",
+        metavar="FILE",
+        help="robot config YAML (default: the config's robot, else the shipped Aero)",
+    )
     s.add_argument("--no-verify", action="store_true", help="skip physics verification")
     s.add_argument("--no-html", action="store_true", help="do not write plan.html")
     s.add_argument("--view", action="store_true", help="open the live viewer")
@@ -146,6 +151,7 @@ def _parser() -> argparse.ArgumentParser:
 
     r = sub.add_parser("robot", help="the robot model: write its URDF")
     r.add_argument("--urdf", required=True, metavar="OUT", help="where to write the URDF")
+    r.add_argument("--robot", metavar="FILE", help="robot config YAML (default: the Aero)")
     return p
 
 
@@ -163,7 +169,8 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     config = load_config(args.config) if args.config else SolveConfig()
     if args.planner:
         registry.get("planner", args.planner)  # unknown name -> exit 2 before any work
-    domain = load_domain(args.domain, seed=args.seed)
+    robot = args.robot if args.robot is not None else config.robot
+    domain = load_domain(args.domain, seed=args.seed, robot=robot)
     out = Path(args.out) if args.out else default_out_dir(domain.name, domain.seed)
     result = solve(  # checks the output folder before planning
         domain,
@@ -310,10 +317,9 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 def _cmd_export(args: argparse.Namespace) -> int:
     from tamp_chairs.export import export_rosbag
     from tamp_chairs.plan import load_plan_and_domain
-    from tamp_chairs.robot import default_robot
 
     domain, plan = load_plan_and_domain(args.plan)  # a bad plan: exit 2, nothing written
-    bag = export_rosbag(domain, plan, args.rosbag, default_robot(), storage=args.storage)
+    bag = export_rosbag(domain, plan, args.rosbag, domain.robot.model(), storage=args.storage)
     total = sum(bag.counts.values())
     print(f"wrote {bag.path} ({bag.storage}): {total} messages on {len(bag.counts)} topics")
     return 0
@@ -322,7 +328,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
 def _cmd_robot(args: argparse.Namespace) -> int:
     from tamp_chairs.robot import write_urdf
 
-    path = write_urdf(args.urdf)
+    path = write_urdf(args.urdf, args.robot)
     print(f"wrote {path}")
     return 0
 

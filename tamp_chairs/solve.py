@@ -14,7 +14,7 @@ from typing import Any
 
 from tamp_chairs import registry
 from tamp_chairs.config import YNode, read_yaml
-from tamp_chairs.domain import Domain, load_domain
+from tamp_chairs.domain import Domain, RobotSpec, load_domain
 from tamp_chairs.errors import ConfigError, PluginNotFound
 from tamp_chairs.motion import MotionLayer, MotionOptions
 from tamp_chairs.options import is_null, options_from_mapping, options_from_node, plain
@@ -49,6 +49,8 @@ class SolveConfig:
         verify_options: options of the physics verification (:class:`VerifyOptions` fields).
         time_limit_s: safety cap on the wall time of the whole plan [s]: every planner call
             gets at most what remains (the planners' own limits are counted, not timed).
+        robot: the robot config file (``None``: the shipped Aero); in a config file, relative
+            to that file's folder.
     """
 
     planner: str = "lattice"
@@ -62,8 +64,11 @@ class SolveConfig:
     motion: MotionOptions = field(default_factory=MotionOptions)
     verify_options: Mapping[str, Any] = field(default_factory=dict)
     time_limit_s: float = 900.0
+    robot: str | None = None
 
     def __post_init__(self) -> None:
+        if self.robot is not None and not (isinstance(self.robot, str) and self.robot):
+            raise ConfigError(f"robot must be a robot config file (a path), got {self.robot!r}")
         for name in ("planner", "scorer", "sequencer", "wholebody"):
             value = getattr(self, name)
             if not (isinstance(value, str) and value) and not (
@@ -111,6 +116,8 @@ def solve_fields(node: YNode, allow: Sequence[str] = ()) -> dict[str, Any]:
             out[key] = None if is_null(value) else value.as_str()
         elif key == "time_limit_s":
             out[key] = value.as_float(positive=True)
+        elif key == "robot":
+            out[key] = _robot_file(value)
         elif key in ("motion", "verify_options"):
             if key == "motion":
                 options_from_node(MotionOptions, value)
@@ -127,6 +134,17 @@ def solve_fields(node: YNode, allow: Sequence[str] = ()) -> dict[str, Any]:
             known = ", ".join(sorted((*SOLVE_KEYS, *allow)))
             raise value.fail(f"unknown key; expected one of: {known}")
     return out
+
+
+def _robot_file(node: YNode) -> str:
+    """A solve config's ``robot``: the robot config file, relative to the config's folder,
+    which must exist (its content is read with the domain)."""
+    name = Path(node.as_str())
+    here = Path(node.file)
+    path = name if name.is_absolute() or not here.is_file() else here.parent / name
+    if not path.is_file():
+        raise node.fail(f"robot config {str(path)!r} not found")
+    return str(path)
 
 
 def config_from_fields(fields: Mapping[str, Any], where: str | None = None) -> SolveConfig:
@@ -214,6 +232,7 @@ def solve(
     topview: bool = True,
     html: bool = False,
     force: bool = False,
+    robot: str | Path | None = None,
 ) -> SolveResult:
     """Plan the whole room and write ``plan.json``, ``report.json`` and ``topview.png``.
 
@@ -229,6 +248,8 @@ def solve(
         html: write ``plan.html``, the self-contained meshcat animation.
         force: write into an ``out_dir`` that holds other files (see
             :func:`~tamp_chairs.outputs.prepare_out_dir`).
+        robot: the robot config file; overrides ``config.robot`` (and a given
+            :class:`Domain`'s robot; its start pose is then not checked again).
 
     The output folder is checked and emptied of earlier outputs before planning starts; every
     file is written atomically, ``report.json`` last with ``complete: true`` (``false`` and
@@ -248,17 +269,21 @@ def solve(
             planner_options={} if planner != cfg.planner else cfg.planner_options,
         )
     t0 = time.perf_counter()
-    dom = domain if isinstance(domain, Domain) else load_domain(domain, seed=seed)
+    robot_file = str(robot) if robot is not None else cfg.robot
+    if isinstance(domain, Domain):
+        dom = domain
+        if robot_file is not None and robot_file != dom.robot.config:
+            dom = dataclasses.replace(dom, robot=RobotSpec(dom.robot.start, robot_file))
+    else:
+        dom = load_domain(domain, seed=seed, robot=robot_file)
     t_load = time.perf_counter() - t0
     planner_obj = registry.create("planner", cfg.planner, cfg.planner_options)
     scorer_obj = registry.create("posture_scorer", cfg.scorer, cfg.scorer_options)
     sequencer_obj = registry.create("sequencer", cfg.sequencer, cfg.sequencer_options)
     wholebody = None
     if cfg.wholebody is not None:
-        from tamp_chairs.robot import default_robot
-
         wholebody = registry.create(
-            "wholebody", cfg.wholebody, cfg.wholebody_options, robot=default_robot()
+            "wholebody", cfg.wholebody, cfg.wholebody_options, robot=dom.robot.model()
         )
     v_opts = None
     if verify:
@@ -270,6 +295,7 @@ def solve(
     t0 = time.perf_counter()
     result = sequencer_obj.plan(dom, motion, Budget(cfg.time_limit_s))
     t_plan = time.perf_counter() - t0
+    result.plan.robot_file = dom.robot.config
     timings = {"load": t_load, "plan": t_plan, **motion.timings.as_dict()}
     plugins = {"planner": cfg.planner, "scorer": cfg.scorer, "sequencer": cfg.sequencer}
     report = SolveReport.of(dom, result, plugins, timings)

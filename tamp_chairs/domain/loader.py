@@ -41,11 +41,16 @@ _TOP_KEYS = (
 )
 
 
-def load_domain(path: str | Path, *, seed: int | None = None) -> Domain:
-    """Read a domain file; ``seed`` overrides the file's ``seed`` for random chair placement.
+def load_domain(
+    path: str | Path, *, seed: int | None = None, robot: str | Path | None = None
+) -> Domain:
+    """Read a domain file; ``seed`` overrides the file's ``seed`` for random chair placement,
+    ``robot`` is the robot config file (``None``: the shipped Aero), whose footprint the start
+    pose and the chairs are checked against.
 
     Raises:
         DomainError: anything wrong with the file, naming file, key and line.
+        ConfigError: a bad robot config (naming its file, key and line).
     """
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
         raise DomainError(f"seed must be an integer >= 0, got {seed!r}", file=path)
@@ -60,7 +65,7 @@ def load_domain(path: str | Path, *, seed: int | None = None) -> Domain:
     room = read_room(top.req("room"))
     chair_spec, table_spec, insertion = _furniture(top.get("furniture"))
     tables = read_tables(top, room, table_spec, chair_spec, insertion)
-    robot, rnode = _robot(top.get("robot"))
+    robot_spec, rnode = _robot(top.get("robot"), None if robot is None else str(robot))
     taken = {
         **{name: "a wall" for name, _, _ in room.walls()},
         **{t.id: "a table" for t in tables},
@@ -73,14 +78,14 @@ def load_domain(path: str | Path, *, seed: int | None = None) -> Domain:
     # chairs
     world = furniture_world(room, table_spec, tables, placed_solids(room, obstacles, keep_clear))
     where = rnode.req("start") if rnode is not None and rnode.has("start") else top
-    if not room.contains(robot.body().placed_outline(robot.start)):
+    if not room.contains(robot_spec.body().placed_outline(robot_spec.start)):
         raise where.fail("the robot's start pose is not inside the room")
-    hits = world.collisions(robot.body(), robot.start)
+    hits = world.collisions(robot_spec.body(), robot_spec.start)
     if hits:
         raise where.fail(f"the robot's start pose collides with {', '.join(hits)}")
     all_slots = {s.id: s for t in tables for s in t.slots}
     cnode = top.req("chairs")
-    site = ChairSite(room, chair_spec, world, robot, frozenset(k.id for k in keep_clear))
+    site = ChairSite(room, chair_spec, world, robot_spec, frozenset(k.id for k in keep_clear))
     chairs = read_chairs(cnode, site, use_seed, len(all_slots), taken)
     if len(chairs) > len(all_slots):
         raise cnode.fail(f"{len(chairs)} chairs but only {len(all_slots)} slots")
@@ -94,7 +99,7 @@ def load_domain(path: str | Path, *, seed: int | None = None) -> Domain:
         tables=tuple(tables),
         chairs=tuple(chairs),
         assignment=assignment,
-        robot=robot,
+        robot=robot_spec,
         slot_insertion=insertion,
         seed=use_seed,
         source=str(path),
@@ -116,12 +121,14 @@ def _furniture(node: YNode | None) -> tuple[ChairSpec, TableSpec, float]:
     return chair_spec, table_spec, insertion
 
 
-def _robot(node: YNode | None) -> tuple[RobotSpec, YNode | None]:
-    """The ``robot:`` mapping (its start pose), and its node."""
-    robot = RobotSpec()
+def _robot(node: YNode | None, config: str | None) -> tuple[RobotSpec, YNode | None]:
+    """The ``robot:`` mapping (its start pose) with the robot config ``config``, and its
+    node."""
+    robot = RobotSpec(config=config)
     if node is not None:
         start = node.get("start")
         if start is not None:
-            robot = RobotSpec(start=read_pose(start))
+            robot = RobotSpec(start=read_pose(start), config=config)
         node.check_keys(("start",))
+    robot.model()  # a bad robot config fails here, before any other check
     return robot, node

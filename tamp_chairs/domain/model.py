@@ -6,11 +6,15 @@ import functools
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
+from typing import TYPE_CHECKING
 
 from tamp_chairs.geometry import Body, Box2, Part, Pose2
 from tamp_chairs.geometry.solids import Polygon, cylinder_body
 from tamp_chairs.ranges import check_ranges, nonnegative, positive
 from tamp_chairs.robot.chair import ChairGeometry
+
+if TYPE_CHECKING:
+    from tamp_chairs.robot import AeroRobot
 
 __all__ = [
     "Chair",
@@ -72,16 +76,21 @@ class TableSpec:
 
 @dataclass(frozen=True)
 class RobotSpec:
-    """Where the robot starts: ``start`` is the base pose at time 0.  Its body comes from the
-    robot model (``configs/robots/aero.yaml``)."""
+    """The robot and where it starts: ``start`` is the base pose at time 0, ``config`` the
+    robot config file (``None``: the shipped Aero, ``configs/robots/aero.yaml``)."""
 
     start: Pose2 = field(default_factory=Pose2)
+    config: str | None = None
+
+    def model(self) -> AeroRobot:
+        """The robot model of ``config``, loaded once per process."""
+        from tamp_chairs.robot import robot_from
+
+        return robot_from(self.config)
 
     def body(self) -> Body:
-        """The robot's planning body (the Aero model's base outline, full height)."""
-        from tamp_chairs.robot import default_robot
-
-        return default_robot().envelope_body()
+        """The robot's planning body (its model's base outline, full height)."""
+        return self.model().envelope_body()
 
 
 @dataclass(frozen=True)

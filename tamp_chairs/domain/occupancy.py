@@ -200,9 +200,7 @@ def write_map(
     return image
 
 
-def rasterise_room(
-    domain: Domain, resolution: float
-) -> tuple[OccupancyGrid, NDArray[np.bool_]]:
+def rasterise_room(domain: Domain, resolution: float) -> tuple[OccupancyGrid, NDArray[np.bool_]]:
     """The static room of ``domain`` (walls, a map's boxes, obstacles; not the tables, the
     chairs or the keep-clear regions, which a domain gives beside its map) as solid cells of
     ``resolution`` [m], and the cells outside its outline that no body covers (unknown).

@@ -61,13 +61,15 @@ class GraspKinematics:
     Args:
         chair: the chair's dimensions (the domain's ``chair_spec``).
         wholebody: the whole-body solver plugin (``None``: base motion only, no joints; the
-            candidate offsets then come from the shipped robot's config).
+            candidate offsets then come from ``robot``'s config).
         push_distance: how far in front of its slot the chair starts the final push [m].
         arm_push: the last part of a stow that the arms push [m].
         timings: where the QP time goes (phase ``wholebody``).
+        robot: the robot without a solver (``None``: the shipped Aero; with a solver, the
+            solver's robot is used).
 
     Attributes:
-        robot: the robot model (the solver's, or the shipped Aero without a solver).
+        robot: the robot model (the solver's, else ``robot``).
         chair: the chair's geometry the hand targets are placed on.
         offsets: the candidate base poses relative to a chair, from the robot config.
         arm_push: the last part of a stow that the arms push [m] (0 without a solver).
@@ -84,11 +86,15 @@ class GraspKinematics:
         push_distance: float,
         arm_push: float,
         timings: Timings,
+        robot: AeroRobot | None = None,
     ) -> None:
         from tamp_chairs.robot import ChairGeometry, default_robot
 
         self.wholebody = wholebody
-        self.robot: AeroRobot = default_robot() if wholebody is None else wholebody.robot
+        if wholebody is not None:
+            self.robot: AeroRobot = wholebody.robot
+        else:
+            self.robot = default_robot() if robot is None else robot
         self.chair = ChairGeometry(
             chair.width, chair.depth, chair.height, chair.seat_height, chair.backrest_thickness
         )

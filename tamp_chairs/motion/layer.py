@@ -60,7 +60,12 @@ class MotionLayer:
         o = self.options = options or MotionOptions()
         self.timings = Timings()
         self.grasps = GraspKinematics(
-            domain.chair_spec, wholebody, o.push_distance, o.arm_push, self.timings
+            domain.chair_spec,
+            wholebody,
+            o.push_distance,
+            o.arm_push,
+            self.timings,
+            domain.robot.model(),
         )
         self.bodies = BodyFactory(
             robot,

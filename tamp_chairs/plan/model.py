@@ -79,6 +79,7 @@ class Plan:
     trajectory: Trajectory = field(default_factory=Trajectory)
     domain_file: str | None = None
     schema_version: int = SCHEMA_VERSION
+    robot_file: str | None = None
 
     def chair_poses(self, index: int | None = None) -> dict[str, Pose2]:
         """Every chair's pose at trajectory sample ``index`` (default: the end of the plan)."""
@@ -119,6 +120,7 @@ class Plan:
             "initial_chairs": {k: [round(x, 6) for x in v] for k, v in self.initial_chairs.items()},
             "actions": [a.to_json() for a in self.actions],
             "trajectory": self.trajectory.to_json(),
+            **({} if self.robot_file is None else {"robot_file": self.robot_file}),
         }
 
     def save(self, path: str | Path) -> None:
@@ -167,6 +169,7 @@ class Plan:
             actions=actions,
             trajectory=traj,
             domain_file=data["domain_file"],
+            robot_file=data.get("robot_file"),
         )
 
     @classmethod

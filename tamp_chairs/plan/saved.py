@@ -17,12 +17,13 @@ __all__ = ["load_plan_and_domain"]
 def load_plan_and_domain(plan_path: str | Path) -> tuple[Domain, Plan]:
     """A saved ``plan.json`` and the domain it was made for, both checked before any work.
 
-    The domain is reloaded from the plan's ``domain_file`` and ``seed``; a relative path is
-    tried from the working folder, then next to the plan and in the folders above it.
+    The domain is reloaded from the plan's ``domain_file`` and ``seed``, with the robot of its
+    ``robot_file`` (none: the shipped Aero); a relative path is tried from the working folder,
+    then next to the plan and in the folders above it.
 
     Raises:
         PlanError: the plan cannot be read or is not valid (:meth:`Plan.load`), names no domain
-            file that exists, or names a chair the domain does not have.
+            file (or robot config) that exists, or names a chair the domain does not have.
         DomainError: the domain file is not valid.
     """
     from tamp_chairs.domain import load_domain
@@ -35,19 +36,31 @@ def load_plan_and_domain(plan_path: str | Path) -> tuple[Domain, Plan]:
             file=path,
             key="domain_file",
         )
-    domain_path = Path(plan.domain_file)
-    if not domain_path.is_absolute() and not domain_path.is_file():
-        for base in (path.parent, *path.resolve().parents):
-            if (base / domain_path).is_file():
-                domain_path = base / domain_path
-                break
-    if not domain_path.is_file():
-        raise PlanError(
-            f"domain file {plan.domain_file} not found (looked from the working folder, next "
-            "to the plan and in the folders above it)",
-            file=path,
-            key="domain_file",
-        )
-    domain = load_domain(domain_path, seed=plan.seed)
+    domain_path = _find(path, plan.domain_file, "domain_file", "domain file")
+    robot_path = (
+        None
+        if plan.robot_file is None
+        else _find(path, plan.robot_file, "robot_file", "robot config")
+    )
+    domain = load_domain(domain_path, seed=plan.seed, robot=robot_path)
     plan.check_chairs((c.id for c in domain.chairs), file=path)
     return domain, plan
+
+
+def _find(plan_path: Path, name: str, key: str, what: str) -> Path:
+    """The file ``name`` that the plan at ``plan_path`` names under ``key``: as it is, else
+    next to the plan and in the folders above it."""
+    found = Path(name)
+    if not found.is_absolute() and not found.is_file():
+        for base in (plan_path.parent, *plan_path.resolve().parents):
+            if (base / found).is_file():
+                found = base / found
+                break
+    if not found.is_file():
+        raise PlanError(
+            f"{what} {name} not found (looked from the working folder, next to the plan and "
+            "in the folders above it)",
+            file=plan_path,
+            key=key,
+        )
+    return found

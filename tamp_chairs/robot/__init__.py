@@ -27,7 +27,13 @@ from tamp_chairs.robot.config import (
 from tamp_chairs.robot.modes import FREE_COLOUR, FREE_LABEL, GraspMode, css_colour
 
 if TYPE_CHECKING:
-    from tamp_chairs.robot.model import AeroRobot, default_robot, load_robot, write_urdf
+    from tamp_chairs.robot.model import (
+        AeroRobot,
+        default_robot,
+        load_robot,
+        robot_from,
+        write_urdf,
+    )
 
 __all__ = [
     "FREE_COLOUR",
@@ -46,10 +52,11 @@ __all__ = [
     "default_robot",
     "load_robot",
     "read_robot_config",
+    "robot_from",
     "write_urdf",
 ]
 
-_MODEL_NAMES = frozenset({"AeroRobot", "default_robot", "load_robot", "write_urdf"})
+_MODEL_NAMES = frozenset({"AeroRobot", "default_robot", "load_robot", "robot_from", "write_urdf"})
 
 
 def __getattr__(name: str) -> Any:

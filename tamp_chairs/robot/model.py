@@ -232,3 +232,18 @@ def write_urdf(path: str | Path, config: str | Path | None = None) -> Path:
 def default_robot() -> AeroRobot:
     """The shipped Aero model, loaded once per process (do not mutate it)."""
     return load_robot()
+
+
+@functools.lru_cache(maxsize=8)
+def _robot_at(path: str) -> AeroRobot:
+    return load_robot(path)
+
+
+def robot_from(path: str | Path | None) -> AeroRobot:
+    """The robot of config ``path``, loaded once per process per file (do not mutate it);
+    ``None``: :func:`default_robot`.
+
+    Raises:
+        ConfigError: the config is not valid (the message names the file, key and line).
+    """
+    return default_robot() if path is None else _robot_at(str(path))

@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 from tamp_chairs.domain import Domain
 from tamp_chairs.geometry import Pose2
 from tamp_chairs.plan import Plan
-from tamp_chairs.robot import AeroRobot, GraspMode, default_robot
+from tamp_chairs.robot import AeroRobot, GraspMode
 from tamp_chairs.verify.backend import sapien, yaw_quat
 from tamp_chairs.verify.contacts import ChairTrack, ContactMonitor
 from tamp_chairs.verify.judge import judge_chair
@@ -266,4 +266,4 @@ def run_verification(
     domain: Domain, plan: Plan, options: VerifyOptions, robot: AeroRobot | None = None
 ) -> Verification:
     """Simulate ``plan`` in ``domain`` and judge every chair (see the module docstring)."""
-    return _Player(domain, plan, options, robot or default_robot()).run()
+    return _Player(domain, plan, options, robot or domain.robot.model()).run()

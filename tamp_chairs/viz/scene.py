@@ -26,6 +26,7 @@ import numpy as np
 
 from tamp_chairs.domain import Domain
 from tamp_chairs.plan import Plan, active_modes
+from tamp_chairs.robot import AeroRobot
 from tamp_chairs.robot.modes import FREE_COLOUR, GraspMode
 from tamp_chairs.viz.animation import DEFAULT_FPS, Animation, FloatArray, pose_matrix
 from tamp_chairs.viz.frames import PlanFrames, mode_code, sample_plan, yaw_quaternions
@@ -143,12 +144,10 @@ def _frame_camera(vis: Any, domain: Domain) -> None:
 class _RobotGeometry:
     """The robot's visual geometry from its URDF (pinocchio's VISUAL geometry model)."""
 
-    def __init__(self) -> None:
+    def __init__(self, robot: AeroRobot) -> None:
         import pinocchio as pin
 
-        from tamp_chairs.robot import default_robot
-
-        self.robot = default_robot()
+        self.robot = robot
         self.model = self.robot.model
         self.data = self.model.createData()
         self.geom = pin.buildGeomFromUrdfString(
@@ -292,7 +291,7 @@ def build_scene(vis: Any, domain: Domain, plan: Plan, *, fps: float = DEFAULT_FP
         position = np.hstack([poses[:, :2], np.zeros((len(poses), 1))])
         anim.add_pose(_path(vis, "chairs", cid), position, yaw_quaternions(poses[:, 2]))
 
-    robot = _RobotGeometry()
+    robot = _RobotGeometry(domain.robot.model())
     robot.draw(vis)
     b = frames.base
     _node(vis, "robot").set_transform(pose_matrix(b[0, 0], b[0, 1], b[0, 2]))

@@ -109,3 +109,18 @@ def test_the_long_reach_robot_verifies_in_physics(long_plan: Path) -> None:
     domain, _, verification = verify_file(long_plan)
     assert domain.robot.model().footprint == (0.60, 0.52)
     assert verification.success, verification.failures()
+
+
+def test_a_plan_whose_robot_file_is_gone_is_refused(
+    long_plan: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    data = json.loads(long_plan.read_text())
+    data["robot_file"] = "gone/robot.yaml"
+    bad = long_plan.parent / "gone_robot_plan.json"
+    bad.write_text(json.dumps(data))
+    out = tmp_path / "bag"
+    assert main(["export", str(bad), "--rosbag", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "robot_file" in err and "gone/robot.yaml" in err
+    assert not out.exists()
+    bad.unlink()

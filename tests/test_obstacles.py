@@ -228,3 +228,48 @@ def test_lecture_room_loads_with_its_static_parts() -> None:
     assert d.room.outline is not None and len(d.room.outline) == 6
     assert sorted(o.shape for o in d.obstacles) == ["box", "cylinder", "cylinder"]
     assert [k.id for k in d.keep_clear] == ["door"]
+
+
+@pytest.mark.physics
+def test_physics_reports_a_plan_that_enters_a_keep_clear_region(tmp_path: Path) -> None:
+    """A plan made without a region, played in the same room with the region across its
+    path: the playback names the region, and the plan fails."""
+    from tamp_chairs.solve import solve
+    from tamp_chairs.verify import verify_plan
+
+    from .conftest import TINY
+
+    (tmp_path / "tiny.yaml").write_text(TINY)
+    plan = solve(tmp_path / "tiny.yaml", topview=False).plan
+    region = Box2(Pose2(3.3, 3.65, 0.0), 0.4, 2.7)  # y 2.3..5.0, between the chair and the start
+    base = [Pose2(*b) for b in plan.trajectory.base]
+    outline = load_domain(tmp_path / "tiny.yaml").robot.body().outline
+    assert any(boxes_overlap(outline.placed(p), region) for p in base)  # the plan crosses it
+    text = TINY + "keep_clear:\n  - {id: aisle, pose: [3.3, 3.65, 0], size: [0.4, 2.7]}\n"
+    (tmp_path / "with_region.yaml").write_text(text)
+    domain = load_domain(tmp_path / "with_region.yaml")
+    v = verify_plan(domain, plan)
+    assert not v.success
+    entries = [c for c in v.robot_collisions if "aisle" in c.bodies]
+    assert entries and entries[0].links == ("base", "keep_clear")
+
+
+def test_plans_go_round_a_keep_clear_region(tmp_path: Path) -> None:
+    """The same region, with a 1 m gap left at the north wall: the robot and the chair go
+    round it (no base sample and no held chair pose overlaps it)."""
+    from tamp_chairs.solve import solve
+
+    from .conftest import TINY
+
+    text = TINY + "keep_clear:\n  - {id: aisle, pose: [3.3, 3.15, 0], size: [0.4, 1.7]}\n"
+    (tmp_path / "with_region.yaml").write_text(text)
+    domain = load_domain(tmp_path / "with_region.yaml")
+    result = solve(domain, topview=False)
+    assert result.success
+    region = domain.keep_clear[0].area
+    robot = domain.robot.body().outline
+    chair = domain.chair_spec.body().outline
+    tr = result.plan.trajectory
+    assert not any(boxes_overlap(robot.placed(Pose2(*b)), region) for b in tr.base)
+    held = [Pose2(*p) for p in tr.held_pose if p is not None]
+    assert held and not any(boxes_overlap(chair.placed(p), region) for p in held)

@@ -84,11 +84,7 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument(
         "--force", action="store_true", help="write into an --out folder that holds other files"
     )
-    s.add_argument(
-        "--robot",
-        metavar="FILE",
-        help="robot config YAML (default: the config's robot, else the shipped Aero)",
-    )
+    s.add_argument("--robot", metavar="FILE", help="robot config YAML (default: the Aero)")
     s.add_argument("--no-verify", action="store_true", help="skip physics verification")
     s.add_argument("--no-html", action="store_true", help="do not write plan.html")
     s.add_argument("--view", action="store_true", help="open the live viewer")
@@ -142,12 +138,7 @@ def _parser() -> argparse.ArgumentParser:
     x = sub.add_parser("export", help="write a saved plan in another format (a ROS 2 bag)")
     x.add_argument("plan", help="a plan.json written by solve")
     x.add_argument("--rosbag", required=True, metavar="OUT", help="the bag folder to create")
-    x.add_argument(
-        "--storage",
-        choices=["mcap", "sqlite3"],
-        default="mcap",
-        help="the bag's storage: mcap (default; Foxglove opens it) or sqlite3",
-    )
+    x.add_argument("--storage", choices=["mcap", "sqlite3"], default="mcap", help="(default mcap)")
 
     r = sub.add_parser("robot", help="the robot model: write its URDF")
     r.add_argument("--urdf", required=True, metavar="OUT", help="where to write the URDF")

@@ -273,3 +273,33 @@ def test_plans_go_round_a_keep_clear_region(tmp_path: Path) -> None:
     assert not any(boxes_overlap(robot.placed(Pose2(*b)), region) for b in tr.base)
     held = [Pose2(*p) for p in tr.held_pose if p is not None]
     assert held and not any(boxes_overlap(chair.placed(p), region) for p in held)
+
+
+class _Node:
+    """A stand-in for a meshcat node that records what is drawn where."""
+
+    def __init__(self, drawn: dict[str, tuple[str, np.ndarray]], path: str) -> None:
+        self.drawn, self.path = drawn, path
+
+    def __getitem__(self, key: str) -> _Node:
+        return _Node(self.drawn, f"{self.path}/{key}".strip("/"))
+
+    def set_object(self, geometry: object, material: object) -> None:
+        self.drawn[self.path] = (type(geometry).__name__, np.eye(4))
+
+    def set_transform(self, m: np.ndarray) -> None:
+        self.drawn[self.path] = (self.drawn[self.path][0], m)
+
+
+def test_plan_html_scene_draws_obstacles_and_keep_clear() -> None:
+    from tamp_chairs.viz.room_scene import _draw_static
+
+    d = load_domain(DOMAINS / "lecture_room.yaml")
+    drawn: dict[str, tuple[str, np.ndarray]] = {}
+    _draw_static(_Node(drawn, ""), d)
+    kind, m = drawn["tamp/obstacles/pillar_w"]
+    assert kind == "Cylinder" and np.allclose(m[:3, 1], [0, 0, 1])  # meshcat's y axis upright
+    assert np.allclose(m[:3, 3], [2.0, 6.6, 1.25])
+    assert drawn["tamp/obstacles/cabinet"][0] == "Box"
+    kind, m = drawn["tamp/keep_clear/door"]
+    assert kind == "Box" and np.allclose(m[:2, 3], [11.45, 1.6])

@@ -176,3 +176,14 @@ def test_round_trip_gives_the_same_plan_verdicts(pair: tuple[Path, Path], tmp_pa
     ]
     verdicts = [{c["id"]: c["status"] for c in r.report["chairs"]} for r in results]
     assert verdicts[0] == verdicts[1] == {"c0": "arranged", "c1": "arranged"}
+
+
+def test_colour_images_are_read_by_the_mean_of_their_channels(tmp_path: Path) -> None:
+    # (0, 254, 254): mean 169 -> p = 0.34, unknown (solid); white with alpha 0: free
+    px = np.array([[[0, 254, 254, 255], [254, 254, 254, 0]]], dtype=np.uint8)
+    Image.fromarray(px, "RGBA").save(tmp_path / "m.png")
+    path = _write_map(tmp_path, np.zeros((1, 1)), image="m.png")
+    grid, _ = read_occupancy(path)
+    assert grid.solid.tolist() == [[True, False]]
+    Image.fromarray(px[..., [1, 3]], "LA").save(tmp_path / "m.png")  # grey 254 with alpha
+    assert read_occupancy(path)[0].solid.tolist() == [[False, False]]

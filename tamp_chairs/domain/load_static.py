@@ -136,13 +136,13 @@ def read_obstacles(
         pose = read_pose(item.req("pose"))
         height = item.req("height").as_float(positive=True, maximum=_MAX_HEIGHT)
         if shape == "box":
-            obs = Obstacle(oid, shape, pose, height, size=_size(item))
+            obs = Obstacle(oid, pose, height, shape, size=_size(item))
             solid = Body.box(oid, obs.size[0] - 2 * _OVERLAP, obs.size[1] - 2 * _OVERLAP, height)
             item.check_keys(("id", "shape", "size", "pose", "height"))
         else:
             r = item.req("radius").as_float(positive=True, maximum=MAX_ROOM_SIDE / 2)
-            obs = Obstacle(oid, shape, pose, height, radius=r)
-            solid = Obstacle(oid, shape, pose, height, radius=max(r - _OVERLAP, r / 2)).body()
+            obs = Obstacle(oid, pose, height, shape, radius=r)
+            solid = Obstacle(oid, pose, height, shape, radius=max(r - _OVERLAP, r / 2)).body()
             item.check_keys(("id", "shape", "radius", "pose", "height"))
         body = obs.body()
         if not room.contains(body.placed_outline(pose)):

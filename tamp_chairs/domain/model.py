@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 
 from tamp_chairs.geometry import Body, Box2, Part, Pose2
 from tamp_chairs.geometry.solids import Polygon, cylinder_body
-from tamp_chairs.ranges import check_ranges, nonnegative, positive
+from tamp_chairs.ranges import check_ranges, nonnegative, one_of, positive
 from tamp_chairs.robot.chair import ChairGeometry
 
 if TYPE_CHECKING:
@@ -187,17 +187,18 @@ class Obstacle:
     ``box``, an upright cylinder of ``radius`` [m] when it is ``cylinder``."""
 
     id: str
-    shape: str
     pose: Pose2
-    height: float
+    height: float = positive()
+    shape: str = one_of(("box", "cylinder"), "box")
     size: tuple[float, float] = (0.0, 0.0)
-    radius: float = 0.0
+    radius: float = nonnegative(0.0)
 
     def __post_init__(self) -> None:
-        if self.shape not in ("box", "cylinder"):
-            raise ValueError(f"obstacle shape must be box or cylinder, got {self.shape!r}")
-        if not self.height > 0:
-            raise ValueError(f"obstacle height must be positive, got {self.height}")
+        check_ranges(self, "obstacle.")
+        if self.shape == "box" and not (self.size[0] > 0 and self.size[1] > 0):
+            raise ValueError(f"a box obstacle needs positive sizes, got {self.size}")
+        if self.shape == "cylinder" and not self.radius > 0:
+            raise ValueError(f"a cylinder obstacle needs a positive radius, got {self.radius}")
 
     def body(self) -> Body:
         """The planning body (body frame): one box, or a cylinder's slabs

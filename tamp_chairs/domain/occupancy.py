@@ -1,8 +1,8 @@
 """ROS occupancy maps (map_server's ``map.yaml`` and its image) as rooms, and rooms as maps.
 
 Reading follows map_server's trinary interpretation: a pixel value ``x`` in 0..255 (the mean of
-the colour channels) gives ``p = (255 - x) / 255`` (``p = x / 255`` with ``negate: 1``); ``p >
-occupied_thresh`` is occupied, ``p < free_thresh`` free, anything between is *unknown*.  Unknown
+the colour channels; an alpha channel is ignored) gives ``p = (255 - x) / 255`` (``p = x / 255``
+with ``negate: 1``); ``p > occupied_thresh`` is occupied, ``p < free_thresh`` free, anything between is *unknown*.  Unknown
 cells are treated as occupied: the robot must not plan through space nobody has seen (so a
 SLAM map's outside, usually unknown grey, is solid).  ``mode: scale`` is read the same way (its
 grades between the thresholds are unknown here too); ``mode: raw`` has no thresholds and is
@@ -140,7 +140,11 @@ def _image_values(image: Path, node: YNode) -> NDArray[np.float64]:
         with Image.open(image) as img:
             if img.width * img.height > MAX_MAP_CELLS:
                 raise node.fail(f"image has more than {MAX_MAP_CELLS} pixels")
-            arr: Any = np.asarray(img.convert("L") if img.mode == "P" else img)
+            if img.mode not in ("L", "RGB", "RGBA"):  # grey+alpha, palette: as RGBA; else grey
+                rgba = "A" in img.mode or img.mode == "P"
+                arr: Any = np.asarray(img.convert("RGBA" if rgba else "L"))
+            else:
+                arr = np.asarray(img)
     except (OSError, UnidentifiedImageError, ValueError) as exc:
         raise node.fail(f"cannot read image {str(image)!r}: {exc}") from None
     arr = np.asarray(arr, dtype=np.float64)

@@ -2,12 +2,13 @@
 
 Reading follows map_server's trinary interpretation: a pixel value ``x`` in 0..255 (the mean of
 the colour channels; an alpha channel is ignored) gives ``p = (255 - x) / 255`` (``p = x / 255``
-with ``negate: 1``); ``p > occupied_thresh`` is occupied, ``p < free_thresh`` free, anything between is *unknown*.  Unknown
-cells are treated as occupied: the robot must not plan through space nobody has seen (so a
-SLAM map's outside, usually unknown grey, is solid).  ``mode: scale`` is read the same way (its
-grades between the thresholds are unknown here too); ``mode: raw`` has no thresholds and is
-refused.  The image's top row is the map's far edge (largest y); ``origin`` is the pose of the
-lower-left pixel's corner, and its yaw must be 0 (map_server's own tools mostly ignore it).
+with ``negate: 1``); ``p > occupied_thresh`` is occupied, ``p < free_thresh`` free, anything
+between is *unknown*.  Unknown cells are treated as occupied: the robot must not plan through
+space nobody has seen (so a SLAM map's outside, usually unknown grey, is solid).  ``mode:
+scale`` is read the same way (its grades between the thresholds are unknown here too); ``mode:
+raw`` has no thresholds and is refused.  The image's top row is the map's far edge (largest
+y); ``origin`` is the pose of the lower-left pixel's corner, and its yaw must be 0 (map_server's
+own tools mostly ignore it).
 
 The solid cells become boxes: the runs of solid cells of each row, merged with the identical
 runs of the rows above, so a wall is one box, not one box per cell.

@@ -187,3 +187,18 @@ def test_colour_images_are_read_by_the_mean_of_their_channels(tmp_path: Path) ->
     assert grid.solid.tolist() == [[True, False]]
     Image.fromarray(px[..., [1, 3]], "LA").save(tmp_path / "m.png")  # grey 254 with alpha
     assert read_occupancy(path)[0].solid.tolist() == [[False, False]]
+
+
+def test_a_map_room_refuses_furniture_on_occupied_cells(pair: tuple[Path, Path]) -> None:
+    _, dst = pair
+    text = dst.read_text()
+    # the column (3.2..3.6 x 3.2..3.6) is occupied in the map: a table on it is refused
+    on_column = text.replace("pose: [5.5, 1.2, 0]", "pose: [3.4, 3.4, 0]")
+    dst.write_text(on_column)
+    with pytest.raises(DomainError) as info:
+        load_domain(dst)
+    assert info.value.key == "tables[1]" and "T1" in str(info.value)
+    dst.write_text(text.replace("room: {map: map.yaml}", "room: {map: nowhere.yaml}"))
+    with pytest.raises(DomainError) as info:
+        load_domain(dst)
+    assert info.value.key == "room.map" and "not found" in str(info.value)

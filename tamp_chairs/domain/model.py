@@ -9,7 +9,7 @@ from types import MappingProxyType
 from typing import TYPE_CHECKING
 
 from tamp_chairs.geometry import Body, Box2, Part, Pose2
-from tamp_chairs.geometry.solids import Polygon, cylinder_body
+from tamp_chairs.geometry.solids import Polygon, boxes_overlap, cylinder_body
 from tamp_chairs.ranges import check_ranges, nonnegative, one_of, positive
 from tamp_chairs.robot.chair import ChairGeometry
 
@@ -158,7 +158,7 @@ class Room:
 
     def contains(self, box: Box2, margin: float = 0.0) -> bool:
         """Whether ``box`` lies on the floor, at least ``margin`` [m] from every wall (of the
-        outline too; a map's occupied boxes are obstacles, not walls, here)."""
+        outline too) and off a map's occupied boxes (grown by ``margin``)."""
         c = box.corners()
         x0, y0, x1, y1 = self.bounds
         inside = bool(
@@ -167,12 +167,14 @@ class Room:
             and (c[:, 1] >= y0 + margin - 1e-9).all()
             and (c[:, 1] <= y1 - margin + 1e-9).all()
         )
-        poly = self.polygon()
-        if not inside or poly is None:
-            return inside
-        grow = 2 * margin - 2e-6  # touching the outline is inside
+        if not inside:
+            return False
+        grow = 2 * margin - 2e-6  # touching the outline (or a map's box) is inside
         grown = Box2(box.pose, max(box.length + grow, 1e-9), max(box.width + grow, 1e-9))
-        return poly.contains_box(grown)
+        if any(boxes_overlap(grown, b) for b in self.occupied):
+            return False
+        poly = self.polygon()
+        return poly is None or poly.contains_box(grown)
 
 
 @functools.lru_cache(maxsize=64)

@@ -161,6 +161,8 @@ def read_map_room(
 ) -> Room:
     """The room of the map ``path``: the map's rectangle, walled, with its solid cells as
     boxes (:func:`grid_boxes`).  ``node`` is the domain's ``room.map`` value (for messages)."""
+    if not path.is_file():
+        raise node.fail(f"map file {str(path)!r} not found")
     grid, top = read_occupancy(path)
     width, depth = grid.extent
     if not (0 < width <= max_side and 0 < depth <= max_side):

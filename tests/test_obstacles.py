@@ -303,3 +303,11 @@ def test_plan_html_scene_draws_obstacles_and_keep_clear() -> None:
     assert drawn["tamp/obstacles/cabinet"][0] == "Box"
     kind, m = drawn["tamp/keep_clear/door"]
     assert kind == "Box" and np.allclose(m[:2, 3], [11.45, 1.6])
+
+
+def test_a_tiny_obstacle_is_read_not_a_crash(tmp_path: Path) -> None:
+    text = L_ROOM.replace("size: [0.5, 1.5]", "size: [0.001, 0.001]").replace(
+        "size: [1.2, 1.0]", "size: [0.001, 0.001]"
+    )
+    d = load_domain(_write(tmp_path, text))
+    assert d.obstacles[1].size == (0.001, 0.001) and d.keep_clear[0].area.length == 0.001

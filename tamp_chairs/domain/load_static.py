@@ -92,6 +92,11 @@ def _size(node: YNode) -> tuple[float, float]:
     return lx, ly
 
 
+def _shrunk(size: float) -> float:
+    """``size`` [m] less the overlap that is let pass on both sides (at least half of it)."""
+    return max(size - 2 * _OVERLAP, size / 2)
+
+
 def _slot_world(tables: list[Table], chair: ChairSpec) -> CollisionWorld:
     world = CollisionWorld()
     body = chair.body()
@@ -137,7 +142,7 @@ def read_obstacles(
         height = item.req("height").as_float(positive=True, maximum=_MAX_HEIGHT)
         if shape == "box":
             obs = Obstacle(oid, pose, height, shape, size=_size(item))
-            solid = Body.box(oid, obs.size[0] - 2 * _OVERLAP, obs.size[1] - 2 * _OVERLAP, height)
+            solid = Body.box(oid, *(_shrunk(v) for v in obs.size), height)
             item.check_keys(("id", "shape", "size", "pose", "height"))
         else:
             r = item.req("radius").as_float(positive=True, maximum=MAX_ROOM_SIDE / 2)
@@ -187,7 +192,7 @@ def read_keep_clear(
         area = Box2(pose, lx, ly)
         if not room.contains(area):
             raise item.fail(f"keep-clear region {kid} is not inside the room")
-        solid = Body.box(kid, lx - 2 * _OVERLAP, ly - 2 * _OVERLAP, room.height)
+        solid = Body.box(kid, _shrunk(lx), _shrunk(ly), room.height)
         for world in (tables_w, obstacles_w, slots_w):
             hits = world.collisions(solid, pose)
             if hits:

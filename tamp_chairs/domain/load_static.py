@@ -142,7 +142,7 @@ def read_obstacles(
         height = item.req("height").as_float(positive=True, maximum=_MAX_HEIGHT)
         if shape == "box":
             obs = Obstacle(oid, pose, height, shape, size=_size(item))
-            solid = Body.box(oid, *(_shrunk(v) for v in obs.size), height)
+            solid = Body.box(oid, _shrunk(obs.size[0]), _shrunk(obs.size[1]), height)
             item.check_keys(("id", "shape", "size", "pose", "height"))
         else:
             r = item.req("radius").as_float(positive=True, maximum=MAX_ROOM_SIDE / 2)

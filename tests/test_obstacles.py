@@ -311,3 +311,14 @@ def test_a_tiny_obstacle_is_read_not_a_crash(tmp_path: Path) -> None:
     )
     d = load_domain(_write(tmp_path, text))
     assert d.obstacles[1].size == (0.001, 0.001) and d.keep_clear[0].area.length == 0.001
+
+
+def test_plan_html_floor_follows_the_outline() -> None:
+    from tamp_chairs.viz.room_scene import _floor_tiles
+
+    d = load_domain(DOMAINS / "lecture_room.yaml")
+    tiles = _floor_tiles(d)
+    area = sum(t.length * t.width for t in tiles)
+    assert area == pytest.approx(12 * 9 - 4 * 3, abs=1e-6)  # the L, not its bounding box
+    assert len(tiles) <= 4
+    assert not any(t.contains(np.array([[10.0, 7.5]]))[0] for t in tiles)  # the missing corner

@@ -10,6 +10,8 @@ from typing import Any
 import numpy as np
 
 from tamp_chairs.domain import Domain
+from tamp_chairs.domain.occupancy import OccupancyGrid, grid_boxes
+from tamp_chairs.geometry import Box2, Pose2
 from tamp_chairs.viz.animation import FloatArray, pose_matrix
 
 __all__: list[str] = []  # private to tamp_chairs.viz.scene
@@ -47,17 +49,33 @@ def _box(
 
 
 # -- the room ----------------------------------------------------------------------------------
+def _floor_tiles(domain: Domain, cell: float = 0.05) -> list[Box2]:
+    """The floor as boxes: the room's rectangle, or the cells of ``cell`` [m] whose centres lie
+    inside its outline, merged into boxes (a few dozen for an L-shaped room)."""
+    room = domain.room
+    x0, y0, x1, y1 = room.bounds
+    poly = room.polygon()
+    if poly is None:
+        return [Box2(Pose2((x0 + x1) / 2, (y0 + y1) / 2, 0.0), room.width, room.depth)]
+    nx, ny = max(1, math.ceil(room.width / cell)), max(1, math.ceil(room.depth / cell))
+    xs, ys = x0 + (np.arange(nx) + 0.5) * cell, y0 + (np.arange(ny) + 0.5) * cell
+    X, Y = np.meshgrid(xs, ys)
+    inside = poly.contains_points(np.stack([X.ravel(), Y.ravel()], axis=1)).reshape(X.shape)
+    return grid_boxes(OccupancyGrid(inside, cell, (x0, y0)))
+
+
 def _draw_room(vis: Any, domain: Domain) -> None:
     room = domain.room
     floor = 0.02
-    x0, y0, x1, y1 = room.bounds
-    _box(
-        vis,
-        ("room", "floor"),
-        (room.width, room.depth, floor),
-        _FLOOR_HEX,
-        pose_matrix((x0 + x1) / 2, (y0 + y1) / 2, 0.0, -floor / 2),
-    )
+    for k, tile in enumerate(_floor_tiles(domain)):
+        p = tile.pose
+        _box(
+            vis,
+            ("room", "floor", f"tile{k}"),
+            (tile.length, tile.width, floor),
+            _FLOOR_HEX,
+            pose_matrix(p.x, p.y, p.yaw, -floor / 2),
+        )
     # cut-away walls: full-height walls would hide the room from any camera above it
     height = min(room.height, _WALL_CUT)
     for name, body, pose in room.walls():

@@ -197,14 +197,38 @@ def test_bad_static_inputs_name_file_key_and_line(
     assert words in str(err)
 
 
-def test_cli_rejects_a_chair_in_a_keep_clear_region_with_one_line(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+@pytest.mark.parametrize(
+    ("old", "new", "where"),
+    [
+        (
+            "pose: [3.0, 5.0, 0]}",
+            "pose: [7.4, 1.2, 0]}",
+            ":12: chairs[0]: chair c0 stands in keep-clear region door",
+        ),
+        (
+            "pose: [6.5, 2.0, 0]",
+            "pose: [2.0, 1.5, 0]",
+            ":7: obstacles[0]: obstacle pillar overlaps table T0",
+        ),
+    ],
+)
+def test_cli_rejects_with_one_line_naming_file_line_and_key(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], old: str, new: str, where: str
 ) -> None:
-    path = _write(tmp_path, L_ROOM.replace("pose: [3.0, 5.0, 0]}", "pose: [7.4, 1.2, 0]}"))
-    assert main(["validate", str(path)]) == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "Traceback" not in err
-    assert f"{path}:" in err and "chairs[0]" in err and "keep-clear region door" in err
+    path = _write(tmp_path, L_ROOM.replace(old, new))
+    for command in ("validate", "solve"):
+        assert (
+            main(
+                [command, str(path), "--out", str(tmp_path / "out")][
+                    : 2 if command == "validate" else 4
+                ]
+            )
+            == 2
+        )
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "Traceback" not in err
+        assert f"{path}{where}" in err, err
+    assert not (tmp_path / "out").exists()
 
 
 def test_keep_clear_watch_reports_each_entry_once() -> None:

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from tamp_chairs.cspace import CSpaceMap, Lattice, map_for
+from tamp_chairs.cspace.proofs import components
 from tamp_chairs.cspace.search import SearchOptions, cost_to_go
 from tamp_chairs.domain import build_world, load_domain
 from tamp_chairs.geometry import Body, Box2, Part, Pose2, World
@@ -63,7 +64,7 @@ def test_a_free_state_is_free_and_a_surely_occupied_one_collides(
     for pose in _random_poses(cmap, picked, rng):
         assert not school_world.collision.in_collision(body, pose), pose
         assert school_world.bounds_contain(body, pose), pose
-    sure = np.argwhere(cmap.components() == 0)
+    sure = np.argwhere(components(cmap) == 0)
     picked = sure[rng.choice(len(sure), 400, replace=False)]
     for pose in _random_poses(cmap, picked, rng):
         inside = school_world.bounds_contain(body, pose)

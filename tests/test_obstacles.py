@@ -12,6 +12,7 @@ import pytest
 from tamp_chairs.cli import main
 from tamp_chairs.cspace.grid import Lattice
 from tamp_chairs.cspace.map import CSpaceMap
+from tamp_chairs.cspace.proofs import components
 from tamp_chairs.domain import build_world, load_domain
 from tamp_chairs.errors import DomainError
 from tamp_chairs.geometry import Body, Box2, Pose2, World
@@ -76,7 +77,7 @@ def test_map_of_a_pillar_is_conservative_both_ways() -> None:
     world.add("pillar", cylinder_body("pillar", radius, 2.5), Pose2(*c, 0.0))
     probe = Body.box("probe", 0.5, 0.3, 1.0)
     m = CSpaceMap(world, probe, Lattice.over(world.bounds, 0.05, 72))
-    labels = m.components()
+    labels = components(m)
     rng = np.random.default_rng(1)
     lat = m.lattice
     checked_free = checked_sure = 0

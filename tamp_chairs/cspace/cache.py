@@ -11,7 +11,7 @@ import weakref
 from typing import Any
 
 from tamp_chairs.cspace.grid import Lattice
-from tamp_chairs.cspace.map import CSpaceMap
+from tamp_chairs.cspace.map import CSpaceMap, stale
 from tamp_chairs.geometry import Body, World
 
 __all__ = ["DEFAULT_CELL", "DEFAULT_HEADINGS", "map_for", "maps_of"]
@@ -31,7 +31,7 @@ def map_for(
     maps = _MAPS.setdefault(world, {})
     key = (body.parts, cell, headings)
     cmap = maps.get(key)
-    if cmap is None or cmap.stale():
+    if cmap is None or stale(cmap):
         cmap = maps[key] = CSpaceMap(world, body, Lattice.over(world.bounds, cell, headings))
     cmap.sync()
     return cmap

@@ -8,9 +8,9 @@ Two maps in one, with opposite guarantees:
   lies in the cell's square and whose heading lies in the bin keeps the body off every
   obstacle.  So a path that moves between 8-neighbouring free cells at one heading, or turns
   between neighbouring bins in one cell, is collision-free.  The planners plan on it.
-- :meth:`CSpaceMap.components` labels the *possibly free* states (those where some pose of
-  the cell and bin might be free).  Two states in different components cannot be joined by any
-  collision-free motion, so a goal outside the start's component is proven unreachable.
+- :meth:`CSpaceMap.surely_covered` counts what the body surely meets: the states where it
+  meets nothing are *possibly free* (some pose of the cell and bin might be free), and the
+  proofs of :mod:`tamp_chairs.cspace.proofs` are made on them.
 
 Heights are kept as the coal bodies keep them: a body box and an obstacle box can only meet when
 their height ranges overlap (a seat passes under a table top, a robot base does not).  The body
@@ -24,16 +24,12 @@ and new footprints are correlated again.
 
 from __future__ import annotations
 
-import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import TypeVar, cast
 
 import numpy as np
-import scipy.ndimage as ndi
 from numpy.typing import NDArray
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 
 from tamp_chairs.cspace.grid import Lattice, covered_cells, touched_cells
 from tamp_chairs.cspace.kernels import (
@@ -41,11 +37,10 @@ from tamp_chairs.cspace.kernels import (
     correlate_sum,
     kernels_for,
     obstacle_heights,
-    overlaps,
 )
-from tamp_chairs.geometry import Body, Pose2, World
+from tamp_chairs.geometry import Body, Part, Pose2, World
 
-__all__ = ["CSpaceMap"]
+__all__ = ["CSpaceMap", "stale"]
 
 _Window = tuple[int, int, int, int]
 T = TypeVar("T")
@@ -91,7 +86,6 @@ class CSpaceMap:
         self._count = correlate_sum(self._touch, self.kernels, "touch")
         self.free = self._count < 0.5
         self._sure: FloatArray | None = None
-        self._labels: tuple[int, NDArray[np.int32]] | None = None
         self._derived: dict[str, tuple[int, object]] = {}
         self.updates = 0
         self.update_s = 0.0
@@ -102,19 +96,11 @@ class CSpaceMap:
     def _raster(self, name: str, body: Body, pose: Pose2, sign: float) -> _Window | None:
         """Add (``sign`` 1) or remove (-1) obstacle ``name``'s boxes to the rasters of the
         groups whose heights they meet; the window they changed (padded rows and columns)."""
-        lat, r, h = self.lattice, self.kernels.radius, self.lattice.cell / 2
-        heights = self.kernels.heights
+        lat, r, heights = self.lattice, self.kernels.radius, self.kernels.heights
         if sign > 0:
             self._placed[name] = (body, pose)
         foot: list[tuple[int, int, int, int, NDArray[np.bool_]]] = []
-        for part in body.parts:
-            box = part.box.placed(pose)
-            iy0, iy1, ix0, ix1 = lat.window(box, lat.cell)
-            if iy1 <= iy0 or ix1 <= ix0:
-                continue
-            x, y = lat.centres(iy0, iy1, ix0, ix1)
-            touch = touched_cells(box, x, y, h)
-            cover = covered_cells(part.core_box.placed(pose), x, y, h)
+        for part, (iy0, iy1, ix0, ix1), touch, cover in _part_cells(lat, body, pose):
             foot.append((iy0, iy1, ix0, ix1, touch))
             z = heights.index((part.z_min, part.z_max))
             rows, cols = slice(iy0 + r, iy1 + r), slice(ix0 + r, ix1 + r)
@@ -125,28 +111,12 @@ class CSpaceMap:
                     self._cover[g][rows, cols] += sign * cover
         if not foot:
             return None
-        iy0, iy1 = min(f[0] for f in foot), max(f[1] for f in foot)
-        ix0, ix1 = min(f[2] for f in foot), max(f[3] for f in foot)
+        merged = _merged_footprint(foot)
         if sign > 0:
-            mask = np.zeros((iy1 - iy0, ix1 - ix0), bool)
-            for a0, a1, b0, b1, t in foot:
-                mask[a0 - iy0 : a1 - iy0, b0 - ix0 : b1 - ix0] |= t
-            self._footprints[name] = (iy0, iy1, ix0, ix1, mask)
-        return iy0 + r, iy1 + r, ix0 + r, ix1 + r
+            self._footprints[name] = merged
+        return merged[0] + r, merged[1] + r, merged[2] + r, merged[3] + r
 
     # -- following the world -----------------------------------------------------------------
-    def stale(self) -> bool:
-        """Whether the world changed in a way a local update cannot follow (an obstacle of a
-        height range the map was not built for): the map must be built again."""
-        heights = set(self.kernels.heights)
-        changed = self.world.changed_since(self.revision)
-        return any(
-            (p.z_min, p.z_max) not in heights
-            for n, b, _ in self.world.collision.bodies()
-            if n in changed
-            for p in b.parts
-        )
-
     def sync(self) -> None:
         """Bring the map up to the world's revision: every obstacle that changed since is taken
         out where it was and put in where it is, and only the states its footprints reach are
@@ -188,7 +158,6 @@ class CSpaceMap:
         self.free[:, c0:c1, d0:d1] = self._count[:, c0:c1, d0:d1] < 0.5
         self.updates += 1
         self.update_states += lat.headings * (c1 - c0) * (d1 - d0)
-        self._labels = None
 
     # -- queries -----------------------------------------------------------------------------
     def derived(self, key: str, build: Callable[[], T]) -> T:
@@ -209,114 +178,66 @@ class CSpaceMap:
         self.sync()
         return self.is_free(*self.lattice.state_of(pose))
 
-    def components(self) -> NDArray[np.int32]:
-        """Labels of the possibly free states, ``(headings, ny, nx)``: states with different
-        labels (or label 0, surely occupied) cannot be joined by a collision-free motion.
-
-        Neighbours share a face (6 of them, headings wrapping round): the free poses form an
-        open set (coal counts touching as collision), so a free motion can always be moved off
-        the cells' edges and corners."""
+    def surely_covered(self) -> FloatArray:
+        """Per state ``(headings, ny, nx)``, how many obstacle cells the body surely meets
+        there (0: possibly free), brought up to date; built on first use, then kept up to date
+        by the local updates like the conservative map."""
         self.sync()
-        if self._labels is not None and self._labels[0] == self.revision:
-            return self._labels[1]
         if self._sure is None:
             self._sure = correlate_sum(self._cover, self.kernels, "core")
-        out = ring_labels(self._sure < 0.5)
-        self._labels = (self.revision, out)
-        return out
+        return self._sure
 
-    def lattice_components(self) -> NDArray[np.int32]:
-        """Labels of the free states by the lattice's own moves (the 8 neighbouring cells at
-        one heading, the neighbouring heading bins in one cell): a search between states of
-        different labels cannot succeed on this map."""
-        structure = np.zeros((3, 3, 3), bool)
-        structure[1] = True
-        structure[0, 1, 1] = structure[2, 1, 1] = True
-        return self.derived("lattice-labels", lambda: ring_labels(self.free, structure))
+    def solid_cells(self) -> NDArray[np.bool_]:
+        """The cells inside some obstacle (of any height), over the rasters: the lattice
+        padded by ``kernels.radius`` cells on every side, where outside the room counts as
+        inside an obstacle, ``(ny + 2r, nx + 2r)``."""
+        return np.asarray(np.any([c > 0.5 for c in self._cover], axis=0), bool)
 
-    def separation(self, a: Pose2, b: Pose2) -> tuple[str, NDArray[np.bool_]] | None:
-        """Whether the map proves that no collision-free motion joins poses ``a`` and ``b``:
-        then which side is closed off (``"a"`` or ``"b"``, the smaller) and its cells
-        ``(ny, nx)``; ``None`` when it cannot.
-
-        First the robot's disc: every body that holds a box round its origin covers, at any
-        heading, the disc inscribed in that box, so the cells where that disc surely meets an
-        obstacle split the floor in two dimensions (milliseconds); then the possibly free
-        states in three (:meth:`components`)."""
-        lat = self.lattice
-        cells = [lat.cell_of(p.x, p.y) for p in (a, b)]
-        if not all(lat.inside(*c) for c in cells):
-            return None
-        for labels in (self.derived("disc-labels", self._disc_labels), None):
-            if labels is None:
-                states = self.components()
-                ka, kb = lat.heading_of(a.yaw), lat.heading_of(b.yaw)
-                la, lb = int(states[(ka, *cells[0])]), int(states[(kb, *cells[1])])
-                if la and lb and la != lb:
-                    sides = [(states == la).any(axis=0), (states == lb).any(axis=0)]
-                    break
-                return None
-            la, lb = int(labels[cells[0]]), int(labels[cells[1]])
-            if la and lb and la != lb:
-                sides = [labels == la, labels == lb]
-                break
-        small = 0 if sides[0].sum() < sides[1].sum() else 1
-        return "ab"[small], np.asarray(sides[small], bool)
-
-    def _disc_labels(self) -> NDArray[np.int32]:
-        """Labels of the cells where some pose may be free, by the disc test of
-        :meth:`separation` (all 0 when the body has no box round its origin that meets every
-        obstacle height)."""
-        lat, r = self.lattice, self.kernels.radius
-        every = frozenset(range(len(self.kernels.heights)))
-        radius = 0.0
-        for p in self.body.parts:
-            meets = {
-                i for i, z in enumerate(self.kernels.heights) if overlaps(z, (p.z_min, p.z_max))
-            }
-            if meets != every:
-                continue
-            q = p.box.pose.inverse().transform([[0.0, 0.0]])[0]
-            radius = max(radius, min(p.box.length / 2 - abs(q[0]), p.box.width / 2 - abs(q[1])))
-        if radius <= 0:
-            return np.zeros((lat.ny, lat.nx), np.int32)
-        solid = np.any([c > 0.5 for c in self._cover], axis=0)  # cells inside an obstacle
-        dist = ndi.distance_transform_edt(~solid) * lat.cell
-        sure = dist[r : r + lat.ny, r : r + lat.nx] <= radius - lat.cell / math.sqrt(2)
-        labels, _ = ndi.label(~sure)
-        return np.asarray(labels, np.int32)
-
-    def enclosing(self, region: NDArray[np.bool_]) -> tuple[str, ...]:
-        """The obstacles that close off the cells ``region`` ``(ny, nx)``: those whose footprint
-        lies within reach of the body from the outer edge of the region (sorted names; an
-        obstacle inside the region, such as a chair in an enclosure, is not named)."""
-        filled = ndi.binary_fill_holes(region)
-        reach = ndi.binary_dilation(filled, iterations=self.kernels.radius) & ~ndi.binary_erosion(
-            filled, iterations=1
-        )
-        names = [
-            name
-            for name, (iy0, iy1, ix0, ix1, mask) in self._footprints.items()
-            if np.any(reach[iy0:iy1, ix0:ix1] & mask)
-        ]
-        return tuple(sorted(names))
+    def footprints(self) -> dict[str, tuple[int, int, int, int, NDArray[np.bool_]]]:
+        """Per obstacle, the cells it touches: ``(iy0, iy1, ix0, ix1, mask)``."""
+        return dict(self._footprints)
 
 
-def ring_labels(
-    states: NDArray[np.bool_], structure: NDArray[np.bool_] | None = None
-) -> NDArray[np.int32]:
-    """Connected-component labels of ``states`` ``(headings, ny, nx)`` with the neighbours of
-    ``structure`` (:func:`scipy.ndimage.label`'s; default: the 6 that share a face), the last
-    heading bin joined to the first; 0 where ``states`` is false."""
-    labels, n = ndi.label(states, structure=structure)
-    # the last heading bin neighbours the first: join the labels that meet there
-    both = states[0] & states[-1]
-    pairs = np.stack([labels[0][both], labels[-1][both]], axis=1)
-    if len(pairs):
-        graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n + 1, n + 1))
-        _, roots = connected_components(graph, directed=False)
-        labels = np.where(labels > 0, roots[labels] + 1, 0)
-    return np.asarray(labels, np.int32)
+def _part_cells(
+    lat: Lattice, body: Body, pose: Pose2
+) -> Iterator[tuple[Part, _Window, NDArray[np.bool_], NDArray[np.bool_]]]:
+    """Per box of ``body`` at ``pose`` that meets the lattice: the box, its window of cells
+    ``(iy0, iy1, ix0, ix1)``, the cells it touches and the cells its core surely covers."""
+    h = lat.cell / 2
+    for part in body.parts:
+        box = part.box.placed(pose)
+        iy0, iy1, ix0, ix1 = lat.window(box, lat.cell)
+        if iy1 <= iy0 or ix1 <= ix0:
+            continue
+        x, y = lat.centres(iy0, iy1, ix0, ix1)
+        cover = covered_cells(part.core_box.placed(pose), x, y, h)
+        yield part, (iy0, iy1, ix0, ix1), touched_cells(box, x, y, h), cover
+
+
+def stale(cmap: CSpaceMap) -> bool:
+    """Whether the world changed in a way a local update of ``cmap`` cannot follow (an
+    obstacle of a height range the map was not built for): the map must be built again."""
+    heights = set(cmap.kernels.heights)
+    changed = cmap.world.changed_since(cmap.revision)
+    return any(
+        (p.z_min, p.z_max) not in heights
+        for n, b, _ in cmap.world.collision.bodies()
+        if n in changed
+        for p in b.parts
+    )
+
+
+def _merged_footprint(
+    foot: list[tuple[int, int, int, int, NDArray[np.bool_]]],
+) -> tuple[int, int, int, int, NDArray[np.bool_]]:
+    """The window of cells that holds the boxes' windows ``foot`` and the union of their
+    touched cells in it: ``(iy0, iy1, ix0, ix1, mask)``."""
+    iy0, iy1 = min(f[0] for f in foot), max(f[1] for f in foot)
+    ix0, ix1 = min(f[2] for f in foot), max(f[3] for f in foot)
+    mask = np.zeros((iy1 - iy0, ix1 - ix0), bool)
+    for a0, a1, b0, b1, t in foot:
+        mask[a0 - iy0 : a1 - iy0, b0 - ix0 : b1 - ix0] |= t
+    return iy0, iy1, ix0, ix1, mask
 
 
 def _rounded(lo: int, hi: int, n: int) -> tuple[int, int]:

@@ -28,6 +28,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from tamp_chairs.cspace.map import CSpaceMap
+from tamp_chairs.cspace.proofs import lattice_components
 from tamp_chairs.geometry import Pose2
 from tamp_chairs.ranges import Checked, at_least, nonnegative, positive, within
 
@@ -250,7 +251,7 @@ class LatticeSearch:
     def _joined(self, start: tuple[int, int, int], goal: tuple[int, int, int]) -> bool:
         """Whether states ``start`` and ``goal`` lie in one component of the lattice (asked
         only of a search that runs long: the labels take a pass over the whole map)."""
-        labels = self.cmap.lattice_components()
+        labels = lattice_components(self.cmap)
         return bool(labels[start] == labels[goal])
 
     def poses(self, states: tuple[int, ...]) -> list[Pose2]:

@@ -10,6 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from tamp_chairs.cspace import CSpaceMap, map_for
+from tamp_chairs.cspace.proofs import enclosing, separation
 from tamp_chairs.cspace.search import cost_to_go, free_cell_near
 from tamp_chairs.geometry import Pose2
 from tamp_chairs.motion.bodies import BodyFactory
@@ -85,9 +86,9 @@ class PostureService:
             near = None if field is None else _field_near(cmap, field, c.pose)
             if near is not None:
                 return near
-            proof = cmap.separation(start, c.pose)
+            proof = separation(cmap, start, c.pose)
             if proof is not None:  # no motion joins them
-                return cmap.enclosing(proof[1]) or ("the room",)
+                return enclosing(cmap, proof[1]) or ("the room",)
             return start.distance(c.pose)  # not decided on the map: the straight line
 
         return travel

@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from tamp_chairs.cspace import DEFAULT_CELL, DEFAULT_HEADINGS, CSpaceMap, map_for
+from tamp_chairs.cspace.proofs import enclosing, separation
 from tamp_chairs.cspace.search import LatticeSearch, SearchOptions
 from tamp_chairs.cspace.smoothing import round_corners, shortcut
 from tamp_chairs.geometry import Body, Pose2
@@ -187,11 +188,11 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
     ) -> tuple[str, tuple[str, ...]] | None:
         """Why no motion joins the start and the goal, and the obstacles that close off the
         smaller side, if the map proves it; ``None`` when it cannot."""
-        proof = cmap.separation(problem.start, problem.goal)
+        proof = separation(cmap, problem.start, problem.goal)
         if proof is None:
             return None
         which, region = proof
-        names = cmap.enclosing(region)
+        names = enclosing(cmap, region)
         closed = ", ".join(names) if names else "the room"
         side = "start" if which == "a" else "goal"
         return f"unreachable: the {side} is enclosed by {closed}", names

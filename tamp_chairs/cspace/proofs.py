@@ -1,0 +1,128 @@
+"""Proofs on a configuration-space map: the possibly free components, the separation of two
+poses (no collision-free motion joins them) and the bodies that enclose a region.
+
+:func:`components` labels the *possibly free* states of a map (those where some pose of the cell
+and bin might be free): two states in different components cannot be joined by any
+collision-free motion, so a goal outside the start's component is proven unreachable.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.ndimage as ndi
+from numpy.typing import NDArray
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+from tamp_chairs.cspace.kernels import overlaps
+from tamp_chairs.cspace.map import CSpaceMap
+from tamp_chairs.geometry import Pose2
+
+__all__ = ["components", "enclosing", "lattice_components", "ring_labels", "separation"]
+
+
+def components(cmap: CSpaceMap) -> NDArray[np.int32]:
+    """Labels of the possibly free states, ``(headings, ny, nx)``: states with different
+    labels (or label 0, surely occupied) cannot be joined by a collision-free motion.
+
+    Neighbours share a face (6 of them, headings wrapping round): the free poses form an
+    open set (coal counts touching as collision), so a free motion can always be moved off
+    the cells' edges and corners."""
+    return cmap.derived("components", lambda: ring_labels(cmap.surely_covered() < 0.5))
+
+
+def lattice_components(cmap: CSpaceMap) -> NDArray[np.int32]:
+    """Labels of the free states by the lattice's own moves (the 8 neighbouring cells at
+    one heading, the neighbouring heading bins in one cell): a search between states of
+    different labels cannot succeed on this map."""
+    structure = np.zeros((3, 3, 3), bool)
+    structure[1] = True
+    structure[0, 1, 1] = structure[2, 1, 1] = True
+    return cmap.derived("lattice-labels", lambda: ring_labels(cmap.free, structure))
+
+
+def separation(cmap: CSpaceMap, a: Pose2, b: Pose2) -> tuple[str, NDArray[np.bool_]] | None:
+    """Whether the map proves that no collision-free motion joins poses ``a`` and ``b``:
+    then which side is closed off (``"a"`` or ``"b"``, the smaller) and its cells
+    ``(ny, nx)``; ``None`` when it cannot.
+
+    First the robot's disc: every body that holds a box round its origin covers, at any
+    heading, the disc inscribed in that box, so the cells where that disc surely meets an
+    obstacle split the floor in two dimensions (milliseconds); then the possibly free
+    states in three (:func:`components`)."""
+    lat = cmap.lattice
+    cells = [lat.cell_of(p.x, p.y) for p in (a, b)]
+    if not all(lat.inside(*c) for c in cells):
+        return None
+    for labels in (cmap.derived("disc-labels", lambda: _disc_labels(cmap)), None):
+        if labels is None:
+            states = components(cmap)
+            ka, kb = lat.heading_of(a.yaw), lat.heading_of(b.yaw)
+            la, lb = int(states[(ka, *cells[0])]), int(states[(kb, *cells[1])])
+            if la and lb and la != lb:
+                sides = [(states == la).any(axis=0), (states == lb).any(axis=0)]
+                break
+            return None
+        la, lb = int(labels[cells[0]]), int(labels[cells[1]])
+        if la and lb and la != lb:
+            sides = [labels == la, labels == lb]
+            break
+    small = 0 if sides[0].sum() < sides[1].sum() else 1
+    return "ab"[small], np.asarray(sides[small], bool)
+
+
+def _disc_labels(cmap: CSpaceMap) -> NDArray[np.int32]:
+    """Labels of the cells where some pose may be free, by the disc test of
+    :meth:`separation` (all 0 when the body has no box round its origin that meets every
+    obstacle height)."""
+    lat, heights = cmap.lattice, cmap.kernels.heights
+    every = frozenset(range(len(heights)))
+    radius = 0.0
+    for p in cmap.body.parts:
+        meets = {i for i, z in enumerate(heights) if overlaps(z, (p.z_min, p.z_max))}
+        if meets != every:
+            continue
+        q = p.box.pose.inverse().transform([[0.0, 0.0]])[0]
+        radius = max(radius, min(p.box.length / 2 - abs(q[0]), p.box.width / 2 - abs(q[1])))
+    if radius <= 0:
+        return np.zeros((lat.ny, lat.nx), np.int32)
+    r = cmap.kernels.radius
+    dist = ndi.distance_transform_edt(~cmap.solid_cells()) * lat.cell
+    sure = dist[r : r + lat.ny, r : r + lat.nx] <= radius - lat.cell / math.sqrt(2)
+    labels, _ = ndi.label(~sure)
+    return np.asarray(labels, np.int32)
+
+
+def enclosing(cmap: CSpaceMap, region: NDArray[np.bool_]) -> tuple[str, ...]:
+    """The obstacles that close off the cells ``region`` ``(ny, nx)``: those whose footprint
+    lies within reach of the body from the outer edge of the region (sorted names; an
+    obstacle inside the region, such as a chair in an enclosure, is not named)."""
+    filled = ndi.binary_fill_holes(region)
+    reach = ndi.binary_dilation(filled, iterations=cmap.kernels.radius) & ~ndi.binary_erosion(
+        filled, iterations=1
+    )
+    names = [
+        name
+        for name, (iy0, iy1, ix0, ix1, mask) in cmap.footprints().items()
+        if np.any(reach[iy0:iy1, ix0:ix1] & mask)
+    ]
+    return tuple(sorted(names))
+
+
+def ring_labels(
+    states: NDArray[np.bool_], structure: NDArray[np.bool_] | None = None
+) -> NDArray[np.int32]:
+    """Connected-component labels of ``states`` ``(headings, ny, nx)`` with the neighbours of
+    ``structure`` (:func:`scipy.ndimage.label`'s; default: the 6 that share a face), the last
+    heading bin joined to the first; 0 where ``states`` is false."""
+    labels, n = ndi.label(states, structure=structure)
+    # the last heading bin neighbours the first: join the labels that meet there
+    both = states[0] & states[-1]
+    pairs = np.stack([labels[0][both], labels[-1][both]], axis=1)
+    if len(pairs):
+        graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n + 1, n + 1))
+        _, roots = connected_components(graph, directed=False)
+        labels = np.where(labels > 0, roots[labels] + 1, 0)
+    return np.asarray(labels, np.int32)

@@ -33,6 +33,19 @@ def tiny_domain(tmp_path: Path) -> Path:
     return p
 
 
+@pytest.fixture(scope="session")
+def tiny_plan(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The tiny room solved once for the session: its ``plan.json``, the domain beside it
+    (read it; tests that change a plan change a copy)."""
+    from tamp_chairs.solve import solve
+
+    root = tmp_path_factory.mktemp("tiny_plan")
+    (root / "tiny.yaml").write_text(TINY)
+    result = solve(root / "tiny.yaml", out_dir=root / "run", topview=False)
+    assert result.success
+    return root / "run" / "plan.json"
+
+
 def arranged_tiny(folder: Path) -> Path:
     """TINY with its one chair already in its slot, written into ``folder``: a solve of it is
     immediate (an empty plan)."""

@@ -13,18 +13,6 @@ import pytest
 
 from tamp_chairs.cli import main
 from tamp_chairs.robot import default_robot
-from tamp_chairs.solve import solve
-from tests.conftest import TINY
-
-
-@pytest.fixture(scope="module")
-def saved(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The tiny room solved once for the module: its ``plan.json``."""
-    root = tmp_path_factory.mktemp("export")
-    (root / "tiny.yaml").write_text(TINY)
-    result = solve(root / "tiny.yaml", out_dir=root / "run", topview=False)
-    assert result.success
-    return root / "run" / "plan.json"
 
 
 def _read(bag: Path) -> dict[str, list[tuple[int, Any]]]:
@@ -45,13 +33,13 @@ def _yaw(q: Any) -> float:
 
 @pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
 def test_bag_holds_the_plan(
-    saved: Path, tmp_path: Path, storage: str, capsys: pytest.CaptureFixture[str]
+    tiny_plan: Path, tmp_path: Path, storage: str, capsys: pytest.CaptureFixture[str]
 ) -> None:
     out = tmp_path / "bag"
-    assert main(["export", str(saved), "--rosbag", str(out), "--storage", storage]) == 0
+    assert main(["export", str(tiny_plan), "--rosbag", str(out), "--storage", storage]) == 0
     suffix = ".mcap" if storage == "mcap" else ".db3"
     assert (out / f"bag{suffix}").is_file() and (out / "metadata.yaml").is_file()
-    plan = json.loads(saved.read_text())
+    plan = json.loads(tiny_plan.read_text())
     tr, actions = plan["trajectory"], plan["actions"]
     msgs = _read(out)
 
@@ -108,11 +96,11 @@ def test_bag_holds_the_plan(
 
 
 def test_bad_plan_is_one_line_and_writes_nothing(
-    saved: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    tiny_plan: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    data = json.loads(saved.read_text())
+    data = json.loads(tiny_plan.read_text())
     data["trajectory"]["t"][3] = -5.0
-    bad = saved.parent / "bad_plan.json"
+    bad = tiny_plan.parent / "bad_plan.json"
     bad.write_text(json.dumps(data))
     out = tmp_path / "bag"
     assert main(["export", str(bad), "--rosbag", str(out)]) == 2
@@ -123,12 +111,12 @@ def test_bad_plan_is_one_line_and_writes_nothing(
 
 
 def test_existing_out_is_refused(
-    saved: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    tiny_plan: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     out = tmp_path / "bag"
     out.mkdir()
     (out / "keep.txt").write_text("mine")
-    assert main(["export", str(saved), "--rosbag", str(out)]) == 2
+    assert main(["export", str(tiny_plan), "--rosbag", str(out)]) == 2
     assert "exists already" in capsys.readouterr().err
     assert [p.name for p in out.iterdir()] == ["keep.txt"]
 

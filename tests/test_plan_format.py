@@ -15,7 +15,6 @@ import pytest
 from jsonschema import Draft202012Validator
 from jsonschema.exceptions import best_match
 
-from tamp_chairs import solve
 from tamp_chairs.cli import main
 from tamp_chairs.errors import PlanError
 from tamp_chairs.plan import (
@@ -28,27 +27,16 @@ from tamp_chairs.plan import (
     validate_plan_json,
 )
 from tamp_chairs.posture import GraspMode
-from tests.conftest import TINY
 
 Data = dict[str, Any]
 Mutation = Callable[[Data], Data | bytes]
 Expected = str | Callable[[Data], str] | None
 
 
-@pytest.fixture(scope="module")
-def saved(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The tiny room solved once for the module: its ``plan.json`` (the domain beside it)."""
-    root = tmp_path_factory.mktemp("plan_format")
-    (root / "tiny.yaml").write_text(TINY)
-    result = solve(root / "tiny.yaml", out_dir=root / "run", topview=False)
-    assert result.success
-    return root / "run" / "plan.json"
-
-
 @pytest.fixture
-def good(saved: Path) -> Data:
-    """A fresh copy of the saved plan's JSON data, to mutate."""
-    data: Data = json.loads(saved.read_text())
+def good(tiny_plan: Path) -> Data:
+    """A fresh copy of the tiny_plan plan's JSON data, to mutate."""
+    data: Data = json.loads(tiny_plan.read_text())
     assert data["actions"] and "joints" in data["trajectory"]
     assert any(h is not None for h in data["trajectory"]["held"])
     return data
@@ -78,10 +66,10 @@ def test_the_schema_is_a_valid_draft_2020_12_schema() -> None:
     assert t["maxItems"] == MAX_PLAN_SAMPLES and t["items"]["maximum"] == MAX_PLAN_DURATION_S
 
 
-def test_a_saved_plan_validates_and_round_trips(saved: Path, good: Data) -> None:
+def test_a_saved_plan_validates_and_round_trips(tiny_plan: Path, good: Data) -> None:
     assert _full_schema_error(good) is None
     validate_plan_json(good)
-    plan = Plan.load(saved)
+    plan = Plan.load(tiny_plan)
     assert plan.to_json() == good
     assert Plan.from_json(plan.to_json()).to_json() == good
 

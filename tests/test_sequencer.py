@@ -10,19 +10,13 @@ from tamp_chairs.motion import MotionLayer, MotionOptions
 from tamp_chairs.planning import SimilarityPlanner
 from tamp_chairs.posture import Candidate, GraspMode, PaperScorer
 from tamp_chairs.sequencer import (
-    Approach,
-    ArmPush,
-    BasePush,
-    Refinement,
-    Regrasp,
-    Rotate,
     SymbolicAction,
     SymbolicError,
     SymbolicState,
-    Transport,
     dependency_graph,
     mode_sequences,
 )
+from tamp_chairs.sequencer import steps as st
 from tamp_chairs.solve import SolveConfig, solve
 
 from .conftest import DOMAINS
@@ -64,15 +58,15 @@ def test_symbolic_preconditions(seq: list[SymbolicAction]) -> None:
 def test_typed_steps_give_the_symbolic_sequence_and_the_figures() -> None:
     p = (Pose2(), Pose2(0.1, 0.0, 0.0))
     steps = (
-        Approach(R, 1, p, "p2.1", fallback_at=[1.0, 2.0, 0.0]),
-        Transport(R, 1, p),
-        Regrasp(T, R, 1, p, qp={"status": "success"}),
-        Transport(T, 0, p, "p1", fallback_at=[3.0, 2.0, 0.0]),
-        BasePush(T, p, "p1"),
-        ArmPush(T, ((0.0,), (0.1,)), p, {"status": "success"}),
+        st.Approach(R, 1, p, "p2.1", fallback_at=[1.0, 2.0, 0.0]),
+        st.Transport(R, 1, p),
+        st.Regrasp(T, R, 1, p, qp={"status": "success"}),
+        st.Transport(T, 0, p, "p1", fallback_at=[3.0, 2.0, 0.0]),
+        st.BasePush(T, p, "p1"),
+        st.ArmPush(T, ((0.0,), (0.1,)), p, {"status": "success"}),
     )
     grasp = Candidate("p2.1", R, "grasp", Pose2(), 1)
-    ref = Refinement("c", steps, grasp, Candidate("p1", T, "stow", Pose2()))
+    ref = st.Refinement("c", steps, grasp, Candidate("p1", T, "stow", Pose2()))
     kinds = [a.kind for a in ref.symbolic()]
     assert kinds == ["approach", "grasp", "transport", "regrasp", "transport", "stow", "release"]
     assert SymbolicState().run(ref.symbolic()).in_slot == {"c"}
@@ -91,7 +85,11 @@ def test_typed_steps_give_the_symbolic_sequence_and_the_figures() -> None:
         "stow",
         "stow",
     ]
-    two_arm_turn = [*steps[0].symbolic("c"), A("regrasp", "c", T, R), *Rotate(T, p).symbolic("c")]
+    two_arm_turn = [
+        *steps[0].symbolic("c"),
+        A("regrasp", "c", T, R),
+        *st.Rotate(T, p).symbolic("c"),
+    ]
     with pytest.raises(SymbolicError, match="only a one-arm stow turns"):
         SymbolicState().run(two_arm_turn)
 

@@ -19,6 +19,7 @@ from tamp_chairs.geometry import Body, Pose2
 from tamp_chairs.motion.bodies import BodyFactory
 from tamp_chairs.motion.options import MotionOptions
 from tamp_chairs.motion.room import RoomState
+from tamp_chairs.motion.service import MotionService
 from tamp_chairs.motion.timings import Timings
 from tamp_chairs.planning import (
     BasePlanner,
@@ -46,7 +47,7 @@ class PathResult(MotionResult):
     blocking: tuple[str, ...] = ()
 
 
-class PathService:
+class PathService(MotionService):
     """Plans, checks and keeps base paths in the current room.
 
     Args:
@@ -70,11 +71,8 @@ class PathService:
         options: MotionOptions,
         timings: Timings,
     ) -> None:
-        self._room = room
-        self._bodies = bodies
+        super().__init__(room, bodies, options, timings)
         self._planner = planner
-        self._options = options
-        self._timings = timings
         self._cache: dict[Any, PathResult] = {}
         self._budget = Budget()  # the solve's budget (unlimited outside :meth:`within`)
         self.calls = 0

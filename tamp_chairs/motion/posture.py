@@ -17,6 +17,7 @@ from tamp_chairs.motion.bodies import BodyFactory
 from tamp_chairs.motion.kinematics import GraspKinematics
 from tamp_chairs.motion.options import MotionOptions
 from tamp_chairs.motion.room import RoomState
+from tamp_chairs.motion.service import MotionService
 from tamp_chairs.motion.timings import Timings
 from tamp_chairs.posture import (
     Candidate,
@@ -33,7 +34,7 @@ from tamp_chairs.posture.selection import Travel
 __all__ = ["PostureService"]
 
 
-class PostureService:
+class PostureService(MotionService):
     """Grasp and stow candidates (p1..p3, then the robot's extra stances) in the room as it
     is now.
 
@@ -61,12 +62,9 @@ class PostureService:
         timings: Timings,
         out_of_time: Callable[[], bool] = lambda: False,
     ) -> None:
-        self._room = room
-        self._bodies = bodies
+        super().__init__(room, bodies, options, timings)
         self._grasps = grasps
         self._scorer = scorer
-        self._options = options
-        self._timings = timings
         self._out_of_time = out_of_time
 
     def _travel(self, start: Pose2) -> Travel | None:

@@ -7,7 +7,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from tamp_chairs.domain import Domain
@@ -97,7 +97,11 @@ class SolveReport:
         domain, domain_file, seed: the room.
         planner, scorer, sequencer: the plugins' names.
         grasp_modes: grasp mode -> how many grasps used it.
-        plan_duration_s: the plan's duration [s]; ``base_path_length_m`` the base's path [m].
+        plan_duration_s: the plan's duration, the robot time [s]; ``base_path_length_m`` the
+            base's path [m], of it ``travel_empty_m`` with the hands free and
+            ``travel_carrying_m`` holding a chair [m].
+        order: the chairs in the order the plan arranges them, each with its slot, the robot
+            time the sequencer predicted for it and the time the plan spends on it [s].
         chairs: one report per chair, in the domain's order.
         timings: wall time per phase [s].
         verified: whether physics verification was asked for; ``verification`` its summary.
@@ -116,6 +120,9 @@ class SolveReport:
     base_path_length_m: float
     chairs: list[ChairReport]
     timings: dict[str, float]
+    travel_empty_m: float = 0.0
+    travel_carrying_m: float = 0.0
+    order: list[dict[str, Any]] = field(default_factory=list)
     verified: bool = False
     verification: dict[str, Any] | None = None
     complete: bool = False
@@ -137,7 +144,14 @@ class SolveReport:
             if a.type == "grasp" and a.mode:
                 modes[a.mode] = modes.get(a.mode, 0) + 1
         traj = result.plan.trajectory
-        length = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in itertools.pairwise(traj.base))
+        empty = carrying = 0.0
+        for k, (a, b) in enumerate(itertools.pairwise(traj.base)):
+            step = math.hypot(b[0] - a[0], b[1] - a[1])
+            if traj.held[k + 1] is None:
+                empty += step
+            else:
+                carrying += step
+        length = empty + carrying
         return cls(
             success=result.success,
             domain=domain.name,
@@ -151,6 +165,9 @@ class SolveReport:
             base_path_length_m=round(length, 3),
             chairs=chairs,
             timings={k: round(v, 4) for k, v in timings.items()},
+            travel_empty_m=round(empty, 3),
+            travel_carrying_m=round(carrying, 3),
+            order=[e.to_json() for e in result.order],
         )
 
     @property
@@ -192,6 +209,9 @@ class SolveReport:
             "grasp_modes": self.grasp_modes,
             "plan_duration_s": self.plan_duration_s,
             "base_path_length_m": self.base_path_length_m,
+            "travel_empty_m": self.travel_empty_m,
+            "travel_carrying_m": self.travel_carrying_m,
+            "order": self.order,
             "chairs": [c.to_json() for c in self.chairs],
             "timings": dict(self.timings),
             "verified": self.verified,

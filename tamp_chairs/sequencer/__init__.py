@@ -1,11 +1,18 @@
 """Sequencers: which chair next, which grasp mode, when to re-grasp; built-ins register on
 import."""
 
-from tamp_chairs.sequencer.base import ChairOutcome, ChairStatus, Sequencer, SequenceResult
+from tamp_chairs.sequencer.base import (
+    ChairOutcome,
+    ChairStatus,
+    OrderEntry,
+    Sequencer,
+    SequenceResult,
+)
 from tamp_chairs.sequencer.failures import FailureStatus, RefineFailure, Stage
 from tamp_chairs.sequencer.graph import GraphOptions, GraphSequencer, dependency_graph
 from tamp_chairs.sequencer.greedy import ChairByChair, GreedyOptions, GreedySequencer
 from tamp_chairs.sequencer.refine import ChairRefiner, RefineOptions
+from tamp_chairs.sequencer.routing import RoutingOptions, RoutingSequencer
 from tamp_chairs.sequencer.steps import (
     Approach,
     ArmPush,
@@ -37,12 +44,15 @@ __all__ = [
     "GraphSequencer",
     "GreedyOptions",
     "GreedySequencer",
+    "OrderEntry",
     "PlanWriter",
     "RefineFailure",
     "RefineOptions",
     "Refinement",
     "Regrasp",
     "Rotate",
+    "RoutingOptions",
+    "RoutingSequencer",
     "SequenceResult",
     "Sequencer",
     "Stage",

@@ -5,6 +5,7 @@ from __future__ import annotations
 import abc
 import enum
 from dataclasses import dataclass, field
+from typing import Any
 
 from tamp_chairs.domain import Domain
 from tamp_chairs.geometry import Pose2
@@ -14,7 +15,7 @@ from tamp_chairs.planning import Budget
 from tamp_chairs.plugin import Plugin
 from tamp_chairs.sequencer.failures import RefineFailure
 
-__all__ = ["ChairOutcome", "ChairStatus", "SequenceResult", "Sequencer"]
+__all__ = ["ChairOutcome", "ChairStatus", "OrderEntry", "SequenceResult", "Sequencer"]
 
 
 class ChairStatus(enum.Enum):
@@ -41,12 +42,36 @@ class ChairOutcome:
     candidates: dict[str, str] = field(default_factory=dict)
 
 
+@dataclass(frozen=True)
+class OrderEntry:
+    """One chair of the order the plan arranges them in: its ``slot``, the robot time the
+    sequencer predicted for it (``predicted_s`` [s], ``None`` where it predicts none) and the
+    time the plan spends on it (``planned_s`` [s]: from the end of the chair before to its
+    release, the approach included)."""
+
+    chair: str
+    slot: str
+    predicted_s: float | None
+    planned_s: float
+
+    def to_json(self) -> dict[str, Any]:
+        """The entry of ``report.json``'s ``order`` (times rounded to 1e-3 s)."""
+        p = self.predicted_s
+        return {
+            "chair": self.chair,
+            "slot": self.slot,
+            "predicted_s": None if p is None else round(p, 3),
+            "planned_s": round(self.planned_s, 3),
+        }
+
+
 @dataclass
 class SequenceResult:
-    """A plan and one outcome per chair."""
+    """A plan, one outcome per chair and the ``order`` the chairs were arranged in."""
 
     plan: Plan
     outcomes: dict[str, ChairOutcome]
+    order: list[OrderEntry] = field(default_factory=list)
 
     @property
     def success(self) -> bool:

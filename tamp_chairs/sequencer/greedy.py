@@ -11,7 +11,13 @@ from tamp_chairs.motion import MotionLayer
 from tamp_chairs.plan import Plan, PlanBuilder
 from tamp_chairs.planning import Budget
 from tamp_chairs.registry import register
-from tamp_chairs.sequencer.base import ChairOutcome, ChairStatus, Sequencer, SequenceResult
+from tamp_chairs.sequencer.base import (
+    ChairOutcome,
+    ChairStatus,
+    OrderEntry,
+    Sequencer,
+    SequenceResult,
+)
 from tamp_chairs.sequencer.failures import FailureStatus, RefineFailure, Stage
 from tamp_chairs.sequencer.refine import ChairRefiner, RefineOptions
 from tamp_chairs.sequencer.writer import PlanWriter
@@ -83,6 +89,7 @@ class ChairByChair(Sequencer):
             else:
                 todo.append(c.id)
         failures: dict[str, RefineFailure] = {}
+        order: list[OrderEntry] = []
         with motion.within(budget):  # every planner call inside gets what remains of it
             self.prepare(todo, motion)
             for _ in range(self.options.max_passes):
@@ -91,6 +98,7 @@ class ChairByChair(Sequencer):
                 while remaining and not motion.out_of_time:
                     cid = self.choose(remaining, motion, builder)
                     remaining.remove(cid)
+                    t0 = builder.time
                     ref = refiner.refine(cid, builder.pose, budget)
                     if isinstance(ref, RefineFailure):
                         failures[cid] = _budget(ref) if motion.out_of_time else ref
@@ -98,6 +106,9 @@ class ChairByChair(Sequencer):
                     writer.write(ref, builder)
                     todo.remove(cid)
                     progress = True
+                    order.append(
+                        OrderEntry(cid, domain.assignment[cid], None, builder.time - t0)
+                    )
                     outcomes[cid] = ChairOutcome(
                         cid,
                         domain.assignment[cid],
@@ -118,7 +129,7 @@ class ChairByChair(Sequencer):
                 motion.room.pose(cid),
                 failure=failures.get(cid, _NOT_TRIED),
             )
-        return SequenceResult(plan, {c.id: outcomes[c.id] for c in domain.chairs})
+        return SequenceResult(plan, {c.id: outcomes[c.id] for c in domain.chairs}, order)
 
 
 #: A chair the solve's budget ran out before.

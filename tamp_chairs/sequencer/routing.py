@@ -1,0 +1,237 @@
+"""The routing sequencer (``routing``): the order of the whole room for the least robot time.
+
+The chairs still to move are ordered by an OR-Tools routing model
+(:mod:`~tamp_chairs.sequencer.routing_model`) whose costs are robot times from the cost-to-go
+fields of the configuration-space map (:mod:`~tamp_chairs.sequencer.costs`) and whose
+precedence is the dependency graph of the ``graph`` sequencer (:func:`dependency_graph`).  The
+search is warm-started from the nearest-first order.  Then the chairs are refined in that order
+(the refiner's own backtracking over candidates, modes and turns stays).
+
+When a chair's refinement fails, what it teaches goes back into the model, and the model is
+solved again for the chairs left, from where the robot stands:
+
+- the failure names chairs still to move in the way (``blocking``): each goes before the
+  failed chair (a new precedence, unless it would close a cycle);
+- otherwise the chair cannot be arranged from the room as it stands: it may not go first (a
+  forbidden candidate for the next place) until another chair is arranged.
+
+A chair the model cannot place any more (it may not go first, and nothing else is left) fails
+with the last failure of its refinement.  This replaces the blind deferral of ``graph``.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+
+import networkx as nx
+
+from tamp_chairs.domain import Domain
+from tamp_chairs.geometry import Pose2
+from tamp_chairs.motion import MotionLayer
+from tamp_chairs.plan import Plan, PlanBuilder
+from tamp_chairs.planning import Budget
+from tamp_chairs.registry import register
+from tamp_chairs.sequencer.base import (
+    ChairOutcome,
+    ChairStatus,
+    OrderEntry,
+    Sequencer,
+    SequenceResult,
+)
+from tamp_chairs.sequencer.costs import Handling, Job, TravelModel
+from tamp_chairs.sequencer.failures import RefineFailure
+from tamp_chairs.sequencer.graph import dependency_graph
+from tamp_chairs.sequencer.greedy import _NOT_TRIED, _budget
+from tamp_chairs.sequencer.refine import ChairRefiner, RefineOptions
+from tamp_chairs.sequencer.routing_model import OrderProblem, SolverOptions, solve_order
+from tamp_chairs.sequencer.writer import PlanWriter
+
+__all__ = ["Feedback", "RoutingOptions", "RoutingSequencer", "order_problem"]
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class RoutingOptions:
+    """Options of the routing sequencer.
+
+    Attributes:
+        regrasp, regrasp_clearance: as for ``graph`` (re-grasps on; clearance [m]).
+        dwell_s: duration of closing or opening the hands [s].
+        corridor_step: step of the dependency graph's corridor check [m].
+        grasp_s, stow_s, release_s: the model's fixed handling times per chair [s].
+        solution_limit: the routing search stops after this many solutions (deterministic).
+        time_limit_s: safety cap on one routing solve [s].
+        metaheuristic: the routing search's local-search metaheuristic.
+        max_solves: at most this many routing solves per room (feedback re-solves included).
+    """
+
+    regrasp: bool = True
+    regrasp_clearance: float = 0.25
+    dwell_s: float = 1.0
+    corridor_step: float = 0.25
+    grasp_s: float = 2.0
+    stow_s: float = 2.4
+    release_s: float = 2.8
+    solution_limit: int = 100
+    time_limit_s: float = 1.0
+    metaheuristic: str = "guided_local_search"
+    max_solves: int = 200
+
+    def __post_init__(self) -> None:
+        if self.dwell_s < 0:
+            raise ValueError(f"dwell_s must be >= 0, got {self.dwell_s}")
+        if not self.corridor_step > 0:
+            raise ValueError(f"corridor_step must be positive, got {self.corridor_step}")
+        if isinstance(self.max_solves, bool) or self.max_solves < 1:
+            raise ValueError(f"max_solves must be an integer >= 1, got {self.max_solves}")
+        RefineOptions(regrasp_clearance=self.regrasp_clearance)
+        Handling(self.grasp_s, self.stow_s, self.release_s)
+        SolverOptions(self.solution_limit, self.time_limit_s, self.metaheuristic)
+
+    @property
+    def handling(self) -> Handling:
+        """The fixed handling times."""
+        return Handling(self.grasp_s, self.stow_s, self.release_s)
+
+    @property
+    def solver(self) -> SolverOptions:
+        """The routing search's options."""
+        return SolverOptions(self.solution_limit, self.time_limit_s, self.metaheuristic)
+
+
+@dataclass
+class Feedback:
+    """What refinement has taught the model: precedence pairs ``(a, b)`` (``a`` first) and
+    the chairs that may not go first from the room as it stands."""
+
+    precedence: set[tuple[str, str]]
+    not_first: set[str]
+
+    def learn(self, chair: str, failure: RefineFailure, todo: list[str]) -> str:
+        """Take in the ``failure`` of ``chair`` with ``todo`` still to move; says what was
+        learned (``"precedence"`` or ``"not_first"``)."""
+        graph = nx.DiGraph(sorted(self.precedence))
+        graph.add_nodes_from(todo)
+        added = False
+        for b in failure.blocked_by:
+            if b in todo and b != chair and (b, chair) not in self.precedence:
+                if nx.has_path(graph, chair, b):
+                    continue  # would close a cycle
+                graph.add_edge(b, chair)
+                self.precedence.add((b, chair))
+                log.info("learned: %s before %s (in the way)", b, chair)
+                added = True
+        if added:
+            return "precedence"
+        self.not_first.add(chair)
+        log.info("learned: %s cannot go first from here", chair)
+        return "not_first"
+
+
+def order_problem(
+    travel: TravelModel,
+    jobs: list[Job],
+    start: Pose2,
+    handling: Handling,
+    precedence: set[tuple[str, str]] | frozenset[tuple[str, str]] = frozenset(),
+    not_first: set[str] | frozenset[str] = frozenset(),
+) -> OrderProblem:
+    """The routing problem of ``jobs`` from base pose ``start`` with ``travel``'s times and
+    the fixed ``handling`` [s]."""
+    first, between, carry = travel.matrices(jobs, start)
+    chairs = {j.chair for j in jobs}
+    prec = frozenset((a, b) for a, b in precedence if a in chairs and b in chairs)
+    return OrderProblem(
+        tuple(jobs), first, between, carry + handling.total_s, prec, frozenset(not_first)
+    )
+
+
+@register("sequencer")
+class RoutingSequencer(Sequencer):
+    """The least robot-time order by OR-Tools, refined with feedback (``routing``)."""
+
+    name = "routing"
+    Options = RoutingOptions
+    options: RoutingOptions
+
+    def plan(self, domain: Domain, motion: MotionLayer, budget: Budget) -> SequenceResult:
+        """Arrange every chair of ``domain`` it can within ``budget``."""
+        o = self.options
+        plan = Plan(
+            domain=domain.name,
+            seed=domain.seed,
+            planner=motion.paths.planner_name,
+            initial_chairs={c.id: c.pose.as_list() for c in domain.chairs},
+            domain_file=domain.source,
+        )
+        builder = motion.builder(plan, domain.robot.start)
+        refiner = ChairRefiner(
+            motion, RefineOptions(regrasp=o.regrasp, regrasp_clearance=o.regrasp_clearance)
+        )
+        writer = PlanWriter(motion, o.dwell_s)
+        outcomes: dict[str, ChairOutcome] = {}
+        todo: list[str] = []
+        for c in domain.chairs:
+            if motion.room.in_slot(c.id):
+                outcomes[c.id] = ChairOutcome(
+                    c.id, domain.assignment[c.id], ChairStatus.ARRANGED, c.pose
+                )
+            else:
+                todo.append(c.id)
+        failures: dict[str, RefineFailure] = {}
+        order: list[OrderEntry] = []
+        slots = {s.id: s.pose for s in domain.slots.values()}
+        with motion.within(budget):
+            graph = dependency_graph(motion, todo, o.corridor_step)
+            feedback = Feedback({(a, b) for a, b in graph.edges}, set())
+            solves = 0
+            while todo and not motion.out_of_time and solves < o.max_solves:
+                jobs = [Job(c, domain.assignment[c]) for c in todo]
+                with motion.timings.timed("routing"):
+                    travel = TravelModel(motion, slots)
+                    problem = order_problem(
+                        travel, jobs, builder.pose, o.handling, feedback.precedence,
+                        feedback.not_first,
+                    )
+                    solution = solve_order(problem, o.solver)
+                solves += 1
+                log.info(
+                    "routing solve %d: %d chairs, %.1f s predicted, %.3f s",
+                    solves, len(solution.order), solution.cost_s, solution.solve_s,
+                )
+                if not solution.order:
+                    break
+                for k, predicted in zip(solution.order, solution.predicted_s, strict=True):
+                    cid = problem.jobs[k].chair
+                    t0 = builder.time
+                    ref = refiner.refine(cid, builder.pose, budget)
+                    if isinstance(ref, RefineFailure):
+                        failures[cid] = _budget(ref) if motion.out_of_time else ref
+                        feedback.learn(cid, ref, todo)
+                        break
+                    writer.write(ref, builder)
+                    todo.remove(cid)
+                    feedback.not_first.clear()  # the room changed
+                    order.append(OrderEntry(cid, domain.assignment[cid], predicted,
+                                            builder.time - t0))
+                    outcomes[cid] = ChairOutcome(
+                        cid,
+                        domain.assignment[cid],
+                        ChairStatus.ARRANGED,
+                        motion.room.pose(cid),
+                        modes=ref.modes,
+                        regrasps=ref.regrasps,
+                        fallbacks=ref.fallbacks,
+                        candidates={"grasp": ref.grasp.label, "stow": ref.stow.label},
+                    )
+        for cid in todo:
+            outcomes[cid] = ChairOutcome(
+                cid,
+                domain.assignment[cid],
+                ChairStatus.FAILED,
+                motion.room.pose(cid),
+                failure=failures.get(cid, _NOT_TRIED),
+            )
+        return SequenceResult(plan, {c.id: outcomes[c.id] for c in domain.chairs}, order)

@@ -145,8 +145,8 @@ class SolveReport:
                 modes[a.mode] = modes.get(a.mode, 0) + 1
         traj = result.plan.trajectory
         empty = carrying = 0.0
-        for k, (a, b) in enumerate(itertools.pairwise(traj.base)):
-            step = math.hypot(b[0] - a[0], b[1] - a[1])
+        for k, (p, q) in enumerate(itertools.pairwise(traj.base)):
+            step = math.hypot(q[0] - p[0], q[1] - p[1])
             if traj.held[k + 1] is None:
                 empty += step
             else:

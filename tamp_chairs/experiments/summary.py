@@ -79,7 +79,9 @@ class SummaryRow:
         collisions: mean collisions per verified trial (``None`` when none was verified).
         time_median_s, time_p90_s: planning time [s] (wall). cpu_median_s: CPU time of a
         whole trial [s] (less disturbed than wall time on a shared machine).
-        path_mean_m: base path length [m].
+        path_mean_m: base path length [m]. duration_median_s: robot time of the plan
+        (``plan_duration_s``) [s], median; empty_mean_m, carrying_mean_m: the base's travel with
+        the hands free and holding a chair [m].
         one_arm_mean, regrasps_mean, fallbacks_mean: per trial.
         qp_iterations_mean: per whole-body QP call. qp_pos_err_max_m [m], qp_rot_err_max_rad
         [rad]: the largest final QP errors. chairs_mean: chairs per room. threshold: the
@@ -108,6 +110,9 @@ class SummaryRow:
     qp_rot_err_max_rad: float
     chairs_mean: float
     threshold: float | None
+    duration_median_s: float = math.nan
+    empty_mean_m: float = math.nan
+    carrying_mean_m: float = math.nan
 
 
 def _mean(xs: Iterable[float]) -> float:
@@ -170,6 +175,11 @@ def summarise(
                 qp_rot_err_max_rad=_max(r.get("qp_rot_err_max_rad") for r in ok),
                 chairs_mean=_mean(float(r["chairs_total"]) for r in ok),
                 threshold=(thresholds or {}).get(planner),
+                duration_median_s=percentile(
+                    [float(r["plan_duration_s"]) for r in ok if "plan_duration_s" in r], 50
+                ),
+                empty_mean_m=_mean(float(r.get("travel_empty_m", math.nan)) for r in ok),
+                carrying_mean_m=_mean(float(r.get("travel_carrying_m", math.nan)) for r in ok),
             )
         )
     return rows
@@ -185,9 +195,10 @@ def markdown_table(rows: Sequence[SummaryRow]) -> str:
     """The summary as one Markdown table."""
     head = (
         "| layout | planner | success [95% CI] | chairs | errors | collisions | "
-        "plan time median / p90 [s] | CPU [s] | base path [m] | one-arm | re-grasps | fallbacks | "
+        "plan time median / p90 [s] | CPU [s] | base path [m] | robot time median [s] | "
+        "empty / carrying [m] | one-arm | re-grasps | fallbacks | "
         "QP it./call | QP max err [mm, mrad] |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
     )
     lines = []
     for r in rows:
@@ -197,7 +208,9 @@ def markdown_table(rows: Sequence[SummaryRow]) -> str:
             f"{r.errors} | {_fmt(r.collisions, '.1f')} | "
             f"{_fmt(r.time_median_s, '.1f')} / {_fmt(r.time_p90_s, '.1f')} | "
             f"{_fmt(r.cpu_median_s, '.1f')} | "
-            f"{_fmt(r.path_mean_m, '.1f')} | {_fmt(r.one_arm_mean, '.1f')} | "
+            f"{_fmt(r.path_mean_m, '.1f')} | {_fmt(r.duration_median_s, '.1f')} | "
+            f"{_fmt(r.empty_mean_m, '.1f')} / {_fmt(r.carrying_mean_m, '.1f')} | "
+            f"{_fmt(r.one_arm_mean, '.1f')} | "
             f"{_fmt(r.regrasps_mean, '.1f')} | {_fmt(r.fallbacks_mean, '.1f')} | "
             f"{_fmt(r.qp_iterations_mean, '.1f')} | "
             f"{_fmt(r.qp_pos_err_max_m * 1e3, '.2f')}, {_fmt(r.qp_rot_err_max_rad * 1e3, '.2f')} |"

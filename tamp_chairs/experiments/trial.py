@@ -160,7 +160,9 @@ def metrics(report: Mapping[str, Any], actions: list[Any]) -> dict[str, Any]:
 
     Returns:
         success, chairs_arranged, chairs_total, collisions (from verification, ``None`` when
-        not verified), planning_time_s [s], base_path_length_m [m], one_arm_grasps,
+        not verified), planning_time_s [s], base_path_length_m [m], plan_duration_s (robot
+        time) [s], travel_empty_m and travel_carrying_m [m], the ``order`` (chair, slot,
+        predicted_s, planned_s), one_arm_grasps,
         two_arm_grasps, regrasps, fallbacks, qp_calls, qp_iterations (total), qp_iterations_max,
         qp_pos_err_max_m [m], qp_rot_err_max_rad [rad], and the largest final chair errors
         position_error_max_m [m] and yaw_error_max_rad [rad]; the report's ``timings`` per
@@ -187,6 +189,10 @@ def metrics(report: Mapping[str, Any], actions: list[Any]) -> dict[str, Any]:
         "planning_time_s": float(report.get("timings", {}).get("plan", math.nan)),
         "solve_time_s": float(report.get("timings", {}).get("total", math.nan)),
         "base_path_length_m": float(report.get("base_path_length_m", math.nan)),
+        "plan_duration_s": float(report.get("plan_duration_s", math.nan)),
+        "travel_empty_m": float(report.get("travel_empty_m", math.nan)),
+        "travel_carrying_m": float(report.get("travel_carrying_m", math.nan)),
+        "order": list(report.get("order", [])),
         "one_arm_grasps": int(modes.get("left", 0)) + int(modes.get("right", 0)),
         "two_arm_grasps": int(modes.get("two_arm", 0)),
         "regrasps": sum(int(c.get("regrasps", 0)) for c in chairs),

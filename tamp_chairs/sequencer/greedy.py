@@ -106,9 +106,7 @@ class ChairByChair(Sequencer):
                     writer.write(ref, builder)
                     todo.remove(cid)
                     progress = True
-                    order.append(
-                        OrderEntry(cid, domain.assignment[cid], None, builder.time - t0)
-                    )
+                    order.append(OrderEntry(cid, domain.assignment[cid], None, builder.time - t0))
                     outcomes[cid] = ChairOutcome(
                         cid,
                         domain.assignment[cid],

@@ -15,6 +15,9 @@ solved again for the chairs left, from where the robot stands:
 - otherwise the chair cannot be arranged from the room as it stands: it may not go first (a
   forbidden candidate for the next place) until another chair is arranged.
 
+The dependency graph is a heuristic: where what was learned leaves no order that keeps it,
+it is dropped and the model solved again (the learned pairs stay).
+
 A chair the model cannot place any more (it may not go first, and nothing else is left) fails
 with the last failure of its refinement.  This replaces the blind deferral of ``graph``.
 """
@@ -22,14 +25,14 @@ with the last failure of its refinement.  This replaces the blind deferral of ``
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import networkx as nx
 
 from tamp_chairs.domain import Domain
 from tamp_chairs.geometry import Pose2
 from tamp_chairs.motion import MotionLayer
-from tamp_chairs.plan import Plan, PlanBuilder
+from tamp_chairs.plan import Plan
 from tamp_chairs.planning import Budget
 from tamp_chairs.registry import register
 from tamp_chairs.sequencer.base import (
@@ -47,7 +50,7 @@ from tamp_chairs.sequencer.refine import ChairRefiner, RefineOptions
 from tamp_chairs.sequencer.routing_model import OrderProblem, SolverOptions, solve_order
 from tamp_chairs.sequencer.writer import PlanWriter
 
-__all__ = ["Feedback", "RoutingOptions", "RoutingSequencer", "order_problem"]
+__all__ = ["Feedback", "RoutingOptions", "RoutingSequencer", "order_problem", "room_problem"]
 
 log = logging.getLogger(__name__)
 
@@ -103,15 +106,22 @@ class RoutingOptions:
 
 @dataclass
 class Feedback:
-    """What refinement has taught the model: precedence pairs ``(a, b)`` (``a`` first) and
-    the chairs that may not go first from the room as it stands."""
+    """What the model orders by: the dependency graph's precedence pairs ``(a, b)`` (``a``
+    first; ``graph``), those refinement taught it (``learned``), and the chairs that may not go
+    first from the room as it stands (``not_first``)."""
 
-    precedence: set[tuple[str, str]]
-    not_first: set[str]
+    graph: set[tuple[str, str]]
+    learned: set[tuple[str, str]] = field(default_factory=set)
+    not_first: set[str] = field(default_factory=set)
+
+    @property
+    def precedence(self) -> set[tuple[str, str]]:
+        """Every precedence pair the model keeps."""
+        return self.graph | self.learned
 
     def learn(self, chair: str, failure: RefineFailure, todo: list[str]) -> str:
         """Take in the ``failure`` of ``chair`` with ``todo`` still to move; says what was
-        learned (``"precedence"`` or ``"not_first"``)."""
+        learned (``"precedence"``: the chairs in the way go first; ``"not_first"``)."""
         graph = nx.DiGraph(sorted(self.precedence))
         graph.add_nodes_from(todo)
         added = False
@@ -120,7 +130,7 @@ class Feedback:
                 if nx.has_path(graph, chair, b):
                     continue  # would close a cycle
                 graph.add_edge(b, chair)
-                self.precedence.add((b, chair))
+                self.learned.add((b, chair))
                 log.info("learned: %s before %s (in the way)", b, chair)
                 added = True
         if added:
@@ -128,6 +138,15 @@ class Feedback:
         self.not_first.add(chair)
         log.info("learned: %s cannot go first from here", chair)
         return "not_first"
+
+    def relax(self) -> bool:
+        """Drop the dependency graph's pairs (a heuristic, where what was learned leaves no
+        order that keeps them); whether there were any."""
+        had = bool(self.graph)
+        if had:
+            log.info("no order keeps the dependency graph: ordering without it")
+        self.graph.clear()
+        return had
 
 
 def order_problem(
@@ -146,6 +165,20 @@ def order_problem(
     return OrderProblem(
         tuple(jobs), first, between, carry + handling.total_s, prec, frozenset(not_first)
     )
+
+
+def room_problem(
+    domain: Domain, motion: MotionLayer, options: RoutingOptions | None = None
+) -> OrderProblem:
+    """The routing problem the sequencer solves first for ``domain``: every chair not in its
+    slot into its assigned slot, from the robot's start, with the dependency graph's
+    precedence (for benchmarks and the exhaustive check)."""
+    o = options or RoutingOptions()
+    todo = [c.id for c in domain.chairs if not motion.room.in_slot(c.id)]
+    graph = dependency_graph(motion, todo, o.corridor_step)
+    travel = TravelModel(motion, {s.id: s.pose for s in domain.slots.values()})
+    jobs = [Job(c, domain.assignment[c]) for c in todo]
+    return order_problem(travel, jobs, domain.robot.start, o.handling, set(graph.edges))
 
 
 @register("sequencer")
@@ -185,23 +218,32 @@ class RoutingSequencer(Sequencer):
         slots = {s.id: s.pose for s in domain.slots.values()}
         with motion.within(budget):
             graph = dependency_graph(motion, todo, o.corridor_step)
-            feedback = Feedback({(a, b) for a, b in graph.edges}, set())
+            feedback = Feedback({(a, b) for a, b in graph.edges})
             solves = 0
             while todo and not motion.out_of_time and solves < o.max_solves:
                 jobs = [Job(c, domain.assignment[c]) for c in todo]
                 with motion.timings.timed("routing"):
                     travel = TravelModel(motion, slots)
                     problem = order_problem(
-                        travel, jobs, builder.pose, o.handling, feedback.precedence,
+                        travel,
+                        jobs,
+                        builder.pose,
+                        o.handling,
+                        feedback.precedence,
                         feedback.not_first,
                     )
                     solution = solve_order(problem, o.solver)
                 solves += 1
                 log.info(
                     "routing solve %d: %d chairs, %.1f s predicted, %.3f s",
-                    solves, len(solution.order), solution.cost_s, solution.solve_s,
+                    solves,
+                    len(solution.order),
+                    solution.cost_s,
+                    solution.solve_s,
                 )
                 if not solution.order:
+                    if feedback.relax():
+                        continue
                     break
                 for k, predicted in zip(solution.order, solution.predicted_s, strict=True):
                     cid = problem.jobs[k].chair
@@ -214,8 +256,9 @@ class RoutingSequencer(Sequencer):
                     writer.write(ref, builder)
                     todo.remove(cid)
                     feedback.not_first.clear()  # the room changed
-                    order.append(OrderEntry(cid, domain.assignment[cid], predicted,
-                                            builder.time - t0))
+                    order.append(
+                        OrderEntry(cid, domain.assignment[cid], predicted, builder.time - t0)
+                    )
                     outcomes[cid] = ChairOutcome(
                         cid,
                         domain.assignment[cid],

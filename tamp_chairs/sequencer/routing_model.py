@@ -230,8 +230,10 @@ def solve_order(
         while not routing.IsEnd(i):
             order.append(manager.IndexToNode(i) - 1)
             i = found.Value(routing.NextVar(i))
-    if warm and problem.feasible(warm) and (
-        (len(warm), -sum(problem.cost(warm))) > (len(order), -sum(problem.cost(order))) 
+    if (
+        warm
+        and problem.feasible(warm)
+        and ((len(warm), -sum(problem.cost(warm))) > (len(order), -sum(problem.cost(order))))
     ):
         order = warm  # never worse than the warm start (the ms rounding aside)
     done = {problem.jobs[k].chair for k in order}

@@ -4,6 +4,7 @@
     python scripts/bench_verify.py --all           # school, face_to_face, u_shape x seeds 0-4
     python scripts/bench_verify.py --all --seeds 0 1 --out runs/verify_table.json
     python scripts/bench_verify.py --all --seeds $(seq 0 19) --workers 2   # the 60 paper rooms
+    python scripts/bench_verify.py --all --seeds 0 1 --sequencer routing  # another sequencer
 
 Each trial solves with ``solve(domain, seed=s)`` and the default config (no verification),
 then verifies the plan in SAPIEN and prints one row per trial (each trial in a fresh process,
@@ -20,17 +21,21 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
-from tamp_chairs.solve import solve
+from tamp_chairs.solve import SolveConfig, solve
 from tamp_chairs.verify import VerifyOptions, verify_plan
 
 ROOT = Path(__file__).resolve().parents[1]
 LAYOUTS = ("school", "face_to_face", "u_shape")
 
 
-def trial(layout: str, seed: int, options: VerifyOptions) -> dict[str, Any]:
-    """Solve and verify one (layout, seed); the row of the results table."""
+def trial(
+    layout: str, seed: int, options: VerifyOptions, sequencer: str | None = None
+) -> dict[str, Any]:
+    """Solve (with ``sequencer``, default: the default config's) and verify one (layout,
+    seed); the row of the results table."""
     t0 = time.perf_counter()
-    result = solve(ROOT / "domains" / f"{layout}.yaml", seed=seed, topview=False)
+    config = None if sequencer is None else SolveConfig(sequencer=sequencer)
+    result = solve(ROOT / "domains" / f"{layout}.yaml", seed=seed, topview=False, config=config)
     plan_s = time.perf_counter() - t0
     from tamp_chairs.domain import load_domain
 
@@ -53,6 +58,7 @@ def trial(layout: str, seed: int, options: VerifyOptions) -> dict[str, Any]:
         "wall_s": round(v.wall_time_s, 2),
         "rtf": round(v.real_time_factor, 1),
         "plan_wall_s": round(plan_s, 1),
+        "plan_duration_s": result.report["plan_duration_s"],
         "failures": v.failures(),
         "robot_collisions": [c.to_json() for c in v.robot_collisions],
     }
@@ -65,6 +71,7 @@ def main() -> None:
     ap.add_argument("--layouts", nargs="*", default=list(LAYOUTS))
     ap.add_argument("--out", type=Path, help="write the rows as JSON")
     ap.add_argument("--workers", type=int, default=1, help="trials in parallel")
+    ap.add_argument("--sequencer", help="sequencer plugin (default: the default config's)")
     args = ap.parse_args()
     logging.basicConfig(level=logging.WARNING)
     options = VerifyOptions()
@@ -75,7 +82,9 @@ def main() -> None:
         f"{'pos_err':>7} {'yaw_deg':>7} {'sim_s':>6} {'wall_s':>6} {'sim s/wall s':>12}"
     )
     with ProcessPoolExecutor(args.workers, max_tasks_per_child=1) as pool:
-        futures = [pool.submit(trial, layout, seed, options) for layout, seed in trials]
+        futures = [
+            pool.submit(trial, layout, seed, options, args.sequencer) for layout, seed in trials
+        ]
         for (layout, seed), future in zip(trials, futures, strict=True):
             row = future.result()
             rows.append(row)

@@ -18,6 +18,7 @@ import json
 import logging
 import time
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -40,6 +41,8 @@ def trial(
     from tamp_chairs.domain import load_domain
 
     domain = load_domain(ROOT / "domains" / f"{layout}.yaml", seed=seed)
+    if result.plan.assignment is not None:  # the sequencer chose the slots
+        domain = replace(domain, assignment=result.plan.assignment)
     v = verify_plan(domain, result.plan, options)
     chairs = v.chairs.values()
     return {

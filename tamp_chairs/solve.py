@@ -268,7 +268,12 @@ def solve(
     out = None if out_dir is None else prepare_out_dir(out_dir, force=force)
     motion = MotionLayer(dom, dom.robot.body(), planner_obj, scorer_obj, cfg.motion, wholebody)
     t0 = time.perf_counter()
-    result = sequencer_obj.plan(dom, motion, Budget(cfg.time_limit_s))
+    chosen = sequencer_obj.assign(dom, motion)
+    if chosen is not dom:  # the sequencer chose the slots: plan in the room as it assigned it
+        dom = chosen
+        motion = MotionLayer(dom, dom.robot.body(), planner_obj, scorer_obj, cfg.motion, wholebody)
+    budget = Budget(max(cfg.time_limit_s - (time.perf_counter() - t0), 1e-3))
+    result = sequencer_obj.plan(dom, motion, budget)
     t_plan = time.perf_counter() - t0
     timings = {"load": t_load, "plan": t_plan, **motion.timings.as_dict()}
     plugins = {"planner": cfg.planner, "scorer": cfg.scorer, "sequencer": cfg.sequencer}

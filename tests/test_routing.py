@@ -223,3 +223,33 @@ def test_bad_routing_option_in_a_config_file_exits_2(tmp_path: Path) -> None:
     cfg.write_text("sequencer: routing\nsequencer_options: {solution_limit: 0}\n")
     code = main(["solve", str(DOMAINS / "order_matters.yaml"), "--config", str(cfg)])
     assert code == 2
+
+
+@pytest.mark.slow
+def test_slots_chosen_with_the_order_are_planned_saved_and_verified_against(
+    tmp_path: Path,
+) -> None:
+    from tamp_chairs.plan.saved import load_plan_and_domain
+
+    path = DOMAINS / "u_shape.yaml"
+    d = load_domain(path, seed=1)
+    assert d.assignment_auto
+    m = MotionLayer(d, d.robot.body(), SimilarityPlanner(), PaperScorer())
+    seq = registry.create("sequencer", "routing", {"slot_candidates": 3})
+    chosen = seq.assign(d, m)
+    assert chosen is not d and chosen.assignment != d.assignment
+    assert sorted(chosen.assignment) == sorted(d.assignment)
+    assert len(set(chosen.assignment.values())) == len(chosen.assignment)
+    # an explicit assignment is kept
+    fixed = load_domain(DOMAINS / "order_matters.yaml")
+    fm = MotionLayer(fixed, fixed.robot.body(), SimilarityPlanner(), PaperScorer())
+    assert not fixed.assignment_auto and seq.assign(fixed, fm) is fixed
+    config = SolveConfig(
+        sequencer="routing", sequencer_options={"slot_candidates": 3}, wholebody=None
+    )
+    res = solve(path, seed=1, config=config, out_dir=tmp_path, topview=False)
+    assert res.success
+    assert res.plan.assignment == dict(chosen.assignment)
+    assert {c["id"]: c["slot"] for c in res.report["chairs"]} == res.plan.assignment
+    domain, plan = load_plan_and_domain(tmp_path / "plan.json")
+    assert dict(domain.assignment) == res.plan.assignment == plan.assignment

@@ -74,7 +74,8 @@ def load_domain(path: str | Path, *, seed: int | None = None) -> Domain:
     chairs = read_chairs(cnode, site, use_seed, len(all_slots), reserved)
     if len(chairs) > len(all_slots):
         raise cnode.fail(f"{len(chairs)} chairs but only {len(all_slots)} slots")
-    assignment = read_assignment(top.get("assignment"), chairs, all_slots)
+    anode = top.get("assignment")
+    assignment = read_assignment(anode, chairs, all_slots)
 
     return Domain(
         name=dom_name,
@@ -88,6 +89,7 @@ def load_domain(path: str | Path, *, seed: int | None = None) -> Domain:
         slot_insertion=insertion,
         seed=use_seed,
         source=str(path),
+        assignment_auto=anode is None or not anode.is_mapping(),
     )
 
 

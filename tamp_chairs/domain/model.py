@@ -160,7 +160,9 @@ class Chair:
 class Domain:
     """A whole problem: the room, the furniture, chairs and where each chair goes.
 
-    ``assignment`` maps chair id -> slot id; every chair is assigned, no slot twice.
+    ``assignment`` maps chair id -> slot id; every chair is assigned, no slot twice;
+    ``assignment_auto``: the file left it to the planner (``assignment: auto``), so a
+    sequencer may choose another one (the ``routing`` sequencer does, with the order).
     ``source`` is the file the domain was read from (for messages), ``seed`` the seed used for
     random chair placement.
     """
@@ -176,6 +178,7 @@ class Domain:
     slot_insertion: float = 0.25
     seed: int = 0
     source: str = "<code>"
+    assignment_auto: bool = False
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "assignment", MappingProxyType(dict(self.assignment)))

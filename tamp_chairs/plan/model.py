@@ -79,6 +79,9 @@ class Plan:
     trajectory: Trajectory = field(default_factory=Trajectory)
     domain_file: str | None = None
     schema_version: int = SCHEMA_VERSION
+    assignment: dict[str, str] | None = None
+    """The chair -> slot assignment the plan was made for, where the sequencer chose it
+    (``None``: the domain file's)."""
 
     def chair_poses(self, index: int | None = None) -> dict[str, Pose2]:
         """Every chair's pose at trajectory sample ``index`` (default: the end of the plan)."""
@@ -117,6 +120,7 @@ class Plan:
             "seed": self.seed,
             "planner": self.planner,
             "initial_chairs": {k: [round(x, 6) for x in v] for k, v in self.initial_chairs.items()},
+            **({} if self.assignment is None else {"assignment": dict(self.assignment)}),
             "actions": [a.to_json() for a in self.actions],
             "trajectory": self.trajectory.to_json(),
         }
@@ -167,6 +171,7 @@ class Plan:
             actions=actions,
             trajectory=traj,
             domain_file=data["domain_file"],
+            assignment=None if data.get("assignment") is None else dict(data["assignment"]),
         )
 
     @classmethod

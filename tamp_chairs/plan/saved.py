@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -50,4 +51,14 @@ def load_plan_and_domain(plan_path: str | Path) -> tuple[Domain, Plan]:
         )
     domain = load_domain(domain_path, seed=plan.seed)
     plan.check_chairs((c.id for c in domain.chairs), file=path)
+    if plan.assignment is not None:  # the sequencer chose the slots: verify against those
+        slots = domain.slots
+        for cid, sid in plan.assignment.items():
+            if sid not in slots or cid not in domain.assignment:
+                raise PlanError(
+                    f"assigns chair {cid!r} to slot {sid!r}, which the domain does not have",
+                    file=path,
+                    key=f"assignment.{cid}",
+                )
+        domain = replace(domain, assignment={**domain.assignment, **plan.assignment})
     return domain, plan

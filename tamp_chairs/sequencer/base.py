@@ -82,6 +82,12 @@ class SequenceResult:
 class Sequencer(Plugin, abc.ABC):
     """A sequencer plugin (role ``sequencer``)."""
 
+    def assign(self, domain: Domain, motion: MotionLayer) -> Domain:
+        """The domain to plan: ``domain`` as it is (the default), or with another slot
+        assignment the sequencer chose (only where ``domain.assignment_auto``); ``motion`` is
+        the motion layer of ``domain``.  The solve plans, reports and verifies the answer."""
+        return domain
+
     @abc.abstractmethod
     def plan(self, domain: Domain, motion: MotionLayer, budget: Budget) -> SequenceResult:
         """Order the chairs and refine each step with ``motion`` within ``budget``."""

@@ -132,7 +132,7 @@ class TravelModel:
         goal = self.dropoff(job.slot)
         return self._way(self._field("slot", job.slot, goal), goal, self.pickup(job.chair))
 
-    def _after(self, slot: str, chair: str) -> float:
+    def after_m(self, slot: str, chair: str) -> float:
         """The empty travel [m] from the end of a job into ``slot`` to the pickup of
         ``chair`` (kept: many jobs end at one slot)."""
         key = (slot, chair)
@@ -153,6 +153,6 @@ class TravelModel:
         for a, ja in enumerate(jobs):
             for b, jb in enumerate(jobs):
                 if ja.chair != jb.chair:
-                    between[a, b] = self._after(ja.slot, jb.chair) / self.speed
+                    between[a, b] = self.after_m(ja.slot, jb.chair) / self.speed
         carry = np.array([self.carry_m(j) / self.speed_held for j in jobs])
         return first, between, carry

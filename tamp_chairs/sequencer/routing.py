@@ -25,7 +25,7 @@ with the last failure of its refinement.  This replaces the blind deferral of ``
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import networkx as nx
 
@@ -47,6 +47,7 @@ from tamp_chairs.sequencer.failures import RefineFailure
 from tamp_chairs.sequencer.graph import dependency_graph
 from tamp_chairs.sequencer.greedy import _NOT_TRIED, _budget
 from tamp_chairs.sequencer.refine import ChairRefiner, RefineOptions
+from tamp_chairs.sequencer.routing_assign import solve_assignment
 from tamp_chairs.sequencer.routing_model import OrderProblem, SolverOptions, solve_order
 from tamp_chairs.sequencer.writer import PlanWriter
 
@@ -68,6 +69,10 @@ class RoutingOptions:
         time_limit_s: safety cap on one routing solve [s].
         metaheuristic: the routing search's local-search metaheuristic.
         max_solves: at most this many routing solves per room (feedback re-solves included).
+        slot_candidates: where the domain leaves the assignment to the planner (``assignment:
+            auto``), each chair may go to this many slots: its auto-assigned one and the
+            others of least carry time; the model chooses among them with the order (1: keep
+            the auto assignment).
     """
 
     regrasp: bool = True
@@ -81,6 +86,7 @@ class RoutingOptions:
     time_limit_s: float = 1.0
     metaheuristic: str = "guided_local_search"
     max_solves: int = 200
+    slot_candidates: int = 1
 
     def __post_init__(self) -> None:
         if self.dwell_s < 0:
@@ -89,6 +95,8 @@ class RoutingOptions:
             raise ValueError(f"corridor_step must be positive, got {self.corridor_step}")
         if isinstance(self.max_solves, bool) or self.max_solves < 1:
             raise ValueError(f"max_solves must be an integer >= 1, got {self.max_solves}")
+        if isinstance(self.slot_candidates, bool) or self.slot_candidates < 1:
+            raise ValueError(f"slot_candidates must be an integer >= 1, got {self.slot_candidates}")
         RefineOptions(regrasp_clearance=self.regrasp_clearance)
         Handling(self.grasp_s, self.stow_s, self.release_s)
         SolverOptions(self.solution_limit, self.time_limit_s, self.metaheuristic)
@@ -189,6 +197,45 @@ class RoutingSequencer(Sequencer):
     Options = RoutingOptions
     options: RoutingOptions
 
+    def assign(self, domain: Domain, motion: MotionLayer) -> Domain:
+        """With ``assignment: auto``, the slots chosen with the order: every chair may go to
+        its auto-assigned slot or one of ``slot_candidates - 1`` others of least carry time
+        (free slots only), and the routing model picks one per chair, each slot once.  The
+        precedence is the dependency graph's pairs that do not depend on the slots (a chair
+        in another's grasp stance or corridor); the plan then orders with the whole graph of
+        the chosen assignment."""
+        o = self.options
+        todo = [c.id for c in domain.chairs if not motion.room.in_slot(c.id)]
+        if not domain.assignment_auto or o.slot_candidates < 2 or len(todo) < 2:
+            return domain
+        taken = {domain.assignment[c.id] for c in domain.chairs if c.id not in todo}
+        free = sorted(s for s in domain.slots if s not in taken)
+        with motion.timings.timed("routing"):
+            travel = TravelModel(motion, {s.id: s.pose for s in domain.slots.values()})
+            candidates: dict[str, list[str]] = {}
+            for c in todo:
+                own = domain.assignment[c]
+                carry = {s: travel.carry_m(Job(c, s)) for s in free if s != own}
+                others = sorted(carry, key=lambda s: (carry[s], s))
+                candidates[c] = [own, *others[: o.slot_candidates - 1]]
+            graph = dependency_graph(motion, todo, o.corridor_step)
+            kinds = ("grasp", "corridor")
+            prec = {(a, b) for a, b, kind in graph.edges(data="kind") if kind in kinds}
+            solution = solve_assignment(
+                travel, candidates, domain.robot.start, o.handling, prec, o.solver
+            )
+        chosen = {**domain.assignment, **solution.assignment}
+        if chosen == dict(domain.assignment):
+            return domain
+        moved = sorted(c for c in chosen if chosen[c] != domain.assignment[c])
+        log.info(
+            "slots chosen with the order (%.1f s predicted, the auto assignment %.1f s): %s",
+            solution.cost_s,
+            solution.given_cost_s,
+            ", ".join(f"{c}->{chosen[c]}" for c in moved),
+        )
+        return replace(domain, assignment=chosen)
+
     def plan(self, domain: Domain, motion: MotionLayer, budget: Budget) -> SequenceResult:
         """Arrange every chair of ``domain`` it can within ``budget``."""
         o = self.options
@@ -198,6 +245,9 @@ class RoutingSequencer(Sequencer):
             planner=motion.paths.planner_name,
             initial_chairs={c.id: c.pose.as_list() for c in domain.chairs},
             domain_file=domain.source,
+            assignment=dict(domain.assignment)
+            if domain.assignment_auto and o.slot_candidates > 1
+            else None,
         )
         builder = motion.builder(plan, domain.robot.start)
         refiner = ChairRefiner(

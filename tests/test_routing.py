@@ -253,3 +253,13 @@ def test_slots_chosen_with_the_order_are_planned_saved_and_verified_against(
     assert {c["id"]: c["slot"] for c in res.report["chairs"]} == res.plan.assignment
     domain, plan = load_plan_and_domain(tmp_path / "plan.json")
     assert dict(domain.assignment) == res.plan.assignment == plan.assignment
+
+
+@pytest.mark.slow
+def test_same_seed_same_routing_plan() -> None:
+    """The routing search ends by its solution limit, not the clock: two solves of one room
+    give one plan."""
+    a = solve(DOMAINS / "face_to_face.yaml", seed=3, config=ROUTING, topview=False)
+    b = solve(DOMAINS / "face_to_face.yaml", seed=3, config=ROUTING, topview=False)
+    assert a.success and a.report["order"] == b.report["order"]
+    assert a.plan.to_json() == b.plan.to_json()

@@ -47,7 +47,7 @@ from tamp_chairs.sequencer.failures import RefineFailure
 from tamp_chairs.sequencer.graph import dependency_graph
 from tamp_chairs.sequencer.greedy import _NOT_TRIED, _budget
 from tamp_chairs.sequencer.refine import ChairRefiner, RefineOptions
-from tamp_chairs.sequencer.routing_assign import solve_assignment
+from tamp_chairs.sequencer.routing_assign import AssignmentSolution, solve_assignment
 from tamp_chairs.sequencer.routing_model import OrderProblem, SolverOptions, solve_order
 from tamp_chairs.sequencer.writer import PlanWriter
 
@@ -196,6 +196,8 @@ class RoutingSequencer(Sequencer):
     name = "routing"
     Options = RoutingOptions
     options: RoutingOptions
+    #: The last assign stage's answer (``None`` before one ran).
+    assignment_solution: AssignmentSolution | None = None
 
     def assign(self, domain: Domain, motion: MotionLayer) -> Domain:
         """With ``assignment: auto``, the slots chosen with the order: every chair may go to
@@ -224,6 +226,7 @@ class RoutingSequencer(Sequencer):
             solution = solve_assignment(
                 travel, candidates, domain.robot.start, o.handling, prec, o.solver
             )
+        self.assignment_solution = solution
         chosen = {**domain.assignment, **solution.assignment}
         if chosen == dict(domain.assignment):
             return domain

@@ -2,12 +2,15 @@
 takes, and how long the empty robot takes from one job to the next.
 
 A job is "chair ``c`` into slot ``s``".  It starts where the base grasps the chair (the
-two-arm stance of the robot config in front of it) and ends where the base stands when the
-chair reaches the front of the slot.  Travel is measured on the cost-to-go fields of the
-room's configuration-space map for the robot (:func:`tamp_chairs.cspace.search.cost_to_go`:
-the way round the obstacles [m]), one field per grasp stance and per slot, and turned into
-time at the motion layer's speeds: ``base_speed`` empty, ``base_speed_held`` carrying.  The
-handling of a chair (grasp, stow, release) costs the options' fixed times.
+nearest of its grasp stances p1..p3 that the robot can stand in) and ends where the base
+stands when the chair reaches the front of the slot (two-arm).  Travel is measured on the
+cost-to-go fields of the room's configuration-space map for the robot
+(:func:`tamp_chairs.cspace.search.cost_to_go`: the way round the obstacles [m]; the field's
+moves cost the same both ways, so the field *to* a pose is also the travel *from* it): one
+field per slot and one per start pose of the robot, read at the stances.  The carry is
+measured from the chair's two-arm stance.  Travel turns into time at the motion layer's
+speeds: ``base_speed`` empty, ``base_speed_held`` carrying.  The handling of a chair (grasp,
+stow, release) costs the options' fixed times.
 
 The model is static: it sees the room as it stands when it is built (the chairs still to move
 where they stand, the arranged ones in their slots).  The robot alone stands for the robot
@@ -28,7 +31,7 @@ from tamp_chairs.cspace import CSpaceMap, map_for
 from tamp_chairs.cspace.search import cost_to_go, free_cell_near
 from tamp_chairs.geometry import Pose2
 from tamp_chairs.motion import MotionLayer
-from tamp_chairs.posture import GraspMode
+from tamp_chairs.posture import GraspMode, grasp_candidates
 
 __all__ = ["Handling", "Job", "TravelModel"]
 
@@ -83,6 +86,7 @@ class TravelModel:
         self.cmap: CSpaceMap = map_for(motion.room.world, motion.bodies.robot)
         self._fields: dict[tuple[str, str], _Field | None] = {}
         self._from_slot: dict[tuple[str, str], float] = {}
+        self._stances: dict[str, list[Pose2]] = {}
         o = motion.options
         self.speed, self.speed_held = o.base_speed, o.base_speed_held
         self._base_in_chair = motion.grasps.offsets.base_in_chair(GraspMode.TWO_ARM)
@@ -122,10 +126,32 @@ class TravelModel:
         cx, cy = lat.x0 + (cell[1] + 0.5) * lat.cell, lat.y0 + (cell[0] + 0.5) * lat.cell
         return max(straight, value + math.hypot(cx - pose.x, cy - pose.y))
 
+    def stances(self, chair: str) -> list[Pose2]:
+        """The grasp stances p1..p3 of ``chair`` where the robot stands inside the room and
+        clear of the obstacles (all three where none is)."""
+        if chair not in self._stances:
+            room, robot = self.motion.room, self.motion.bodies.robot
+            offsets = self.motion.grasps.offsets
+            poses = [c.pose for c in grasp_candidates(room.pose(chair), offsets)]
+            free = [
+                p
+                for p in poses
+                if room.world.bounds_contain(robot, p)
+                and not room.world.collision.in_collision(robot, p)
+            ]
+            self._stances[chair] = free or poses
+        return self._stances[chair]
+
+    def _from(self, field: _Field | None, source: Pose2, chair: str) -> float:
+        """The empty travel [m] from ``source`` (the goal of ``field``) to the nearest stance
+        of ``chair``."""
+        return min(self._way(field, source, p) for p in self.stances(chair))
+
     def empty_m(self, pose: Pose2, chair: str) -> float:
-        """The empty robot's travel [m] from base pose ``pose`` to the pickup of ``chair``."""
-        goal = self.pickup(chair)
-        return self._way(self._field("chair", chair, goal), goal, pose)
+        """The empty robot's travel [m] from base pose ``pose`` to the nearest grasp stance of
+        ``chair``."""
+        key = f"{pose.x:.6f},{pose.y:.6f}"
+        return self._from(self._field("pose", key, pose), pose, chair)
 
     def carry_m(self, job: Job) -> float:
         """The travel [m] carrying the chair of ``job`` from its pickup to the slot."""
@@ -137,7 +163,8 @@ class TravelModel:
         ``chair`` (kept: many jobs end at one slot)."""
         key = (slot, chair)
         if key not in self._from_slot:
-            self._from_slot[key] = self.empty_m(self.dropoff(slot), chair)
+            end = self.dropoff(slot)
+            self._from_slot[key] = self._from(self._field("slot", slot, end), end, chair)
         return self._from_slot[key]
 
     # -- times ---------------------------------------------------------------------------------

@@ -28,8 +28,8 @@ from tamp_chairs.experiments import (
     summarise,
     wilson_interval,
 )
-from tamp_chairs.experiments.summary import percentile
-from tamp_chairs.experiments.trial import _TrialTimeout, _watchdog
+from tamp_chairs.experiments.summary import markdown_table, percentile
+from tamp_chairs.experiments.trial import _TrialTimeout, _watchdog, metrics
 
 from .conftest import ROOT, TINY
 
@@ -135,7 +135,7 @@ def test_experiment_config_errors_name_file_key_line(tmp_path: Path) -> None:
 
 
 def test_shipped_configs_load() -> None:
-    sizes = {"smoke": 8, "paper": 3 * 20 * 4, "heldout": 3 * 20}
+    sizes = {"smoke": 8, "paper": 3 * 20 * 4, "heldout": 3 * 20, "routing": 3 * 20 * 2}
     for name, n in sizes.items():
         assert len(load_experiment(ROOT / "configs/experiments" / f"{name}.yaml").trials()) == n
     scaling = load_experiment(ROOT / "configs/experiments/scaling.yaml")
@@ -285,6 +285,47 @@ def test_summary_counts_errors_as_failures() -> None:
     assert (row.trials, row.successes, row.errors) == (4, 3, 1)
     assert row.success_rate == 0.75 and row.time_median_s == 2.0
     assert row.qp_iterations_mean == 10.0 and row.collisions is None
+
+
+def test_summary_has_the_robot_time_and_travel_columns() -> None:
+    recs = [
+        {
+            "layout": "a",
+            "planner_name": "routing",
+            "status": "ok",
+            "success": True,
+            "chairs_arranged": 2,
+            "chairs_total": 2,
+            "collisions": None,
+            "planning_time_s": 1.0,
+            "base_path_length_m": 10.0,
+            "plan_duration_s": d,
+            "travel_empty_m": 6.0,
+            "travel_carrying_m": 4.0,
+            "one_arm_grasps": 1,
+            "regrasps": 0,
+            "fallbacks": 0,
+            "qp_calls": 2,
+            "qp_iterations": 20,
+            "qp_pos_err_max_m": 1e-4,
+            "qp_rot_err_max_rad": 1e-3,
+        }
+        for d in (100.0, 300.0, 200.0)
+    ]
+    (row,) = summarise(recs)
+    assert row.duration_median_s == 200.0
+    assert (row.empty_mean_m, row.carrying_mean_m) == (6.0, 4.0)
+    table = markdown_table([row])
+    assert "robot time median [s]" in table and "| 200.0 | 6.0 / 4.0 |" in table
+    report = {
+        "plan_duration_s": 12.5,
+        "travel_empty_m": 1.0,
+        "travel_carrying_m": 2.0,
+        "order": [{"chair": "c0", "slot": "s", "predicted_s": 3.0, "planned_s": 4.0}],
+    }
+    m = metrics(report, [])
+    assert (m["plan_duration_s"], m["travel_empty_m"], m["travel_carrying_m"]) == (12.5, 1.0, 2.0)
+    assert m["order"] == report["order"]
 
 
 HANGING_PLUGIN = '''

@@ -8,9 +8,12 @@ precedence (depth first, cut where the partial cost already exceeds the best).  
 line per room and, last, one JSON object: ``ratio_max`` and ``ratio_median`` (routing cost /
 best cost, whole robot time), ``travel_ratio_max`` (the same on the order-dependent part only,
 the empty travel), ``within_5pct`` (rooms within 5 %), ``rooms``, and the nearest-first order's
-``nearest_ratio_median``.
+``nearest_ratio_median``.  With ``--slot-candidates N`` (N >= 2) it also chooses the slots
+with the order (the sequencer's assign stage) and reports the first routing solve's robot time
+with those slots over that with the auto assignment (``joint_ratio_*``, ``joint_moved``: chairs
+given another slot).
 
-    python scripts/order_exhaustive.py --seeds 0 1 2 3 4
+    python scripts/order_exhaustive.py --seeds 0 1 2 3 4 --slot-candidates 3
 """
 
 from __future__ import annotations
@@ -23,9 +26,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from routing_rooms import LAYOUTS, paper_room, problem_of
+from routing_rooms import LAYOUTS, motion_of, paper_room, problem_of
 
-from tamp_chairs.sequencer.routing import RoutingOptions
+from tamp_chairs.sequencer.routing import RoutingOptions, RoutingSequencer, room_problem
 from tamp_chairs.sequencer.routing_model import (
     OrderProblem,
     nearest_first,
@@ -70,12 +73,15 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=list(range(5)))
     ap.add_argument("--layouts", nargs="+", default=list(LAYOUTS))
+    ap.add_argument("--slot-candidates", type=int, default=1)
     args = ap.parse_args()
-    ratios, travel_ratios, nearest = [], [], []
+    ratios, travel_ratios, nearest, joint, moved = [], [], [], [], 0
     fixed_total = 0.0
     for layout in args.layouts:
         for seed in args.seeds:
-            problem = problem_of(paper_room(layout, seed))
+            domain = paper_room(layout, seed)
+            motion = motion_of(domain)
+            problem = room_problem(domain, motion)
             fixed = float(problem.job_s.sum())
             solution = solve_order(problem, RoutingOptions().solver)
             best, _ = best_order(problem)
@@ -86,6 +92,14 @@ def main() -> None:
             travel_ratios.append(travel)
             nearest.append(near / best)
             fixed_total += fixed
+            if args.slot_candidates > 1:
+                seq = RoutingSequencer({"slot_candidates": args.slot_candidates})
+                chosen = seq.assign(domain, motion)
+                other = solve_order(problem_of(chosen), RoutingOptions().solver)
+                joint.append(other.cost_s / solution.cost_s)
+                moved += sum(
+                    chosen.assignment[c] != domain.assignment[c] for c in chosen.assignment
+                )
             print(
                 f"{layout} seed {seed}: {len(problem.jobs)} chairs, "
                 f"{len(problem.precedence)} precedence pairs; routing {solution.cost_s:.1f} s, "
@@ -103,6 +117,16 @@ def main() -> None:
                 "travel_ratio_median": round(statistics.median(travel_ratios), 4),
                 "within_5pct": sum(r <= 1.05 for r in ratios),
                 "nearest_ratio_median": round(statistics.median(nearest), 4),
+                **(
+                    {
+                        "joint_ratio_min": round(min(joint), 4),
+                        "joint_ratio_median": round(statistics.median(joint), 4),
+                        "joint_ratio_max": round(max(joint), 4),
+                        "joint_moved": moved,
+                    }
+                    if joint
+                    else {}
+                ),
             }
         )
     )

@@ -30,10 +30,14 @@ def generated(kind: str, chairs: int, seed: int) -> Domain:
         return load_domain(path, seed=seed)
 
 
-def problem_of(domain: Domain) -> OrderProblem:
-    """The first routing problem of ``domain`` with the default planner and scorer (base
-    motion only: no whole-body solver is needed for the cost model)."""
+def motion_of(domain: Domain) -> MotionLayer:
+    """A motion layer of ``domain`` with the default planner and scorer (base motion only: no
+    whole-body solver is needed for the cost model)."""
     planner = registry.create("planner", "lattice", {})
     scorer = registry.create("posture_scorer", "paper", {})
-    motion = MotionLayer(domain, domain.robot.body(), planner, scorer)
-    return room_problem(domain, motion)
+    return MotionLayer(domain, domain.robot.body(), planner, scorer)
+
+
+def problem_of(domain: Domain) -> OrderProblem:
+    """The first routing problem of ``domain`` (see :func:`motion_of`)."""
+    return room_problem(domain, motion_of(domain))

@@ -75,6 +75,13 @@ class SolveConfig:
                 raise ConfigError(f"{name} must be a mapping, got {getattr(self, name)!r}")
         if not isinstance(self.motion, MotionOptions):
             raise ConfigError(f"motion must be a MotionOptions, got {self.motion!r}")
+        solver = self.wholebody_options.get("solver")
+        if self.sequencer == "routing" and solver == "highs":
+            raise ConfigError(
+                "wholebody_options.solver: highs cannot be used with sequencer routing "
+                "(casadi's highs and ortools each bundle HiGHS and cannot share a process); "
+                "use daqp, osqp, qpoases, proxqp or qrqp"
+            )
         t = self.time_limit_s
         if isinstance(t, bool) or not isinstance(t, int | float) or not 0 < t < math.inf:
             raise ConfigError(f"time_limit_s must be a positive number [s], got {t!r}")

@@ -263,3 +263,8 @@ def test_same_seed_same_routing_plan() -> None:
     b = solve(DOMAINS / "face_to_face.yaml", seed=3, config=ROUTING, topview=False)
     assert a.success and a.report["order"] == b.report["order"]
     assert a.plan.to_json() == b.plan.to_json()
+
+
+def test_routing_with_casadis_highs_is_refused_with_one_line() -> None:
+    with pytest.raises(ConfigError, match="highs cannot be used with sequencer routing"):
+        SolveConfig(sequencer="routing", wholebody_options={"solver": "highs"})

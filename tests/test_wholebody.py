@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import ast
 import json
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pinocchio as pin
@@ -27,6 +30,8 @@ from tamp_chairs.wholebody import (
     dual_arm_jacobian,
     task_error,
 )
+
+from .conftest import ROOT
 
 POS_GOAL = 0.5e-3  # [m]
 ROT_GOAL = math.radians(0.1)  # [rad]
@@ -186,7 +191,18 @@ def daqp_step() -> np.ndarray:
 
 @pytest.mark.parametrize("name", [s for s in (*QP_SOLVERS, "ipopt") if s != "daqp"])
 def test_every_selectable_solver_agrees_with_daqp(name: str, daqp_step: np.ndarray) -> None:
-    np.testing.assert_allclose(_bounded_step(name), daqp_step, atol=1e-5)
+    if name == "highs":  # casadi's highs and ortools (routing) cannot share a process
+        code = (
+            "from tests.test_wholebody import _bounded_step; "
+            "print(repr(_bounded_step('highs').tolist()))"
+        )
+        out = subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT
+        )
+        step = np.array(ast.literal_eval(out.stdout.strip().splitlines()[-1]))
+    else:
+        step = _bounded_step(name)
+    np.testing.assert_allclose(step, daqp_step, atol=1e-5)
 
 
 def test_options_are_checked(robot: AeroRobot) -> None:

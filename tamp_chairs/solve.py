@@ -80,6 +80,13 @@ class SolveConfig:
                 raise ConfigError(f"{name} must be a mapping, got {getattr(self, name)!r}")
         if not isinstance(self.motion, MotionOptions):
             raise ConfigError(f"motion must be a MotionOptions, got {self.motion!r}")
+        solver = self.wholebody_options.get("solver")
+        if self.sequencer == "routing" and solver == "highs":
+            raise ConfigError(
+                "wholebody_options.solver: highs cannot be used with sequencer routing "
+                "(casadi's highs and ortools each bundle HiGHS and cannot share a process); "
+                "use daqp, osqp, qpoases, proxqp or qrqp"
+            )
         t = self.time_limit_s
         if isinstance(t, bool) or not isinstance(t, int | float) or not 0 < t < math.inf:
             raise ConfigError(f"time_limit_s must be a positive number [s], got {t!r}")
@@ -293,7 +300,12 @@ def solve(
     out = None if out_dir is None else prepare_out_dir(out_dir, force=force)
     motion = MotionLayer(dom, dom.robot.body(), planner_obj, scorer_obj, cfg.motion, wholebody)
     t0 = time.perf_counter()
-    result = sequencer_obj.plan(dom, motion, Budget(cfg.time_limit_s))
+    chosen = sequencer_obj.assign(dom, motion)
+    if chosen is not dom:  # the sequencer chose the slots: plan in the room as it assigned it
+        dom = chosen
+        motion = MotionLayer(dom, dom.robot.body(), planner_obj, scorer_obj, cfg.motion, wholebody)
+    budget = Budget(max(cfg.time_limit_s - (time.perf_counter() - t0), 1e-3))
+    result = sequencer_obj.plan(dom, motion, budget)
     t_plan = time.perf_counter() - t0
     result.plan.robot_file = dom.robot.config
     timings = {"load": t_load, "plan": t_plan, **motion.timings.as_dict()}

@@ -89,7 +89,8 @@ def load_domain(
     chairs = read_chairs(cnode, site, use_seed, len(all_slots), taken)
     if len(chairs) > len(all_slots):
         raise cnode.fail(f"{len(chairs)} chairs but only {len(all_slots)} slots")
-    assignment = read_assignment(top.get("assignment"), chairs, all_slots)
+    anode = top.get("assignment")
+    assignment = read_assignment(anode, chairs, all_slots)
 
     return Domain(
         name=dom_name,
@@ -105,6 +106,7 @@ def load_domain(
         source=str(path),
         obstacles=tuple(obstacles),
         keep_clear=tuple(keep_clear),
+        assignment_auto=anode is None or not anode.is_mapping(),
     )
 
 

@@ -257,7 +257,9 @@ class Chair:
 class Domain:
     """A whole problem: the room, the furniture, chairs and where each chair goes.
 
-    ``assignment`` maps chair id -> slot id; every chair is assigned, no slot twice.
+    ``assignment`` maps chair id -> slot id; every chair is assigned, no slot twice;
+    ``assignment_auto``: the file left it to the planner (``assignment: auto``), so a
+    sequencer may choose another one (the ``routing`` sequencer does, with the order).
     ``source`` is the file the domain was read from (for messages), ``seed`` the seed used for
     random chair placement.
     """
@@ -275,6 +277,7 @@ class Domain:
     source: str = "<code>"
     obstacles: tuple[Obstacle, ...] = ()
     keep_clear: tuple[KeepClear, ...] = ()
+    assignment_auto: bool = False
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "assignment", MappingProxyType(dict(self.assignment)))

@@ -80,6 +80,9 @@ class Plan:
     domain_file: str | None = None
     schema_version: int = SCHEMA_VERSION
     robot_file: str | None = None
+    assignment: dict[str, str] | None = None
+    """The chair -> slot assignment the plan was made for, where the sequencer chose it
+    (``None``: the domain file's)."""
 
     def chair_poses(self, index: int | None = None) -> dict[str, Pose2]:
         """Every chair's pose at trajectory sample ``index`` (default: the end of the plan)."""
@@ -118,6 +121,7 @@ class Plan:
             "seed": self.seed,
             "planner": self.planner,
             "initial_chairs": {k: [round(x, 6) for x in v] for k, v in self.initial_chairs.items()},
+            **({} if self.assignment is None else {"assignment": dict(self.assignment)}),
             "actions": [a.to_json() for a in self.actions],
             "trajectory": self.trajectory.to_json(),
             **({} if self.robot_file is None else {"robot_file": self.robot_file}),
@@ -170,6 +174,7 @@ class Plan:
             trajectory=traj,
             domain_file=data["domain_file"],
             robot_file=data.get("robot_file"),
+            assignment=None if data.get("assignment") is None else dict(data["assignment"]),
         )
 
     @classmethod

@@ -259,28 +259,32 @@ def test_ray_local_grid(tmp_path: Path) -> None:
     assert res.ran == 2 and all(r["status"] == "ok" for r in records), records
 
 
+def _ok(**changes: Any) -> dict[str, Any]:
+    """A trial record that arranged its two chairs, with ``changes``."""
+    record: dict[str, Any] = {
+        "layout": "a",
+        "planner_name": "p",
+        "status": "ok",
+        "success": True,
+        "chairs_arranged": 2,
+        "chairs_total": 2,
+        "collisions": None,
+        "planning_time_s": 1.0,
+        "base_path_length_m": 10.0,
+        "one_arm_grasps": 1,
+        "regrasps": 0,
+        "fallbacks": 0,
+        "qp_calls": 2,
+        "qp_iterations": 20,
+        "qp_pos_err_max_m": 1e-4,
+        "qp_rot_err_max_rad": 1e-3,
+    }
+    return {**record, **changes}
+
+
 def test_summary_counts_errors_as_failures() -> None:
-    recs = [
-        {
-            "layout": "a",
-            "planner_name": "p",
-            "status": "ok",
-            "success": True,
-            "chairs_arranged": 2,
-            "chairs_total": 2,
-            "collisions": None,
-            "planning_time_s": t,
-            "base_path_length_m": 10.0,
-            "one_arm_grasps": 1,
-            "regrasps": 0,
-            "fallbacks": 0,
-            "qp_calls": 2,
-            "qp_iterations": 20,
-            "qp_pos_err_max_m": 1e-4,
-            "qp_rot_err_max_rad": 1e-3,
-        }
-        for t in (1.0, 2.0, 3.0)
-    ] + [{"layout": "a", "planner_name": "p", "status": "timeout", "success": None}]
+    recs = [_ok(planning_time_s=t) for t in (1.0, 2.0, 3.0)]
+    recs.append({"layout": "a", "planner_name": "p", "status": "timeout", "success": None})
     (row,) = summarise(recs)
     assert (row.trials, row.successes, row.errors) == (4, 3, 1)
     assert row.success_rate == 0.75 and row.time_median_s == 2.0
@@ -288,30 +292,8 @@ def test_summary_counts_errors_as_failures() -> None:
 
 
 def test_summary_has_the_robot_time_and_travel_columns() -> None:
-    recs = [
-        {
-            "layout": "a",
-            "planner_name": "routing",
-            "status": "ok",
-            "success": True,
-            "chairs_arranged": 2,
-            "chairs_total": 2,
-            "collisions": None,
-            "planning_time_s": 1.0,
-            "base_path_length_m": 10.0,
-            "plan_duration_s": d,
-            "travel_empty_m": 6.0,
-            "travel_carrying_m": 4.0,
-            "one_arm_grasps": 1,
-            "regrasps": 0,
-            "fallbacks": 0,
-            "qp_calls": 2,
-            "qp_iterations": 20,
-            "qp_pos_err_max_m": 1e-4,
-            "qp_rot_err_max_rad": 1e-3,
-        }
-        for d in (100.0, 300.0, 200.0)
-    ]
+    travel = {"travel_empty_m": 6.0, "travel_carrying_m": 4.0}
+    recs = [_ok(planner_name="routing", plan_duration_s=d, **travel) for d in (100.0, 300.0, 200.0)]
     (row,) = summarise(recs)
     assert row.duration_median_s == 200.0
     assert (row.empty_mean_m, row.carrying_mean_m) == (6.0, 4.0)

@@ -203,10 +203,10 @@ def test_report_json_has_the_robot_time_travel_and_order(tmp_path: Path) -> None
 @pytest.mark.parametrize(
     ("options", "word"),
     [
-        ({"solution_limit": 0}, "solution_limit"),
-        ({"time_limit_s": -1.0}, "time_limit_s"),
-        ({"metaheuristic": "magic"}, "metaheuristic"),
-        ({"grasp_s": -2.0}, "grasp_s"),
+        ({"solver": {"solution_limit": 0}}, "solution_limit"),
+        ({"solver": {"time_limit_s": -1.0}}, "time_limit_s"),
+        ({"solver": {"metaheuristic": "magic"}}, "metaheuristic"),
+        ({"handling": {"grasp_s": -2.0}}, "grasp_s"),
         ({"max_solves": 0}, "max_solves"),
         ({"no_such_option": 1}, "no_such_option"),
     ],
@@ -220,7 +220,7 @@ def test_bad_routing_option_in_a_config_file_exits_2(tmp_path: Path) -> None:
     from tamp_chairs.cli import main
 
     cfg = tmp_path / "solve.yaml"
-    cfg.write_text("sequencer: routing\nsequencer_options: {solution_limit: 0}\n")
+    cfg.write_text("sequencer: routing\nsequencer_options: {solver: {solution_limit: 0}}\n")
     code = main(["solve", str(DOMAINS / "order_matters.yaml"), "--config", str(cfg)])
     assert code == 2
 

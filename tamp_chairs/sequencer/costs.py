@@ -32,6 +32,7 @@ from tamp_chairs.cspace.search import cost_to_go, free_cell_near
 from tamp_chairs.geometry import Pose2
 from tamp_chairs.motion import MotionLayer
 from tamp_chairs.posture import GraspMode, grasp_candidates
+from tamp_chairs.ranges import Checked, nonnegative
 
 __all__ = ["Handling", "Job", "TravelModel"]
 
@@ -47,7 +48,7 @@ class Job:
 
 
 @dataclass(frozen=True)
-class Handling:
+class Handling(Checked):
     """The fixed times of handling one chair [s].
 
     Attributes:
@@ -56,15 +57,9 @@ class Handling:
         release_s: open the hands and return the arms to the reset posture [s].
     """
 
-    grasp_s: float = 2.0
-    stow_s: float = 2.4
-    release_s: float = 2.8
-
-    def __post_init__(self) -> None:
-        for name in ("grasp_s", "stow_s", "release_s"):
-            v = getattr(self, name)
-            if not (isinstance(v, int | float) and math.isfinite(v) and v >= 0):
-                raise ValueError(f"{name} must be a finite number >= 0 [s], got {v!r}")
+    grasp_s: float = nonnegative(2.0)
+    stow_s: float = nonnegative(2.4)
+    release_s: float = nonnegative(2.8)
 
     @property
     def total_s(self) -> float:

@@ -8,19 +8,15 @@ from dataclasses import dataclass
 
 from tamp_chairs.domain import Domain
 from tamp_chairs.motion import MotionLayer
-from tamp_chairs.plan import Plan, PlanBuilder
+from tamp_chairs.plan import PlanBuilder
 from tamp_chairs.planning import Budget
 from tamp_chairs.registry import register
 from tamp_chairs.sequencer.base import (
-    ChairOutcome,
-    ChairStatus,
-    OrderEntry,
     Sequencer,
     SequenceResult,
 )
-from tamp_chairs.sequencer.failures import FailureStatus, RefineFailure, Stage
-from tamp_chairs.sequencer.refine import ChairRefiner, RefineOptions
-from tamp_chairs.sequencer.writer import PlanWriter
+from tamp_chairs.sequencer.refine import RefineOptions
+from tamp_chairs.sequencer.run import RoomRun
 
 __all__ = ["ChairByChair", "GreedyOptions", "GreedySequencer"]
 
@@ -65,82 +61,26 @@ class ChairByChair(Sequencer):
 
     def plan(self, domain: Domain, motion: MotionLayer, budget: Budget) -> SequenceResult:
         """Arrange every chair of ``domain`` it can within ``budget``."""
-        plan = Plan(
-            domain=domain.name,
-            seed=domain.seed,
-            planner=motion.paths.planner_name,
-            initial_chairs={c.id: c.pose.as_list() for c in domain.chairs},
-            domain_file=domain.source,
-        )
-        builder = motion.builder(plan, domain.robot.start)
-        refiner = ChairRefiner(
+        o = self.options
+        run = RoomRun(
+            domain,
             motion,
-            RefineOptions(
-                regrasp=self.options.regrasp, regrasp_clearance=self.options.regrasp_clearance
-            ),
+            RefineOptions(regrasp=o.regrasp, regrasp_clearance=o.regrasp_clearance),
+            o.dwell_s,
         )
-        writer = PlanWriter(motion, self.options.dwell_s)
-        outcomes: dict[str, ChairOutcome] = {}
-        todo = []
-        arranged = ChairStatus.ARRANGED
-        for c in domain.chairs:
-            if motion.room.in_slot(c.id):
-                outcomes[c.id] = ChairOutcome(c.id, domain.assignment[c.id], arranged, c.pose)
-            else:
-                todo.append(c.id)
-        failures: dict[str, RefineFailure] = {}
-        order: list[OrderEntry] = []
         with motion.within(budget):  # every planner call inside gets what remains of it
-            self.prepare(todo, motion)
-            for _ in range(self.options.max_passes):
+            self.prepare(run.todo, motion)
+            for _ in range(o.max_passes):
                 progress = False
-                remaining = list(todo)
+                remaining = list(run.todo)
                 while remaining and not motion.out_of_time:
-                    cid = self.choose(remaining, motion, builder)
+                    cid = self.choose(remaining, motion, run.builder)
                     remaining.remove(cid)
-                    t0 = builder.time
-                    ref = refiner.refine(cid, builder.pose, budget)
-                    if isinstance(ref, RefineFailure):
-                        failures[cid] = _budget(ref) if motion.out_of_time else ref
-                        continue
-                    writer.write(ref, builder)
-                    todo.remove(cid)
-                    progress = True
-                    order.append(OrderEntry(cid, domain.assignment[cid], None, builder.time - t0))
-                    outcomes[cid] = ChairOutcome(
-                        cid,
-                        domain.assignment[cid],
-                        arranged,
-                        motion.room.pose(cid),
-                        modes=ref.modes,
-                        regrasps=ref.regrasps,
-                        fallbacks=ref.fallbacks,
-                        candidates={"grasp": ref.grasp.label, "stow": ref.stow.label},
-                    )
-                if not todo or not progress:
+                    if run.attempt(cid, budget) is None:
+                        progress = True
+                if not run.todo or not progress:
                     break
-        for cid in todo:
-            outcomes[cid] = ChairOutcome(
-                cid,
-                domain.assignment[cid],
-                ChairStatus.FAILED,
-                motion.room.pose(cid),
-                failure=failures.get(cid, _NOT_TRIED),
-            )
-        return SequenceResult(plan, {c.id: outcomes[c.id] for c in domain.chairs}, order)
-
-
-#: A chair the solve's budget ran out before.
-_NOT_TRIED = RefineFailure(
-    Stage.CHAIR, FailureStatus.BUDGET_EXHAUSTED, detail="before this chair was tried"
-)
-
-
-def _budget(failure: RefineFailure) -> RefineFailure:
-    """``failure`` of a chair whose refinement the solve's budget cut short."""
-    if failure.stage is Stage.CHAIR and failure.status is FailureStatus.BUDGET_EXHAUSTED:
-        return failure
-    return RefineFailure(Stage.CHAIR, FailureStatus.BUDGET_EXHAUSTED, children=(failure,))
+        return run.result()
 
 
 @register("sequencer")

@@ -32,24 +32,17 @@ import networkx as nx
 from tamp_chairs.domain import Domain
 from tamp_chairs.geometry import Pose2
 from tamp_chairs.motion import MotionLayer
-from tamp_chairs.plan import Plan
 from tamp_chairs.planning import Budget
+from tamp_chairs.ranges import Checked, at_least, nonnegative, positive
 from tamp_chairs.registry import register
-from tamp_chairs.sequencer.base import (
-    ChairOutcome,
-    ChairStatus,
-    OrderEntry,
-    Sequencer,
-    SequenceResult,
-)
+from tamp_chairs.sequencer.base import Sequencer, SequenceResult
 from tamp_chairs.sequencer.costs import Handling, Job, TravelModel
 from tamp_chairs.sequencer.failures import RefineFailure
 from tamp_chairs.sequencer.graph import dependency_graph
-from tamp_chairs.sequencer.greedy import _NOT_TRIED, _budget
-from tamp_chairs.sequencer.refine import ChairRefiner, RefineOptions
+from tamp_chairs.sequencer.refine import RefineOptions
 from tamp_chairs.sequencer.routing_assign import AssignmentSolution, solve_assignment
 from tamp_chairs.sequencer.routing_model import OrderProblem, SolverOptions, solve_order
-from tamp_chairs.sequencer.writer import PlanWriter
+from tamp_chairs.sequencer.run import RoomRun
 
 __all__ = ["Feedback", "RoutingOptions", "RoutingSequencer", "order_problem", "room_problem"]
 
@@ -57,17 +50,18 @@ log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
-class RoutingOptions:
+class RoutingOptions(Checked):
     """Options of the routing sequencer.
 
     Attributes:
         regrasp, regrasp_clearance: as for ``graph`` (re-grasps on; clearance [m]).
         dwell_s: duration of closing or opening the hands [s].
         corridor_step: step of the dependency graph's corridor check [m].
-        grasp_s, stow_s, release_s: the model's fixed handling times per chair [s].
-        solution_limit: the routing search stops after this many solutions (deterministic).
-        time_limit_s: safety cap on one routing solve [s].
-        metaheuristic: the routing search's local-search metaheuristic.
+        handling: the model's fixed handling times per chair (``grasp_s``, ``stow_s``,
+            ``release_s`` [s]).
+        solver: the routing search (``solution_limit``: it stops after this many solutions,
+            deterministic; ``time_limit_s``: safety cap on one routing solve [s];
+            ``metaheuristic``: its local-search metaheuristic).
         max_solves: at most this many routing solves per room (feedback re-solves included).
         slot_candidates: where the domain leaves the assignment to the planner (``assignment:
             auto``), each chair may go to this many slots: its auto-assigned one and the
@@ -76,40 +70,17 @@ class RoutingOptions:
     """
 
     regrasp: bool = True
-    regrasp_clearance: float = 0.25
-    dwell_s: float = 1.0
-    corridor_step: float = 0.25
-    grasp_s: float = 2.0
-    stow_s: float = 2.4
-    release_s: float = 2.8
-    solution_limit: int = 100
-    time_limit_s: float = 1.0
-    metaheuristic: str = "guided_local_search"
-    max_solves: int = 200
-    slot_candidates: int = 1
+    regrasp_clearance: float = nonnegative(0.25)
+    dwell_s: float = nonnegative(1.0)
+    corridor_step: float = positive(0.25)
+    handling: Handling = field(default_factory=Handling)
+    solver: SolverOptions = field(default_factory=lambda: SolverOptions(solution_limit=100))
+    max_solves: int = at_least(1, 200)
+    slot_candidates: int = at_least(1, 1)
 
     def __post_init__(self) -> None:
-        if self.dwell_s < 0:
-            raise ValueError(f"dwell_s must be >= 0, got {self.dwell_s}")
-        if not self.corridor_step > 0:
-            raise ValueError(f"corridor_step must be positive, got {self.corridor_step}")
-        if isinstance(self.max_solves, bool) or self.max_solves < 1:
-            raise ValueError(f"max_solves must be an integer >= 1, got {self.max_solves}")
-        if isinstance(self.slot_candidates, bool) or self.slot_candidates < 1:
-            raise ValueError(f"slot_candidates must be an integer >= 1, got {self.slot_candidates}")
+        super().__post_init__()
         RefineOptions(regrasp_clearance=self.regrasp_clearance)
-        Handling(self.grasp_s, self.stow_s, self.release_s)
-        SolverOptions(self.solution_limit, self.time_limit_s, self.metaheuristic)
-
-    @property
-    def handling(self) -> Handling:
-        """The fixed handling times."""
-        return Handling(self.grasp_s, self.stow_s, self.release_s)
-
-    @property
-    def solver(self) -> SolverOptions:
-        """The routing search's options."""
-        return SolverOptions(self.solution_limit, self.time_limit_s, self.metaheuristic)
 
 
 @dataclass
@@ -242,32 +213,15 @@ class RoutingSequencer(Sequencer):
     def plan(self, domain: Domain, motion: MotionLayer, budget: Budget) -> SequenceResult:
         """Arrange every chair of ``domain`` it can within ``budget``."""
         o = self.options
-        plan = Plan(
-            domain=domain.name,
-            seed=domain.seed,
-            planner=motion.paths.planner_name,
-            initial_chairs={c.id: c.pose.as_list() for c in domain.chairs},
-            domain_file=domain.source,
-            assignment=dict(domain.assignment)
-            if domain.assignment_auto and o.slot_candidates > 1
-            else None,
+        chosen = domain.assignment_auto and o.slot_candidates > 1
+        run = RoomRun(
+            domain,
+            motion,
+            RefineOptions(regrasp=o.regrasp, regrasp_clearance=o.regrasp_clearance),
+            o.dwell_s,
+            assignment=dict(domain.assignment) if chosen else None,
         )
-        builder = motion.builder(plan, domain.robot.start)
-        refiner = ChairRefiner(
-            motion, RefineOptions(regrasp=o.regrasp, regrasp_clearance=o.regrasp_clearance)
-        )
-        writer = PlanWriter(motion, o.dwell_s)
-        outcomes: dict[str, ChairOutcome] = {}
-        todo: list[str] = []
-        for c in domain.chairs:
-            if motion.room.in_slot(c.id):
-                outcomes[c.id] = ChairOutcome(
-                    c.id, domain.assignment[c.id], ChairStatus.ARRANGED, c.pose
-                )
-            else:
-                todo.append(c.id)
-        failures: dict[str, RefineFailure] = {}
-        order: list[OrderEntry] = []
+        todo, builder = run.todo, run.builder
         slots = {s.id: s.pose for s in domain.slots.values()}
         with motion.within(budget):
             graph = dependency_graph(motion, todo, o.corridor_step)
@@ -300,34 +254,9 @@ class RoutingSequencer(Sequencer):
                     break
                 for k, predicted in zip(solution.order, solution.predicted_s, strict=True):
                     cid = problem.jobs[k].chair
-                    t0 = builder.time
-                    ref = refiner.refine(cid, builder.pose, budget)
-                    if isinstance(ref, RefineFailure):
-                        failures[cid] = _budget(ref) if motion.out_of_time else ref
+                    ref = run.attempt(cid, budget, predicted)
+                    if ref is not None:
                         feedback.learn(cid, ref, todo)
                         break
-                    writer.write(ref, builder)
-                    todo.remove(cid)
                     feedback.not_first.clear()  # the room changed
-                    order.append(
-                        OrderEntry(cid, domain.assignment[cid], predicted, builder.time - t0)
-                    )
-                    outcomes[cid] = ChairOutcome(
-                        cid,
-                        domain.assignment[cid],
-                        ChairStatus.ARRANGED,
-                        motion.room.pose(cid),
-                        modes=ref.modes,
-                        regrasps=ref.regrasps,
-                        fallbacks=ref.fallbacks,
-                        candidates={"grasp": ref.grasp.label, "stow": ref.stow.label},
-                    )
-        for cid in todo:
-            outcomes[cid] = ChairOutcome(
-                cid,
-                domain.assignment[cid],
-                ChairStatus.FAILED,
-                motion.room.pose(cid),
-                failure=failures.get(cid, _NOT_TRIED),
-            )
-        return SequenceResult(plan, {c.id: outcomes[c.id] for c in domain.chairs}, order)
+        return run.result()

@@ -23,7 +23,12 @@ from dataclasses import dataclass
 
 from tamp_chairs.geometry import Pose2
 from tamp_chairs.sequencer.costs import Handling, Job, TravelModel
-from tamp_chairs.sequencer.routing_model import OrderProblem, SolverOptions, nearest_first
+from tamp_chairs.sequencer.routing_model import (
+    OrderProblem,
+    SolverOptions,
+    nearest_first,
+    search_parameters,
+)
 
 __all__ = ["AssignmentSolution", "solve_assignment"]
 
@@ -51,7 +56,7 @@ def solve_assignment(
 ) -> AssignmentSolution:
     """Choose each chair's slot out of ``candidates`` (chair -> slots, its given slot first)
     with the order, from base pose ``start`` (see the module docstring)."""
-    from ortools.constraint_solver import pywrapcp, routing_enums_pb2
+    from ortools.constraint_solver import pywrapcp
 
     t0 = time.perf_counter()
     chairs = list(candidates)
@@ -96,13 +101,7 @@ def solve_assignment(
     for a, b in sorted(precedence):
         if a in index and b in index:
             solver.Add(rank.CumulVar(index[b]) >= rank.CumulVar(index[a]) + 1)
-    params = pywrapcp.DefaultRoutingSearchParameters()
-    params.first_solution_strategy = routing_enums_pb2.FirstSolutionStrategy.PATH_CHEAPEST_ARC
-    params.local_search_metaheuristic = getattr(
-        routing_enums_pb2.LocalSearchMetaheuristic, options.metaheuristic.upper()
-    )
-    params.solution_limit = options.solution_limit
-    params.time_limit.FromMilliseconds(max(1, round(1000 * options.time_limit_s)))
+    params = search_parameters(options)
     initial = None
     if warm:
         route = [x for k in warm for x in (index[chairs[k]], slot_index[given[chairs[k]]])]

@@ -23,23 +23,33 @@ that ends the search first, the answer does not depend on the machine's speed.
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from tamp_chairs.ranges import Checked, at_least, one_of, positive
 from tamp_chairs.sequencer.costs import Job
 
-__all__ = ["OrderProblem", "OrderSolution", "SolverOptions", "nearest_first", "solve_order"]
+__all__ = [
+    "METAHEURISTICS",
+    "OrderProblem",
+    "OrderSolution",
+    "SolverOptions",
+    "nearest_first",
+    "search_parameters",
+    "solve_order",
+]
 
-_METAHEURISTICS = ("guided_local_search", "greedy_descent", "tabu_search", "simulated_annealing")
+#: The local-search metaheuristics of the routing search (OR-Tools' names, lower case).
+METAHEURISTICS = ("guided_local_search", "greedy_descent", "tabu_search", "simulated_annealing")
 
 
 @dataclass(frozen=True)
-class SolverOptions:
+class SolverOptions(Checked):
     """How the routing model is searched.
 
     Attributes:
@@ -50,21 +60,9 @@ class SolverOptions:
             ``greedy_descent``, ``tabu_search``, ``simulated_annealing``).
     """
 
-    solution_limit: int = 300
-    time_limit_s: float = 1.0
-    metaheuristic: str = "guided_local_search"
-
-    def __post_init__(self) -> None:
-        if isinstance(self.solution_limit, bool) or self.solution_limit < 1:
-            raise ValueError(f"solution_limit must be an integer >= 1, got {self.solution_limit}")
-        t = self.time_limit_s
-        if not (isinstance(t, int | float) and 0 < t < math.inf):
-            raise ValueError(f"time_limit_s must be a positive number [s], got {t!r}")
-        if self.metaheuristic not in _METAHEURISTICS:
-            raise ValueError(
-                f"metaheuristic must be one of {', '.join(_METAHEURISTICS)}, "
-                f"got {self.metaheuristic!r}"
-            )
+    solution_limit: int = at_least(1, 300)
+    time_limit_s: float = positive(1.0)
+    metaheuristic: str = one_of(METAHEURISTICS, "guided_local_search")
 
 
 @dataclass(frozen=True)
@@ -167,12 +165,28 @@ def _matrix_ms(problem: OrderProblem) -> list[list[int]]:
     return out
 
 
+def search_parameters(options: SolverOptions) -> Any:
+    """OR-Tools routing search parameters from ``options``: cheapest-arc first solution, the
+    chosen metaheuristic, stopped by ``solution_limit`` (deterministic) or the safety cap
+    ``time_limit_s`` [s]."""
+    from ortools.constraint_solver import pywrapcp, routing_enums_pb2
+
+    params = pywrapcp.DefaultRoutingSearchParameters()
+    params.first_solution_strategy = routing_enums_pb2.FirstSolutionStrategy.PATH_CHEAPEST_ARC
+    params.local_search_metaheuristic = getattr(
+        routing_enums_pb2.LocalSearchMetaheuristic, options.metaheuristic.upper()
+    )
+    params.solution_limit = options.solution_limit
+    params.time_limit.FromMilliseconds(max(1, round(1000 * options.time_limit_s)))
+    return params
+
+
 def solve_order(
     problem: OrderProblem, options: SolverOptions, initial: Sequence[int] | None = None
 ) -> OrderSolution:
     """The least robot-time order of ``problem`` the search finds from ``initial`` (job
     indices; by default :func:`nearest_first`)."""
-    from ortools.constraint_solver import pywrapcp, routing_enums_pb2
+    from ortools.constraint_solver import pywrapcp
 
     t0 = time.perf_counter()
     m = len(problem.jobs)
@@ -209,13 +223,7 @@ def solve_order(
     for c in sorted(problem.not_first):
         for i in by_chair.get(c, []):
             routing.NextVar(start).RemoveValue(i)
-    params = pywrapcp.DefaultRoutingSearchParameters()
-    params.first_solution_strategy = routing_enums_pb2.FirstSolutionStrategy.PATH_CHEAPEST_ARC
-    params.local_search_metaheuristic = getattr(
-        routing_enums_pb2.LocalSearchMetaheuristic, options.metaheuristic.upper()
-    )
-    params.solution_limit = options.solution_limit
-    params.time_limit.FromMilliseconds(max(1, round(1000 * options.time_limit_s)))
+    params = search_parameters(options)
     warm = list(nearest_first(problem) if initial is None else initial)
     assignment = None
     if warm and problem.feasible(warm):

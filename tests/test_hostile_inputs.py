@@ -326,6 +326,10 @@ def test_a_failed_write_leaves_no_torn_file_and_marks_the_report(
     json.loads((out / "plan.json").read_text())  # whole
 
 
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_an_interrupted_solve_prints_one_line_and_exits_130(
@@ -347,6 +351,9 @@ def test_an_interrupted_solve_prints_one_line_and_exits_130(
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        # the default Ctrl-C in the child even where this test runs in the background (a shell
+        # starts background jobs with SIGINT ignored, and Python then installs no handler)
+        preexec_fn=_default_sigint,
     )
     deadline = time.monotonic() + 60
     while not out.exists() and time.monotonic() < deadline:  # the folder is made before planning

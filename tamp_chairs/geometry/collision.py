@@ -117,6 +117,7 @@ class CollisionWorld:
         self._bodies: dict[str, tuple[Body, Pose2]] = {}
         self._queries: dict[int, _Query] = {}
         self._callback = coal.CollisionCallBackDefault()
+        self._distance = coal.DistanceCallBackDefault()  # reused, cleared before each query
         self.checks = 0  # number of pose queries answered, for statistics
 
     # -- obstacles -----------------------------------------------------------------------------
@@ -182,8 +183,9 @@ class CollisionWorld:
         """Smallest distance [m] from ``body`` at ``pose`` to any obstacle (negative when it
         penetrates; ``inf`` in an empty world)."""
         best = math.inf
+        cb = self._distance
         for obj in self._query(body).place(pose):
-            cb = coal.DistanceCallBackDefault()
+            cb.data.clear()
             self._manager.distance(obj, cb)
             best = min(best, float(cb.data.result.min_distance))
         return best
@@ -193,11 +195,7 @@ class CollisionWorld:
         move from there with no collision possible (its clearance less a safety margin; 0 where
         only the exact collision check could tell)."""
         self.checks += 1
-        best = math.inf
-        for obj in self._query(body).place(pose):
-            cb = coal.DistanceCallBackDefault()
-            self._manager.distance(obj, cb)
-            best = min(best, float(cb.data.result.min_distance))
+        best = self.clearance(body, pose)
         if best > _CLEAR_MARGIN:
             return best - _CLEAR_MARGIN
         return None if self.in_collision(body, pose) else 0.0

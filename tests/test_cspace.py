@@ -101,6 +101,7 @@ def test_heights_a_low_box_passes_under_a_table_top_a_tall_one_does_not() -> Non
 def test_a_local_update_equals_a_rebuild_and_touches_only_a_window(school_world: World) -> None:
     body = _carrying()
     cmap = map_for(school_world, body)
+    cmap.surely_covered()  # kept up to date by the local updates from now on
     chair = "c0"
     _, chair_body, pose = next(b for b in school_world.collision.bodies() if b[0] == chair)
     total = cmap.free.size
@@ -112,11 +113,14 @@ def test_a_local_update_equals_a_rebuild_and_touches_only_a_window(school_world:
         assert cmap.update_states < total / 4
         fresh = CSpaceMap(school_world, body, cmap.lattice)
         assert np.array_equal(cmap.free, fresh.free)
+        assert np.array_equal(cmap.surely_covered(), fresh.surely_covered())
         assert time.perf_counter() - t0 < 30  # (not a speed test: a rebuild loop would hang)
     finally:
         school_world.add(chair, chair_body, pose.__class__(pose.x + 0.3, pose.y, pose.yaw))
     moved = map_for(school_world, body)
-    assert np.array_equal(moved.free, CSpaceMap(school_world, body, moved.lattice).free)
+    again = CSpaceMap(school_world, body, moved.lattice)
+    assert np.array_equal(moved.free, again.free)
+    assert np.array_equal(moved.surely_covered(), again.surely_covered())
     school_world.add(chair, chair_body, pose)
 
 

@@ -29,6 +29,7 @@ _CHUNK = 24  # heading bins per FFT batch (bounds the memory of a full build)
 _WORKERS = 2  # threads of one FFT
 _CACHED_FFT = 160 * 160  # FFT sizes (cells) whose kernel spectra are kept: local updates
 _MAX_GROUPS = 3  # height groups of a body (see _merged)
+_FULL_STEP = 8  # the transform sizes of a change are rounded up to this many cells
 
 
 @dataclass(frozen=True)
@@ -172,26 +173,39 @@ def _fast_shape(rows: int, cols: int) -> tuple[int, int]:
 
 
 def correlate_sum(
-    rasters: list[NDArray[np.float32]], kernels: BodyKernels, which: str
+    rasters: list[NDArray[np.float32]], kernels: BodyKernels, which: str, full: bool = False
 ) -> FloatArray:
-    """The sum over groups of each padded raster (``(rows + 2r, cols + 2r)``) correlated with
-    its group's kernels ``which``: the count per state ``(headings, rows, cols)``, rounded."""
+    """The sum over groups of each raster correlated with its group's kernels ``which``, the
+    count per state, rounded: of the states the padded rasters (``(rows + 2r, cols + 2r)``)
+    wholly hold, ``(headings, rows, cols)``; or with ``full``, of every state a cell of the
+    rasters reaches (``(headings, rows + 2r, cols + 2r)``: the change of the counts when the
+    rasters are a change, zero round them, which needs no padding).  A raster of zeros adds
+    nothing and costs nothing."""
     r = kernels.radius
     rows, cols = rasters[0].shape
-    shape = _fast_shape(rows, cols)
-    spectra_r = [sfft.rfft2(raster, s=shape, workers=_WORKERS) for raster in rasters]
-    small = shape[0] * shape[1] <= _CACHED_FFT
+    if full:  # the transform only needs to hold the linear correlation: sizes rounded for reuse
+        out_rows, out_cols, offset = rows + 2 * r, cols + 2 * r, 0
+        shape = _fast_shape(
+            -(-out_rows // _FULL_STEP) * _FULL_STEP, -(-out_cols // _FULL_STEP) * _FULL_STEP
+        )
+    else:
+        out_rows, out_cols, offset = rows - 2 * r, cols - 2 * r, 2 * r
+        shape = _fast_shape(rows, cols)
     n = kernels.lattice.headings
-    out = np.empty((n, rows - 2 * r, cols - 2 * r), np.float32)
-    kspecs = kernels.spectra(which, shape, keep=small)
+    out = np.zeros((n, out_rows, out_cols), np.float32)
+    used = [g for g, raster in enumerate(rasters) if raster.any()]
+    if not used:
+        return out
+    spectra_r = {g: sfft.rfft2(rasters[g], s=shape, workers=_WORKERS) for g in used}
+    kspecs = kernels.spectra(which, shape, keep=shape[0] * shape[1] <= _CACHED_FFT)
     for k0 in range(0, n, _CHUNK):
         total: NDArray[np.complex64] | None = None
-        for kspec, spec in zip(kspecs, spectra_r, strict=True):
-            term = kspec[k0 : k0 + _CHUNK] * spec[None]
+        for g in used:
+            term = kspecs[g][k0 : k0 + _CHUNK] * spectra_r[g][None]
             total = term if total is None else total + term
         assert total is not None
-        full = sfft.irfft2(total, s=shape, workers=_WORKERS)
-        out[k0 : k0 + _CHUNK] = full[:, 2 * r : rows, 2 * r : cols]
+        res = sfft.irfft2(total, s=shape, workers=_WORKERS)
+        out[k0 : k0 + _CHUNK] = res[:, offset : offset + out_rows, offset : offset + out_cols]
     return np.rint(out)
 
 

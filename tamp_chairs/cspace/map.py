@@ -43,8 +43,10 @@ from tamp_chairs.geometry import Body, Part, Pose2, World
 __all__ = ["CSpaceMap", "stale"]
 
 _Window = tuple[int, int, int, int]
+#: A change of the rasters: its window (padded rows and columns) and per group the change of
+#: the touch and the cover raster there.
+_Change = tuple[_Window, list[NDArray[np.float32]], list[NDArray[np.float32]]]
 T = TypeVar("T")
-_WINDOW_STEP = 16  # local update windows are rounded up to this many cells
 
 
 class CSpaceMap:
@@ -93,28 +95,36 @@ class CSpaceMap:
         self.build_s = time.perf_counter() - t0
 
     # -- rasters -----------------------------------------------------------------------------
-    def _raster(self, name: str, body: Body, pose: Pose2, sign: float) -> _Window | None:
+    def _raster(self, name: str, body: Body, pose: Pose2, sign: float) -> _Change | None:
         """Add (``sign`` 1) or remove (-1) obstacle ``name``'s boxes to the rasters of the
-        groups whose heights they meet; the window they changed (padded rows and columns)."""
+        groups whose heights they meet; the window they changed (padded rows and columns) and
+        the change there of each group's touch and cover rasters."""
         lat, r, heights = self.lattice, self.kernels.radius, self.kernels.heights
         if sign > 0:
             self._placed[name] = (body, pose)
-        foot: list[tuple[int, int, int, int, NDArray[np.bool_]]] = []
-        for part, (iy0, iy1, ix0, ix1), touch, cover in _part_cells(lat, body, pose):
-            foot.append((iy0, iy1, ix0, ix1, touch))
-            z = heights.index((part.z_min, part.z_max))
-            rows, cols = slice(iy0 + r, iy1 + r), slice(ix0 + r, ix1 + r)
-            for g, group in enumerate(self.kernels.groups):
-                if z in group.meets:
-                    self._touch[g][rows, cols] += sign * touch
-                if z in group.core_meets:
-                    self._cover[g][rows, cols] += sign * cover
+        foot = list(_part_cells(lat, body, pose))
         if not foot:
             return None
-        merged = _merged_footprint(foot)
+        merged = _merged_footprint([(*w, touch) for _, w, touch, _ in foot])
         if sign > 0:
             self._footprints[name] = merged
-        return merged[0] + r, merged[1] + r, merged[2] + r, merged[3] + r
+        iy0, iy1, ix0, ix1, _ = merged
+        groups = self.kernels.groups
+        d_touch = [np.zeros((iy1 - iy0, ix1 - ix0), np.float32) for _ in groups]
+        d_cover = [np.zeros_like(d) for d in d_touch]
+        for part, (a0, a1, b0, b1), touch, cover in foot:
+            z = heights.index((part.z_min, part.z_max))
+            local = (slice(a0 - iy0, a1 - iy0), slice(b0 - ix0, b1 - ix0))
+            for g, group in enumerate(groups):
+                if z in group.meets:
+                    d_touch[g][local] += sign * touch
+                if z in group.core_meets:
+                    d_cover[g][local] += sign * cover
+        rows, cols = slice(iy0 + r, iy1 + r), slice(ix0 + r, ix1 + r)
+        for g in range(len(groups)):
+            self._touch[g][rows, cols] += d_touch[g]
+            self._cover[g][rows, cols] += d_cover[g]
+        return (iy0 + r, iy1 + r, ix0 + r, ix1 + r), d_touch, d_cover
 
     # -- following the world -----------------------------------------------------------------
     def sync(self) -> None:
@@ -126,36 +136,38 @@ class CSpaceMap:
         t0 = time.perf_counter()
         changed = self.world.changed_since(self.revision)
         now = {n: (b, p) for n, b, p in self.world.collision.bodies() if n in changed}
-        windows = []
+        changes = []
         for name in sorted(changed):
             old = self._placed.pop(name, None)
             self._footprints.pop(name, None)
             if old is not None:
-                windows.append(self._raster(name, old[0], old[1], -1.0))
+                changes.append(self._raster(name, old[0], old[1], -1.0))
             if name in now:
-                windows.append(self._raster(name, *now[name], 1.0))
-        for win in windows:
-            if win is not None:
-                self._update(win)
+                changes.append(self._raster(name, *now[name], 1.0))
+        for change in changes:
+            if change is not None:
+                self._update(change)
         self.revision = self.world.revision
         self.update_s += time.perf_counter() - t0
 
-    def _update(self, win: _Window) -> None:
-        """Recompute the counts that padded raster window ``win`` reaches, from the rasters
-        (so nothing drifts however many updates)."""
+    def _update(self, change: _Change) -> None:
+        """Add the counts' change that a change of the rasters makes: the change correlated
+        with the kernels, over the states its window (padded rows and columns) reaches.  The
+        counts are whole numbers, each change too (rounded), so nothing drifts however many
+        updates."""
         lat, r = self.lattice, self.kernels.radius
-        a0, a1, b0, b1 = win
-        c0, c1 = _rounded(a0 - 2 * r, a1, lat.ny)
-        d0, d1 = _rounded(b0 - 2 * r, b1, lat.nx)
-        rows, cols = slice(c0, c1 + 2 * r), slice(d0, d1 + 2 * r)
-        self._count[:, c0:c1, d0:d1] = correlate_sum(
-            [t[rows, cols] for t in self._touch], self.kernels, "touch"
-        )
+        (a0, a1, b0, b1), d_touch, d_cover = change
+        # a padded raster row j reaches the states of rows j - 2r .. j (see correlate_sum)
+        y0, x0 = a0 - 2 * r, b0 - 2 * r
+        c0, c1, d0, d1 = max(0, y0), min(lat.ny, a1), max(0, x0), min(lat.nx, b1)
+        if c1 <= c0 or d1 <= d0:
+            return
+        part = (slice(None), slice(c0 - y0, c1 - y0), slice(d0 - x0, d1 - x0))
+        states = (slice(None), slice(c0, c1), slice(d0, d1))
+        self._count[states] += correlate_sum(d_touch, self.kernels, "touch", full=True)[part]
         if self._sure is not None:
-            self._sure[:, c0:c1, d0:d1] = correlate_sum(
-                [c[rows, cols] for c in self._cover], self.kernels, "core"
-            )
-        self.free[:, c0:c1, d0:d1] = self._count[:, c0:c1, d0:d1] < 0.5
+            self._sure[states] += correlate_sum(d_cover, self.kernels, "core", full=True)[part]
+        self.free[states] = self._count[states] < 0.5
         self.updates += 1
         self.update_states += lat.headings * (c1 - c0) * (d1 - d0)
 
@@ -238,11 +250,3 @@ def _merged_footprint(
     for a0, a1, b0, b1, t in foot:
         mask[a0 - iy0 : a1 - iy0, b0 - ix0 : b1 - ix0] |= t
     return iy0, iy1, ix0, ix1, mask
-
-
-def _rounded(lo: int, hi: int, n: int) -> tuple[int, int]:
-    """``lo:hi`` grown to a multiple of ``_WINDOW_STEP`` cells within ``0:n`` (few window sizes,
-    so few kernel transforms to keep)."""
-    size = min(n, -(-(hi - lo) // _WINDOW_STEP) * _WINDOW_STEP)
-    lo = max(0, min(lo, n - size))
-    return lo, lo + size

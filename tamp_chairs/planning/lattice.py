@@ -157,28 +157,26 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
             return k, iy, ix
         reach = math.ceil(self.options.connect_radius / lat.cell)
         span = np.arange(-reach, reach + 1)
-        dy, dx = (a.ravel() for a in np.meshgrid(span, span, indexing="ij"))
-        turns = np.arange(-3, 4)
-        cand = []
-        for dk in turns:
-            kk = (k + int(dk)) % lat.headings
-            rows, cols = iy + dy, ix + dx
-            ok = (rows >= 0) & (rows < lat.ny) & (cols >= 0) & (cols < lat.nx)
-            rows, cols = rows[ok], cols[ok]
-            free = cmap.free[kk, rows, cols]
-            for r, c in zip(rows[free], cols[free], strict=True):
-                cand.append((kk, int(r), int(c)))
-        if not cand:
+        dk, dy, dx = (a.ravel() for a in np.meshgrid(np.arange(-3, 4), span, span, indexing="ij"))
+        kk, rows, cols = (k + dk) % lat.headings, iy + dy, ix + dx
+        on = (rows >= 0) & (rows < lat.ny) & (cols >= 0) & (cols < lat.nx)
+        kk, rows, cols = kk[on], rows[on], cols[on]
+        free = cmap.free[kk, rows, cols]
+        kk, rows, cols = kk[free], rows[free], cols[free]
+        if not len(kk):
             return None
-        coll, radius = problem.world.collision, body.radius
-
-        def cost(state: tuple[int, int, int]) -> float:
-            target = lat.pose_of(*state)
-            return pose.distance(target) + radius * pose.yaw_error(target)
-
-        for state in sorted(cand, key=cost)[:24]:
-            if cost(state) > self.options.connect_radius + radius * 3 * lat.dtheta:
+        # the cost of the joining motion: its length plus the body radius times its turn
+        radius, c = body.radius, lat.cell
+        gap = np.hypot(lat.x0 + (cols + 0.5) * c - pose.x, lat.y0 + (rows + 0.5) * c - pose.y)
+        yaw = np.remainder(kk * lat.dtheta + math.pi, 2 * math.pi) - math.pi
+        turn = np.abs(np.remainder(pose.yaw - yaw + math.pi, 2 * math.pi) - math.pi)
+        cost = gap + radius * turn
+        limit = self.options.connect_radius + radius * 3 * lat.dtheta
+        coll = problem.world.collision
+        for i in np.argsort(cost, kind="stable")[:24]:
+            if cost[i] > limit:
                 break
+            state = int(kk[i]), int(rows[i]), int(cols[i])
             if coll.path_free(body, [pose, lat.pose_of(*state)]):
                 return state
         return None

@@ -14,7 +14,7 @@ import pytest
 
 from tamp_chairs.cspace import CSpaceMap, Lattice, map_for
 from tamp_chairs.cspace.proofs import components
-from tamp_chairs.cspace.search import SearchOptions, cost_to_go
+from tamp_chairs.cspace.search import LatticeSearch, SearchOptions, cost_to_go
 from tamp_chairs.domain import build_world, load_domain
 from tamp_chairs.geometry import Body, Box2, Part, Pose2, World
 from tamp_chairs.planning import Budget, LatticePlanner, MotionProblem, Status
@@ -122,6 +122,53 @@ def test_a_local_update_equals_a_rebuild_and_touches_only_a_window(school_world:
     assert np.array_equal(moved.free, again.free)
     assert np.array_equal(moved.surely_covered(), again.surely_covered())
     school_world.add(chair, chair_body, pose)
+
+
+def test_what_the_search_derives_is_updated_locally_to_what_a_rebuild_gives(
+    school_world: World,
+) -> None:
+    """The penalties, the field's graph and the penalty list follow the map's local updates
+    (not rebuilt) and equal those of a map built afresh; so do the cost-to-go fields."""
+    from tamp_chairs.cspace import search
+
+    body, o = _carrying(), SearchOptions()
+    cmap = map_for(school_world, body)
+    LatticeSearch(cmap, body.radius, o)  # the penalties and their list
+    cost_to_go(cmap, (40, 40), o)  # the graph
+    moved = [b for b in school_world.collision.bodies() if b[0] in ("c0", "c3")]
+    try:
+        for name, _, _ in moved:
+            school_world.remove(name)
+        name, chair, pose = moved[0]
+        school_world.add(name, chair, Pose2(pose.x + 0.4, pose.y - 0.2, pose.yaw + 0.5))
+        cmap = map_for(school_world, body)
+        fresh = CSpaceMap(school_world, body, cmap.lattice)
+
+        def rebuilt() -> object:
+            raise AssertionError("rebuilt, not updated")
+
+        key = f"{o}"
+        pen = cmap.derived(
+            f"penalty{key}", rebuilt, lambda v, w: search._penalty_update(cmap, o, v, w)
+        )
+        assert np.array_equal(pen, search._penalty(fresh, o))
+        graph = cmap.derived(
+            f"graph{key}", rebuilt, lambda g, w: search._graph_update(cmap, o, g, w)
+        )
+        again = search._graph(fresh, o)
+        assert np.array_equal(graph.data, again.data)
+        assert np.array_equal(graph.indices, again.indices)
+        values = cmap.derived(
+            f"penalty-list{key}", rebuilt, lambda v, w: search._list_update(cmap, o, pen, v, w)
+        )
+        assert values == pen.ravel().tolist()
+        for goal in ((40, 40), (20, 120), (90, 60)):
+            assert np.array_equal(cost_to_go(cmap, goal, o), cost_to_go(fresh, goal, o))
+    finally:
+        for name, chair, pose in moved:
+            if name in school_world.names():
+                school_world.remove(name)
+            school_world.add(name, chair, pose)
 
 
 def test_the_cost_to_go_is_the_travel_distance_and_inf_where_walled_off() -> None:

@@ -25,8 +25,9 @@ and new footprints are correlated again.
 from __future__ import annotations
 
 import time
+from collections import OrderedDict
 from collections.abc import Callable, Iterator
-from typing import TypeVar, cast
+from typing import Any, TypeVar, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -47,6 +48,7 @@ _Window = tuple[int, int, int, int]
 #: the touch and the cover raster there.
 _Change = tuple[_Window, list[NDArray[np.float32]], list[NDArray[np.float32]]]
 T = TypeVar("T")
+_JOURNAL = 256  # the windows of local updates a map remembers (for what is derived from it)
 
 
 class CSpaceMap:
@@ -84,7 +86,8 @@ class CSpaceMap:
         self._footprints: dict[str, tuple[int, int, int, int, NDArray[np.bool_]]] = {}
         for name, obstacle, pose in world.collision.bodies():
             self._raster(name, obstacle, pose, 1.0)
-        self.revision = world.revision
+        self.revision = self._forgotten = world.revision
+        self._journal: list[tuple[int, _Window]] = []
         self._count = correlate_sum(self._touch, self.kernels, "touch")
         self.free = self._count < 0.5
         self._sure: FloatArray | None = None
@@ -144,24 +147,26 @@ class CSpaceMap:
                 changes.append(self._raster(name, old[0], old[1], -1.0))
             if name in now:
                 changes.append(self._raster(name, *now[name], 1.0))
-        for change in changes:
-            if change is not None:
-                self._update(change)
+        windows = [w for c in changes if c is not None and (w := self._update(c)) is not None]
         self.revision = self.world.revision
+        self._journal.extend((self.revision, w) for w in windows)
+        if len(self._journal) > _JOURNAL:
+            self._forgotten = self._journal[-_JOURNAL - 1][0]
+            del self._journal[:-_JOURNAL]
         self.update_s += time.perf_counter() - t0
 
-    def _update(self, change: _Change) -> None:
+    def _update(self, change: _Change) -> _Window | None:
         """Add the counts' change that a change of the rasters makes: the change correlated
-        with the kernels, over the states its window (padded rows and columns) reaches.  The
-        counts are whole numbers, each change too (rounded), so nothing drifts however many
-        updates."""
+        with the kernels, over the states its window (padded rows and columns) reaches; the
+        window of cells ``(iy0, iy1, ix0, ix1)`` of those states.  The counts are whole
+        numbers, each change too (rounded), so nothing drifts however many updates."""
         lat, r = self.lattice, self.kernels.radius
         (a0, a1, b0, b1), d_touch, d_cover = change
         # a padded raster row j reaches the states of rows j - 2r .. j (see correlate_sum)
         y0, x0 = a0 - 2 * r, b0 - 2 * r
         c0, c1, d0, d1 = max(0, y0), min(lat.ny, a1), max(0, x0), min(lat.nx, b1)
         if c1 <= c0 or d1 <= d0:
-            return
+            return None
         part = (slice(None), slice(c0 - y0, c1 - y0), slice(d0 - x0, d1 - x0))
         states = (slice(None), slice(c0, c1), slice(d0, d1))
         self._count[states] += correlate_sum(d_touch, self.kernels, "touch", full=True)[part]
@@ -170,15 +175,38 @@ class CSpaceMap:
         self.free[states] = self._count[states] < 0.5
         self.updates += 1
         self.update_states += lat.headings * (c1 - c0) * (d1 - d0)
+        return c0, c1, d0, d1
 
     # -- queries -----------------------------------------------------------------------------
-    def derived(self, key: str, build: Callable[[], T]) -> T:
-        """``build()``, kept until the map changes (for what the searches derive from it)."""
+    def derived(
+        self,
+        key: str,
+        build: Callable[[], T],
+        update: Callable[[T, list[_Window]], T] | None = None,
+    ) -> T:
+        """``build()``, kept until the map changes (for what the searches derive from it);
+        then, with ``update``, brought up to date by ``update(value, windows)`` from the
+        windows of cells ``(iy0, iy1, ix0, ix1)`` whose states changed since (it may change
+        ``value`` in place), else built again."""
         self.sync()
         hit = self._derived.get(key)
-        if hit is None or hit[0] != self.revision:
-            hit = self._derived[key] = (self.revision, build())
-        return cast(T, hit[1])
+        if hit is not None and hit[0] == self.revision:
+            return cast(T, hit[1])
+        windows = None if hit is None or update is None else self.changed_since(hit[0])
+        if hit is not None and update is not None and windows is not None:
+            value = update(cast(T, hit[1]), windows)
+        else:
+            value = build()
+        self._derived[key] = (self.revision, value)
+        return value
+
+    def changed_since(self, revision: int) -> list[_Window] | None:
+        """The windows of cells ``(iy0, iy1, ix0, ix1)`` whose states changed since world
+        revision ``revision``, or ``None`` when the map no longer knows (it keeps the last
+        ``_JOURNAL`` of them, none from before it was built)."""
+        if revision < self._forgotten:
+            return None
+        return [w for rev, w in self._journal if rev > revision]
 
     def is_free(self, k: int, iy: int, ix: int) -> bool:
         """Whether state ``(k, iy, ix)`` is on the lattice and free (conservative)."""
@@ -212,9 +240,26 @@ class CSpaceMap:
 
 def _part_cells(
     lat: Lattice, body: Body, pose: Pose2
-) -> Iterator[tuple[Part, _Window, NDArray[np.bool_], NDArray[np.bool_]]]:
+) -> tuple[tuple[Part, _Window, NDArray[np.bool_], NDArray[np.bool_]], ...]:
     """Per box of ``body`` at ``pose`` that meets the lattice: the box, its window of cells
-    ``(iy0, iy1, ix0, ix1)``, the cells it touches and the cells its core surely covers."""
+    ``(iy0, iy1, ix0, ix1)``, the cells it touches and the cells its core surely covers (kept
+    for the last few obstacles: the maps of every moving body rasterise the same ones)."""
+    key = (lat, body.parts, pose)
+    hit = _CELLS.get(key)
+    if hit is None:
+        hit = _CELLS[key] = tuple(_rasterised(lat, body, pose))
+        while len(_CELLS) > _CELLS_KEPT:
+            _CELLS.popitem(last=False)
+    return hit
+
+
+_CELLS: OrderedDict[tuple[Lattice, tuple[Part, ...], Pose2], tuple[Any, ...]] = OrderedDict()
+_CELLS_KEPT = 512
+
+
+def _rasterised(
+    lat: Lattice, body: Body, pose: Pose2
+) -> Iterator[tuple[Part, _Window, NDArray[np.bool_], NDArray[np.bool_]]]:
     h = lat.cell / 2
     for part in body.parts:
         box = part.box.placed(pose)
@@ -223,7 +268,9 @@ def _part_cells(
             continue
         x, y = lat.centres(iy0, iy1, ix0, ix1)
         cover = covered_cells(part.core_box.placed(pose), x, y, h)
-        yield part, (iy0, iy1, ix0, ix1), touched_cells(box, x, y, h), cover
+        touch = touched_cells(box, x, y, h)
+        touch.flags.writeable = cover.flags.writeable = False  # shared by the maps
+        yield part, (iy0, iy1, ix0, ix1), touch, cover
 
 
 def stale(cmap: CSpaceMap) -> bool:

@@ -39,6 +39,8 @@ __all__ = [
     "free_cell_near",
 ]
 
+_ALL = slice(None)
+_Win = tuple[int, int, int, int]
 _MOVES = ((0, 1), (1, 0), (0, -1), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1))
 #: After this many expansions (a multiple of 1024) a search checks once that the goal can be
 #: reached on the lattice at all, instead of exhausting the start's component to find out.
@@ -70,35 +72,82 @@ class SearchOptions(Checked):
     max_expansions: int = at_least(1, 300_000)
 
 
-def _free2d(cmap: CSpaceMap) -> NDArray[np.bool_]:
-    """Cells where some heading is free, the lattice's border excluded."""
-    free = np.asarray(cmap.free.any(axis=0), bool)
-    free[0, :] = free[-1, :] = False
-    free[:, 0] = free[:, -1] = False
+def _free2d(cmap: CSpaceMap, rows: slice = _ALL, cols: slice = _ALL) -> NDArray[np.bool_]:
+    """Cells where some heading is free, the lattice's border excluded (of the window
+    ``rows`` x ``cols``)."""
+    free = np.asarray(cmap.free[:, rows, cols].any(axis=0), bool)
+    lat = cmap.lattice
+    (r0, r1, _), (c0, c1, _) = rows.indices(lat.ny), cols.indices(lat.nx)
+    if r0 == 0:
+        free[0, :] = False
+    if r1 == lat.ny:
+        free[-1, :] = False
+    if c0 == 0:
+        free[:, 0] = False
+    if c1 == lat.nx:
+        free[:, -1] = False
     return free
 
 
 def _penalty(cmap: CSpaceMap, options: SearchOptions) -> NDArray[np.float64]:
     """Per cell, ``clearance_weight`` times how deep in the band along the edge of the free
     space (any heading) it is, 0..``clearance_weight``."""
-    free = _free2d(cmap)
-    depth = ndi.distance_transform_edt(free) * cmap.lattice.cell
+    return _band_penalty(_free2d(cmap), cmap.lattice.cell, options)
+
+
+def _band_penalty(
+    free: NDArray[np.bool_], cell: float, options: SearchOptions
+) -> NDArray[np.float64]:
+    """The penalty of :func:`_penalty` over cells ``free`` of ``cell`` [m]."""
+    if free.all():  # no edge in reach: the distance transform has nothing to measure to
+        return np.zeros(free.shape)
+    depth = ndi.distance_transform_edt(free) * cell
     band = options.clearance_band
     return np.asarray(options.clearance_weight * np.clip(1.0 - depth / band, 0.0, 1.0))
 
 
+def _penalty_reach(cmap: CSpaceMap, options: SearchOptions, win: _Win, extra: int = 0) -> _Win:
+    """The window of cells whose penalty a change of the states in ``win`` may change (a
+    cell's penalty only depends on the edges of the free space within the band), grown by
+    ``extra`` more band widths."""
+    lat = cmap.lattice
+    g = (1 + extra) * (math.ceil(options.clearance_band / lat.cell) + 1)
+    iy0, iy1, ix0, ix1 = win
+    return max(0, iy0 - g), min(lat.ny, iy1 + g), max(0, ix0 - g), min(lat.nx, ix1 + g)
+
+
+def _penalty_update(
+    cmap: CSpaceMap, options: SearchOptions, pen: NDArray[np.float64], windows: list[_Win]
+) -> NDArray[np.float64]:
+    """``pen`` brought up to date in place after the states of ``windows`` changed: each
+    reach window recomputed from the cells within a band of it (the same values as a full
+    build: a penalty within the band sees its edge there, and one beyond it is 0)."""
+    for win in windows:
+        y0, y1, x0, x1 = _penalty_reach(cmap, options, win)
+        s0, s1, t0, t1 = _penalty_reach(cmap, options, win, extra=1)
+        band = _band_penalty(
+            _free2d(cmap, slice(s0, s1), slice(t0, t1)), cmap.lattice.cell, options
+        )
+        pen[y0:y1, x0:x1] = band[y0 - s0 : y1 - s0, x0 - t0 : x1 - t0]
+    return pen
+
+
 def _pooled(
-    cmap: CSpaceMap, options: SearchOptions
+    cmap: CSpaceMap, options: SearchOptions, rows: slice = _ALL, cols: slice = _ALL
 ) -> tuple[NDArray[np.bool_], NDArray[np.float64]]:
     """The cells where some heading is free and their penalties, pooled over blocks of
-    ``field_pool`` x ``field_pool`` cells (free where any cell is, the least penalty)."""
-    free = _free2d(cmap)
-    pen = cmap.derived(f"penalty{options}", lambda: _penalty(cmap, options))
+    ``field_pool`` x ``field_pool`` cells (free where any cell is, the least penalty); of the
+    blocks ``rows`` x ``cols``."""
     f = options.field_pool
+    lat = cmap.lattice
+    (b0, b1, _), (e0, e1, _) = rows.indices(-(-lat.ny // f)), cols.indices(-(-lat.nx // f))
+    cells = slice(b0 * f, min(lat.ny, b1 * f)), slice(e0 * f, min(lat.nx, e1 * f))
+    free = _free2d(cmap, *cells)
+    pen = _penalty_of(cmap, options)[cells]
     if f == 1:
         return free, pen
     ny, nx = free.shape
-    cy, cx = -(-ny // f), -(-nx // f)
+    cy, cx = b1 - b0, e1 - e0
     pad = ((0, cy * f - ny), (0, cx * f - nx))
     free_p = np.pad(free, pad).reshape(cy, f, cx, f)
     pen_p = np.pad(np.where(free, pen, np.inf), pad, constant_values=np.inf)
@@ -107,27 +156,94 @@ def _pooled(
     return pooled, np.asarray(np.where(pooled, pooled_pen, 0.0), np.float64)
 
 
+def _penalty_of(cmap: CSpaceMap, options: SearchOptions) -> NDArray[np.float64]:
+    """The map's penalties (kept, and updated locally as the map is)."""
+    return cmap.derived(
+        f"penalty{options}",
+        lambda: _penalty(cmap, options),
+        lambda pen, windows: _penalty_update(cmap, options, pen, windows),
+    )
+
+
+def _edges(
+    cmap: CSpaceMap, options: SearchOptions, rows: slice, cols: slice
+) -> tuple[NDArray[np.float64], NDArray[np.intp]]:
+    """The move costs and targets of the pooled cells ``rows`` x ``cols`` to their 8
+    neighbours (``_MOVES`` order), ``(h, w, 8)`` each: an infinite cost, to the cell itself,
+    where the move is not allowed."""
+    f = options.field_pool
+    lat = cmap.lattice
+    ny, nx = -(-lat.ny // f), -(-lat.nx // f)
+    (b0, b1, _), (e0, e1, _) = rows.indices(ny), cols.indices(nx)
+    # the blocks with a ring of neighbours round them (none beyond the lattice)
+    r0, r1, q0, q1 = max(0, b0 - 1), min(ny, b1 + 1), max(0, e0 - 1), min(nx, e1 + 1)
+    free, pen = _pooled(cmap, options, slice(r0, r1), slice(q0, q1))
+    lo_y, lo_x = 1 - (b0 - r0), 1 - (e0 - q0)
+    hi_y, hi_x = 1 - (r1 - b1), 1 - (q1 - e1)
+    free = np.pad(free, ((lo_y, hi_y), (lo_x, hi_x)))
+    pen = np.pad(pen, ((lo_y, hi_y), (lo_x, hi_x)))
+    idx = np.pad(
+        np.arange(r0 * nx, r1 * nx).reshape(r1 - r0, nx)[:, q0:q1], ((lo_y, hi_y), (lo_x, hi_x))
+    )
+    h, w = b1 - b0, e1 - e0
+    me = (slice(1, 1 + h), slice(1, 1 + w))
+    cell = lat.cell * f
+    weights = np.empty((h, w, len(_MOVES)))
+    targets = np.empty((h, w, len(_MOVES)), np.intp)
+    for d, (dy, dx) in enumerate(_MOVES):
+        nb = (slice(1 + dy, 1 + dy + h), slice(1 + dx, 1 + dx + w))
+        both = free[me] & free[nb]
+        cost = math.hypot(dx, dy) * cell * (1.0 + 0.5 * (pen[me] + pen[nb]))
+        weights[:, :, d] = np.where(both, cost, np.inf)
+        targets[:, :, d] = np.where(both, idx[nb], idx[me])
+    return weights, targets
+
+
+def _list_update(
+    cmap: CSpaceMap,
+    options: SearchOptions,
+    pen: NDArray[np.float64],
+    values: list[float],
+    windows: list[_Win],
+) -> list[float]:
+    """The flat list of the penalties ``values`` brought up to date in place from ``pen``
+    after the states of ``windows`` changed."""
+    nx = cmap.lattice.nx
+    for win in windows:
+        y0, y1, x0, x1 = _penalty_reach(cmap, options, win)
+        for row in range(y0, y1):
+            values[row * nx + x0 : row * nx + x1] = pen[row, x0:x1].tolist()
+    return values
+
+
 def _graph(cmap: CSpaceMap, options: SearchOptions) -> csr_matrix:
     """The 8-connected graph of the (pooled) cells where some heading is free, weighted by
-    the move costs (turns left out), both directions."""
-    free, pen = _pooled(cmap, options)
-    ny, nx = free.shape
-    cell = cmap.lattice.cell * options.field_pool
-    idx = np.arange(ny * nx).reshape(ny, nx)
-    rows, cols, weights = [], [], []
-    for dy, dx in ((0, 1), (1, 0), (1, 1), (1, -1)):
-        a = (slice(0, ny - dy), slice(max(0, -dx), nx - max(0, dx)))
-        b = (slice(dy, ny), slice(max(0, dx), nx + min(0, dx)))
-        both = free[a] & free[b]
-        w = math.hypot(dx, dy) * cell * (1.0 + 0.5 * (pen[a] + pen[b]))
-        rows.append(idx[a][both])
-        cols.append(idx[b][both])
-        weights.append(w[both])
-    r, c, w = np.concatenate(rows), np.concatenate(cols), np.concatenate(weights)
-    return csr_matrix(
-        (np.concatenate([w, w]), (np.concatenate([r, c]), np.concatenate([c, r]))),
-        shape=(ny * nx, ny * nx),
-    )
+    the move costs (turns left out): every cell lists its 8 neighbours (a fixed layout, so
+    that a local change of the map is a local change of the graph, see :func:`_graph_update`)."""
+    weights, targets = _edges(cmap, options, _ALL, _ALL)
+    n = weights.shape[0] * weights.shape[1]
+    k = len(_MOVES)
+    return csr_matrix((weights.ravel(), targets.ravel(), np.arange(0, n * k + 1, k)), shape=(n, n))
+
+
+def _graph_update(
+    cmap: CSpaceMap, options: SearchOptions, graph: csr_matrix, windows: list[_Win]
+) -> csr_matrix:
+    """``graph`` brought up to date in place after the states of ``windows`` changed: the
+    moves of the blocks whose cells or penalties changed, and of their neighbours."""
+    f, lat = options.field_pool, cmap.lattice
+    ny, nx = -(-lat.ny // f), -(-lat.nx // f)
+    k = len(_MOVES)
+    for win in windows:
+        y0, y1, x0, x1 = _penalty_reach(cmap, options, win)
+        b0, b1 = max(0, y0 // f - 1), min(ny, -(-y1 // f) + 1)
+        e0, e1 = max(0, x0 // f - 1), min(nx, -(-x1 // f) + 1)
+        weights, targets = _edges(cmap, options, slice(b0, b1), slice(e0, e1))
+        for row in range(b0, b1):
+            at = slice((row * nx + e0) * k, (row * nx + e1) * k)
+            graph.data[at] = weights[row - b0].ravel()
+            graph.indices[at] = targets[row - b0].ravel()
+    return graph
 
 
 def cost_to_go(
@@ -138,7 +254,9 @@ def cost_to_go(
     with ``field_pool`` 1 it is a lower bound of the lattice cost, pooled it is within a block's
     diagonal of one (and much cheaper: the searches weigh their heuristic anyway)."""
     o = options or SearchOptions()
-    graph = cmap.derived(f"graph{o}", lambda: _graph(cmap, o))
+    graph = cmap.derived(
+        f"graph{o}", lambda: _graph(cmap, o), lambda g, windows: _graph_update(cmap, o, g, windows)
+    )
     lat, f = cmap.lattice, o.field_pool
     nx = -(-lat.nx // f)
     dist = dijkstra(graph, directed=True, indices=(goal[0] // f) * nx + goal[1] // f)
@@ -173,8 +291,12 @@ class LatticeSearch:
         lat = cmap.lattice
         self._turn = options.turn_weight * turn_radius * lat.dtheta
         self._free = cmap.derived("free-bytes", lambda: cmap.free.tobytes())
-        pen = cmap.derived(f"penalty{options}", lambda: _penalty(cmap, options))
-        self._pen = cmap.derived(f"penalty-list{options}", lambda: pen.ravel().tolist())
+        pen = _penalty_of(cmap, options)
+        self._pen = cmap.derived(
+            f"penalty-list{options}",
+            lambda: pen.ravel().tolist(),
+            lambda values, windows: _list_update(cmap, options, pen, values, windows),
+        )
 
     def find(
         self,

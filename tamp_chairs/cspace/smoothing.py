@@ -13,24 +13,43 @@ import numpy as np
 from tamp_chairs.cspace.map import CSpaceMap
 from tamp_chairs.geometry import Pose2
 
-__all__ = ["round_corners", "segment_free", "shortcut"]
+__all__ = ["polyline_free", "round_corners", "segment_free", "shortcut"]
 
 
 def segment_free(cmap: CSpaceMap, a: Pose2, b: Pose2) -> bool:
     """Whether the straight motion from ``a`` to ``b`` (heading the short way) stays in free
     states of ``cmap``, sampled every third of a cell and of a heading bin."""
+    return polyline_free(cmap, [a, b])
+
+
+def polyline_free(cmap: CSpaceMap, poses: list[Pose2]) -> bool:
+    """Whether the straight motions between successive ``poses`` all stay in free states of
+    ``cmap`` (each sampled as :func:`segment_free` samples it, all in one pass)."""
     lat = cmap.lattice
-    dyaw = math.remainder(b.yaw - a.yaw, 2 * math.pi)
-    n = max(1, math.ceil(a.distance(b) / (lat.cell / 3)), math.ceil(abs(dyaw) / (lat.dtheta / 3)))
-    s = np.linspace(0.0, 1.0, n + 1)
-    x = a.x + s * (b.x - a.x)
-    y = a.y + s * (b.y - a.y)
-    yaw = a.yaw + s * dyaw
-    ix = np.floor((x - lat.x0) / lat.cell).astype(np.intp)
-    iy = np.floor((y - lat.y0) / lat.cell).astype(np.intp)
+    rows: list[tuple[float, float, float, float, float, float, int]] = []
+    for a, b in itertools.pairwise(poses):
+        dyaw = math.remainder(b.yaw - a.yaw, 2 * math.pi)  # the short way
+        n = max(
+            1, math.ceil(a.distance(b) / (lat.cell / 3)), math.ceil(abs(dyaw) / (lat.dtheta / 3))
+        )
+        rows.append((a.x, a.y, a.yaw, b.x - a.x, b.y - a.y, dyaw, n))
+    if len(rows) == 1:  # (the common case, without the batching's overhead)
+        x, y, yaw, dx, dy, dyaw, n = rows[0]
+        s = np.arange(n + 1.0) * (1.0 / n)  # = np.linspace(0, 1, n + 1)
+        s[-1] = 1.0
+    else:
+        table = np.array(rows)
+        steps = table[:, 6].astype(np.intp)
+        seg = np.repeat(np.arange(len(rows)), steps + 1)
+        ends = np.cumsum(steps + 1)
+        s = (np.arange(ends[-1]) - np.repeat(ends - steps - 1, steps + 1)) * (1.0 / steps)[seg]
+        s[ends - 1] = 1.0
+        x, y, yaw, dx, dy, dyaw = (table[seg, i] for i in range(6))
+    ix = np.floor((x + s * dx - lat.x0) / lat.cell).astype(np.intp)
+    iy = np.floor((y + s * dy - lat.y0) / lat.cell).astype(np.intp)
     if ix.min() < 0 or iy.min() < 0 or ix.max() >= lat.nx or iy.max() >= lat.ny:
         return False
-    k = np.rint(yaw / lat.dtheta).astype(np.intp) % lat.headings
+    k = np.rint((yaw + s * dyaw) / lat.dtheta).astype(np.intp) % lat.headings
     return bool(cmap.free[k, iy, ix].all())
 
 
@@ -149,14 +168,10 @@ def _corner(
         xy = (1 - t)[:, None] ** 2 * p + (2 * (1 - t) * t)[:, None] * c + (t**2)[:, None] * q
         poses = [p_pose.interpolate(q_pose, float(s)) for s in t]
         poses = [Pose2(float(x), float(y), pz.yaw) for (x, y), pz in zip(xy, poses, strict=True)]
-        steps = [(a, poses[0]), *itertools.pairwise(poses)]
-        ok = True
-        for k, (s0, s1) in enumerate(steps):
-            if segment_free(cmap, s0, s1):
-                continue
-            if not (exact is not None and first and k == 0 and exact(s0, s1)):
-                ok = False
-                break
-        if ok:
+        # the first step may leave the map at the path's start (then coal decides)
+        entry = segment_free(cmap, a, poses[0]) or (
+            exact is not None and first and exact(a, poses[0])
+        )
+        if entry and polyline_free(cmap, poses):
             return poses
     return None

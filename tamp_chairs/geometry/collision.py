@@ -169,10 +169,13 @@ class CollisionWorld:
         hit = set()
         req = coal.CollisionRequest()
         for obj in self._query(body).place(pose):
+            box = obj.getAABB()
             for name, others in self._objects.items():
                 if name in hit:
                     continue
                 for other in others:
+                    if not box.overlap(other.getAABB()):  # (touching boxes overlap)
+                        continue
                     res = coal.CollisionResult()
                     if coal.collide(obj, other, req, res):
                         hit.add(name)

@@ -32,12 +32,17 @@ class Pose2:
     yaw: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in ("x", "y", "yaw"):
-            value = float(getattr(self, name))
-            if not math.isfinite(value):
-                raise ValueError(f"Pose2.{name} must be finite, got {value}")
-            object.__setattr__(self, name, value)
-        object.__setattr__(self, "yaw", wrap_angle(self.yaw))
+        # (hot: every planner step makes poses; one check for the common case)
+        x, y, yaw = float(self.x), float(self.y), float(self.yaw)
+        if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(yaw)):
+            name, value = next(
+                (n, v) for n, v in (("x", x), ("y", y), ("yaw", yaw)) if not math.isfinite(v)
+            )
+            raise ValueError(f"Pose2.{name} must be finite, got {value}")
+        set_ = object.__setattr__
+        set_(self, "x", x)
+        set_(self, "y", y)
+        set_(self, "yaw", (yaw + math.pi) % (2.0 * math.pi) - math.pi)
 
     @classmethod
     def from_array(cls, values: ArrayLike) -> Pose2:

@@ -8,6 +8,7 @@ observation points) work with.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -135,4 +136,11 @@ class Body:
     @property
     def radius(self) -> float:
         """Largest distance from the body origin to a point of its outline [m]."""
-        return float(np.max(np.linalg.norm(self.outline.corners(), axis=1)))
+        return _outline_radius(self.outline)
+
+
+@functools.lru_cache(maxsize=256)
+def _outline_radius(outline: Box2) -> float:
+    """Largest distance from the origin to a corner of ``outline`` [m] (kept: the planners
+    ask for a body's radius at every query)."""
+    return float(np.max(np.linalg.norm(outline.corners(), axis=1)))

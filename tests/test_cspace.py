@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import math
 import time
+from typing import Any
 from pathlib import Path
 
 import numpy as np
@@ -144,7 +145,7 @@ def test_what_the_search_derives_is_updated_locally_to_what_a_rebuild_gives(
         cmap = map_for(school_world, body)
         fresh = CSpaceMap(school_world, body, cmap.lattice)
 
-        def rebuilt() -> object:
+        def rebuilt() -> Any:
             raise AssertionError("rebuilt, not updated")
 
         key = f"{o}"

@@ -134,38 +134,57 @@ class BodyKernels:
                 )
             )
         self.groups: tuple[_Group, ...] = tuple(groups)
-        self._spectra: dict[tuple[str, tuple[int, int]], list[NDArray[np.complex64]]] = {}
+        self._spectra: dict[tuple[str, tuple[int, int]], _Spectra] = {}
 
-    def spectra(
-        self, which: str, shape: tuple[int, int], keep: bool
-    ) -> list[NDArray[np.complex64]]:
+    def spectra(self, which: str, shape: tuple[int, int], keep: bool) -> _Spectra:
         """The kernels ``which`` ("touch" or "core") of every group, transformed for FFT size
         ``shape``; kept if ``keep`` (the local updates use a few small sizes again and again).
 
         Only the first half of the heading bins is transformed: the kernel of bin ``k + n/2``
         is that of ``k`` reflected through the centre, whose transform is the conjugate times
-        a phase."""
+        a phase (applied by :func:`correlate_sum`, once per bin for all groups).  The kernels
+        are small: each is transformed along its rows, then along the columns of the padded
+        size (the padding rows of the first pass would be zeros)."""
         key = (which, shape)
         hit = self._spectra.get(key)
         if hit is not None:
             return hit
-        out = []
         half = self._half_turn
+        first = []
         for g in self.groups:
-            kernels = getattr(g, which)
-            if half is None:
-                out.append(sfft.rfft2(kernels, s=shape, workers=_WORKERS))
-                continue
-            first = sfft.rfft2(kernels[:half], s=shape, workers=_WORKERS)
+            kernels = getattr(g, which)[:half]
+            rows = sfft.rfft(kernels, n=shape[1], axis=-1, workers=_WORKERS)
+            first.append(sfft.fft(rows, n=shape[0], axis=-2, workers=_WORKERS))
+        phase = None
+        if half is not None:
             # a[n] -> a[2r - n] on each axis: conj(A[f]) * exp(-2 pi i f 2r / N)
             span = 2 * self.radius
             fy = np.fft.fftfreq(shape[0])[:, None]
             fx = np.fft.rfftfreq(shape[1])[None, :]
             phase = np.exp(-2j * np.pi * span * (fy + fx)).astype(np.complex64)
-            out.append(np.concatenate([first, np.conj(first) * phase[None]]))
+        out = _Spectra(first, half, phase)
         if keep:
             self._spectra[key] = out
         return out
+
+
+@dataclass(frozen=True)
+class _Spectra:
+    """The transformed kernels of every group for one FFT size: of the heading bins
+    ``0..half`` (all of them when ``half`` is ``None``); bin ``k + half`` is the conjugate of
+    bin ``k`` times ``phase``."""
+
+    first: list[NDArray[np.complex64]]
+    half: int | None
+    phase: NDArray[np.complex64] | None
+
+    def chunks(self, n: int, size: int) -> list[tuple[int, int, bool]]:
+        """The heading bins in chunks of at most ``size``: ``(k0, k1, mirrored)``, a mirrored
+        chunk being bins ``k0..k1`` of the second half."""
+        spans = (
+            [(0, n, False)] if self.half is None else [(0, self.half, False), (self.half, n, True)]
+        )
+        return [(k, min(k + size, hi), m) for lo, hi, m in spans for k in range(lo, hi, size)]
 
 
 def _fast_shape(rows: int, cols: int) -> tuple[int, int]:
@@ -198,14 +217,18 @@ def correlate_sum(
         return out
     spectra_r = {g: sfft.rfft2(rasters[g], s=shape, workers=_WORKERS) for g in used}
     kspecs = kernels.spectra(which, shape, keep=shape[0] * shape[1] <= _CACHED_FFT)
-    for k0 in range(0, n, _CHUNK):
+    for k0, k1, mirrored in kspecs.chunks(n, _CHUNK):
         total: NDArray[np.complex64] | None = None
+        a0, a1 = (k0 - (kspecs.half or 0), k1 - (kspecs.half or 0)) if mirrored else (k0, k1)
         for g in used:
-            term = kspecs[g][k0 : k0 + _CHUNK] * spectra_r[g][None]
+            kspec = kspecs.first[g][a0:a1]
+            term = (np.conj(kspec) if mirrored else kspec) * spectra_r[g][None]
             total = term if total is None else total + term
         assert total is not None
+        if mirrored and kspecs.phase is not None:
+            total *= kspecs.phase
         res = sfft.irfft2(total, s=shape, workers=_WORKERS)
-        out[k0 : k0 + _CHUNK] = res[:, offset : offset + out_rows, offset : offset + out_cols]
+        out[k0:k1] = res[:, offset : offset + out_rows, offset : offset + out_cols]
     return np.rint(out)
 
 

@@ -217,17 +217,21 @@ def correlate_sum(
         return out
     spectra_r = {g: sfft.rfft2(rasters[g], s=shape, workers=_WORKERS) for g in used}
     kspecs = kernels.spectra(which, shape, keep=shape[0] * shape[1] <= _CACHED_FFT)
+    # a mirrored bin's term is conj(K) * S = conj(K * conj(S)): one conjugate of the sum
+    conj_r = {g: np.conj(spectra_r[g]) for g in used} if kspecs.half is not None else {}
     for k0, k1, mirrored in kspecs.chunks(n, _CHUNK):
-        total: NDArray[np.complex64] | None = None
         a0, a1 = (k0 - (kspecs.half or 0), k1 - (kspecs.half or 0)) if mirrored else (k0, k1)
-        for g in used:
-            kspec = kspecs.first[g][a0:a1]
-            term = (np.conj(kspec) if mirrored else kspec) * spectra_r[g][None]
-            total = term if total is None else total + term
-        assert total is not None
+        total = np.multiply(
+            kspecs.first[used[0]][a0:a1], (conj_r if mirrored else spectra_r)[used[0]]
+        )
+        buf = np.empty_like(total) if len(used) > 1 else total
+        for g in used[1:]:
+            np.multiply(kspecs.first[g][a0:a1], (conj_r if mirrored else spectra_r)[g], out=buf)
+            total += buf
         if mirrored and kspecs.phase is not None:
+            np.conj(total, out=total)
             total *= kspecs.phase
-        res = sfft.irfft2(total, s=shape, workers=_WORKERS)
+        res = sfft.irfft2(total, s=shape, workers=_WORKERS, overwrite_x=True)
         out[k0:k1] = res[:, offset : offset + out_rows, offset : offset + out_cols]
     return np.rint(out)
 

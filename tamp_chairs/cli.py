@@ -75,7 +75,7 @@ def _parser() -> argparse.ArgumentParser:
         "solve", help="plan a room, check the plan, write plan.json, report.json, topview.png"
     )
     s.add_argument("domain", help="domain YAML file")
-    s.add_argument("--planner", help="base planner plugin (default: hybrid)")
+    s.add_argument("--planner", help="base planner plugin (default: lattice)")
     s.add_argument("--config", help="solve config YAML (plugins and their options)")
     s.add_argument(
         "--seed", type=_seed, help="seed for random chair placement (overrides the file)"

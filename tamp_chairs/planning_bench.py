@@ -119,6 +119,7 @@ def reference_length(problem: MotionProblem) -> float | None:
         heuristic_weight=1.0,
         field_pool=1,
         max_expansions=2_000_000,
+        window_margin=None,  # the shortest path, wherever it goes
     )
     search = LatticeSearch(cmap, body.radius, options)
     found = search.find(ends[0], ends[1])

@@ -245,7 +245,7 @@ def solve(
 
     Args:
         domain: a :class:`Domain` or the path of a domain file.
-        config: plugins and options (defaults: hybrid planner, paper scorer, graph sequencer).
+        config: plugins and options (defaults: lattice planner, paper scorer, graph sequencer).
         planner: overrides ``config.planner``.
         seed: overrides the domain file's seed (random chair placement).
         out_dir: where to write the outputs; nothing is written when ``None``.

@@ -4,6 +4,7 @@ finds short paths and proves unreachable goals."""
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import time
@@ -130,7 +131,7 @@ def test_what_the_search_derives_is_updated_locally_to_what_a_rebuild_gives(
 ) -> None:
     """The penalties, the field's graph and the penalty list follow the map's local updates
     (not rebuilt) and equal those of a map built afresh; so do the cost-to-go fields."""
-    from tamp_chairs.cspace import search
+    from tamp_chairs.cspace import fields as search
 
     body, o = _carrying(), SearchOptions()
     cmap = map_for(school_world, body)
@@ -170,6 +171,58 @@ def test_what_the_search_derives_is_updated_locally_to_what_a_rebuild_gives(
             if name in school_world.names():
                 school_world.remove(name)
             school_world.add(name, chair, pose)
+
+
+def test_the_window_search_finds_the_cheapest_lattice_path_as_a_star_does(
+    school_world: World, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The compiled search of a region returns a chain of lattice moves between free states,
+    as cheap as the exact A* (heuristic weight 1) finds when the region is the room."""
+    from tamp_chairs.cspace import window
+    from tamp_chairs.cspace.window import window_path
+
+    monkeypatch.setattr(window, "MAX_WINDOW_STATES", 10**8)
+
+    body = _carrying()
+    cmap = map_for(school_world, body)
+    lat = cmap.lattice
+    o = SearchOptions(heuristic_weight=1.0, field_pool=1, window_margin=None)  # exact A*
+    search = LatticeSearch(cmap, body.radius, o)
+    pen = search._penalty
+    turn = o.turn_weight * body.radius * lat.dtheta
+    rng = np.random.default_rng(3)
+    free = np.argwhere(cmap.free)
+    nyx = lat.ny * lat.nx
+
+    def cost(states: tuple[int, ...]) -> float:
+        total = 0.0
+        for a, b in itertools.pairwise(states):
+            (ka, ra), (kb, rb) = divmod(a, nyx), divmod(b, nyx)
+            (ya, xa), (yb, xb) = divmod(ra, lat.nx), divmod(rb, lat.nx)
+            assert cmap.free[ka, ya, xa] and cmap.free[kb, yb, xb]
+            if ka != kb:
+                assert (ya, xa) == (yb, xb) and (ka - kb) % lat.headings in (1, lat.headings - 1)
+                total += turn
+            else:
+                assert max(abs(ya - yb), abs(xa - xb)) == 1
+                step = lat.cell * math.hypot(ya - yb, xa - xb)
+                total += step * (1.0 + 0.5 * (pen[ya, xa] + pen[yb, xb]))
+        return total
+
+    compared = 0
+    for _ in range(6):
+        a, b = (tuple(int(v) for v in free[i]) for i in rng.integers(0, len(free), 2))
+        start, goal = (a[0], a[1], a[2]), (b[0], b[1], b[2])
+        found = search.find(start, goal)
+        states = window_path(cmap, pen, turn, start, goal, np.ones((lat.ny, lat.nx), bool))
+        if found.states is None:
+            continue
+        assert states is not None
+        assert states[0] == (start[0] * lat.ny + start[1]) * lat.nx + start[2]
+        assert states[-1] == (goal[0] * lat.ny + goal[1]) * lat.nx + goal[2]
+        assert cost(states) == pytest.approx(cost(found.states), rel=1e-9)
+        compared += 1
+    assert compared >= 3
 
 
 def test_the_cost_to_go_is_the_travel_distance_and_inf_where_walled_off() -> None:

@@ -22,15 +22,20 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.ndimage as ndi
 from numpy.typing import NDArray
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
 
+from tamp_chairs.cspace.fields import (
+    MOVES,
+    SearchOptions,
+    cost_to_go,
+    penalty_list,
+    penalty_of,
+    search_bytes,
+)
 from tamp_chairs.cspace.map import CSpaceMap
 from tamp_chairs.cspace.proofs import lattice_components
+from tamp_chairs.cspace.window import MAX_WINDOW_STATES, region_states, window_path
 from tamp_chairs.geometry import Pose2
-from tamp_chairs.ranges import Checked, at_least, nonnegative, positive, within
 
 __all__ = [
     "LatticeSearch",
@@ -39,231 +44,9 @@ __all__ = [
     "free_cell_near",
 ]
 
-_ALL = slice(None)
-_Win = tuple[int, int, int, int]
-_MOVES = ((0, 1), (1, 0), (0, -1), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1))
 #: After this many expansions (a multiple of 1024) a search checks once that the goal can be
 #: reached on the lattice at all, instead of exhausting the start's component to find out.
 _LONG_SEARCH = 20 * 1024
-
-
-@dataclass(frozen=True)
-class SearchOptions(Checked):
-    """Costs and limits of the lattice search.
-
-    Attributes:
-        clearance_weight: how much a move near the edge of the free space costs more (0: the
-            shortest path, hugging obstacles).
-        clearance_band: the distance [m] from the edge of the free space within which moves
-            cost more.
-        turn_weight: the cost of a turn per metre of arc swept by the body's farthest point.
-        heuristic_weight: the heuristic is multiplied by this (1: the cheapest lattice path;
-            more: faster, a path at most this factor dearer).
-        field_pool: the cost-to-go field of the heuristic is computed over blocks of this
-            many cells a side (1: exact, a lower bound; 2: four times fewer cells).
-        max_expansions: the search gives up after expanding this many states.
-    """
-
-    clearance_weight: float = nonnegative(0.5)
-    clearance_band: float = positive(0.25)
-    turn_weight: float = nonnegative(1.0)
-    heuristic_weight: float = within(1.0, 10.0, 1.5)
-    field_pool: int = within(1, 8, 2)
-    max_expansions: int = at_least(1, 300_000)
-
-
-def _free2d(cmap: CSpaceMap, rows: slice = _ALL, cols: slice = _ALL) -> NDArray[np.bool_]:
-    """Cells where some heading is free, the lattice's border excluded (of the window
-    ``rows`` x ``cols``)."""
-    free = np.asarray(cmap.free[:, rows, cols].any(axis=0), bool)
-    lat = cmap.lattice
-    (r0, r1, _), (c0, c1, _) = rows.indices(lat.ny), cols.indices(lat.nx)
-    if r0 == 0:
-        free[0, :] = False
-    if r1 == lat.ny:
-        free[-1, :] = False
-    if c0 == 0:
-        free[:, 0] = False
-    if c1 == lat.nx:
-        free[:, -1] = False
-    return free
-
-
-def _penalty(cmap: CSpaceMap, options: SearchOptions) -> NDArray[np.float64]:
-    """Per cell, ``clearance_weight`` times how deep in the band along the edge of the free
-    space (any heading) it is, 0..``clearance_weight``."""
-    return _band_penalty(_free2d(cmap), cmap.lattice.cell, options)
-
-
-def _band_penalty(
-    free: NDArray[np.bool_], cell: float, options: SearchOptions
-) -> NDArray[np.float64]:
-    """The penalty of :func:`_penalty` over cells ``free`` of ``cell`` [m]."""
-    if free.all():  # no edge in reach: the distance transform has nothing to measure to
-        return np.zeros(free.shape)
-    depth = ndi.distance_transform_edt(free) * cell
-    band = options.clearance_band
-    return np.asarray(options.clearance_weight * np.clip(1.0 - depth / band, 0.0, 1.0))
-
-
-def _penalty_reach(cmap: CSpaceMap, options: SearchOptions, win: _Win, extra: int = 0) -> _Win:
-    """The window of cells whose penalty a change of the states in ``win`` may change (a
-    cell's penalty only depends on the edges of the free space within the band), grown by
-    ``extra`` more band widths."""
-    lat = cmap.lattice
-    g = (1 + extra) * (math.ceil(options.clearance_band / lat.cell) + 1)
-    iy0, iy1, ix0, ix1 = win
-    return max(0, iy0 - g), min(lat.ny, iy1 + g), max(0, ix0 - g), min(lat.nx, ix1 + g)
-
-
-def _penalty_update(
-    cmap: CSpaceMap, options: SearchOptions, pen: NDArray[np.float64], windows: list[_Win]
-) -> NDArray[np.float64]:
-    """``pen`` brought up to date in place after the states of ``windows`` changed: each
-    reach window recomputed from the cells within a band of it (the same values as a full
-    build: a penalty within the band sees its edge there, and one beyond it is 0)."""
-    for win in windows:
-        y0, y1, x0, x1 = _penalty_reach(cmap, options, win)
-        s0, s1, t0, t1 = _penalty_reach(cmap, options, win, extra=1)
-        band = _band_penalty(
-            _free2d(cmap, slice(s0, s1), slice(t0, t1)), cmap.lattice.cell, options
-        )
-        pen[y0:y1, x0:x1] = band[y0 - s0 : y1 - s0, x0 - t0 : x1 - t0]
-    return pen
-
-
-def _pooled(
-    cmap: CSpaceMap, options: SearchOptions, rows: slice = _ALL, cols: slice = _ALL
-) -> tuple[NDArray[np.bool_], NDArray[np.float64]]:
-    """The cells where some heading is free and their penalties, pooled over blocks of
-    ``field_pool`` x ``field_pool`` cells (free where any cell is, the least penalty); of the
-    blocks ``rows`` x ``cols``."""
-    f = options.field_pool
-    lat = cmap.lattice
-    (b0, b1, _), (e0, e1, _) = rows.indices(-(-lat.ny // f)), cols.indices(-(-lat.nx // f))
-    cells = slice(b0 * f, min(lat.ny, b1 * f)), slice(e0 * f, min(lat.nx, e1 * f))
-    free = _free2d(cmap, *cells)
-    pen = _penalty_of(cmap, options)[cells]
-    if f == 1:
-        return free, pen
-    ny, nx = free.shape
-    cy, cx = b1 - b0, e1 - e0
-    pad = ((0, cy * f - ny), (0, cx * f - nx))
-    free_p = np.pad(free, pad).reshape(cy, f, cx, f)
-    pen_p = np.pad(np.where(free, pen, np.inf), pad, constant_values=np.inf)
-    pooled_pen = pen_p.reshape(cy, f, cx, f).min(axis=(1, 3))
-    pooled = np.asarray(free_p.any(axis=(1, 3)), bool)
-    return pooled, np.asarray(np.where(pooled, pooled_pen, 0.0), np.float64)
-
-
-def _penalty_of(cmap: CSpaceMap, options: SearchOptions) -> NDArray[np.float64]:
-    """The map's penalties (kept, and updated locally as the map is)."""
-    return cmap.derived(
-        f"penalty{options}",
-        lambda: _penalty(cmap, options),
-        lambda pen, windows: _penalty_update(cmap, options, pen, windows),
-    )
-
-
-def _edges(
-    cmap: CSpaceMap, options: SearchOptions, rows: slice, cols: slice
-) -> tuple[NDArray[np.float64], NDArray[np.intp]]:
-    """The move costs and targets of the pooled cells ``rows`` x ``cols`` to their 8
-    neighbours (``_MOVES`` order), ``(h, w, 8)`` each: an infinite cost, to the cell itself,
-    where the move is not allowed."""
-    f = options.field_pool
-    lat = cmap.lattice
-    ny, nx = -(-lat.ny // f), -(-lat.nx // f)
-    (b0, b1, _), (e0, e1, _) = rows.indices(ny), cols.indices(nx)
-    # the blocks with a ring of neighbours round them (none beyond the lattice)
-    r0, r1, q0, q1 = max(0, b0 - 1), min(ny, b1 + 1), max(0, e0 - 1), min(nx, e1 + 1)
-    free, pen = _pooled(cmap, options, slice(r0, r1), slice(q0, q1))
-    lo_y, lo_x = 1 - (b0 - r0), 1 - (e0 - q0)
-    hi_y, hi_x = 1 - (r1 - b1), 1 - (q1 - e1)
-    free = np.pad(free, ((lo_y, hi_y), (lo_x, hi_x)))
-    pen = np.pad(pen, ((lo_y, hi_y), (lo_x, hi_x)))
-    idx = np.pad(
-        np.arange(r0 * nx, r1 * nx).reshape(r1 - r0, nx)[:, q0:q1], ((lo_y, hi_y), (lo_x, hi_x))
-    )
-    h, w = b1 - b0, e1 - e0
-    me = (slice(1, 1 + h), slice(1, 1 + w))
-    cell = lat.cell * f
-    weights = np.empty((h, w, len(_MOVES)))
-    targets = np.empty((h, w, len(_MOVES)), np.intp)
-    for d, (dy, dx) in enumerate(_MOVES):
-        nb = (slice(1 + dy, 1 + dy + h), slice(1 + dx, 1 + dx + w))
-        both = free[me] & free[nb]
-        cost = math.hypot(dx, dy) * cell * (1.0 + 0.5 * (pen[me] + pen[nb]))
-        weights[:, :, d] = np.where(both, cost, np.inf)
-        targets[:, :, d] = np.where(both, idx[nb], idx[me])
-    return weights, targets
-
-
-def _list_update(
-    cmap: CSpaceMap,
-    options: SearchOptions,
-    pen: NDArray[np.float64],
-    values: list[float],
-    windows: list[_Win],
-) -> list[float]:
-    """The flat list of the penalties ``values`` brought up to date in place from ``pen``
-    after the states of ``windows`` changed."""
-    nx = cmap.lattice.nx
-    for win in windows:
-        y0, y1, x0, x1 = _penalty_reach(cmap, options, win)
-        for row in range(y0, y1):
-            values[row * nx + x0 : row * nx + x1] = pen[row, x0:x1].tolist()
-    return values
-
-
-def _graph(cmap: CSpaceMap, options: SearchOptions) -> csr_matrix:
-    """The 8-connected graph of the (pooled) cells where some heading is free, weighted by
-    the move costs (turns left out): every cell lists its 8 neighbours (a fixed layout, so
-    that a local change of the map is a local change of the graph, see :func:`_graph_update`)."""
-    weights, targets = _edges(cmap, options, _ALL, _ALL)
-    n = weights.shape[0] * weights.shape[1]
-    k = len(_MOVES)
-    return csr_matrix((weights.ravel(), targets.ravel(), np.arange(0, n * k + 1, k)), shape=(n, n))
-
-
-def _graph_update(
-    cmap: CSpaceMap, options: SearchOptions, graph: csr_matrix, windows: list[_Win]
-) -> csr_matrix:
-    """``graph`` brought up to date in place after the states of ``windows`` changed: the
-    moves of the blocks whose cells or penalties changed, and of their neighbours."""
-    f, lat = options.field_pool, cmap.lattice
-    ny, nx = -(-lat.ny // f), -(-lat.nx // f)
-    k = len(_MOVES)
-    for win in windows:
-        y0, y1, x0, x1 = _penalty_reach(cmap, options, win)
-        b0, b1 = max(0, y0 // f - 1), min(ny, -(-y1 // f) + 1)
-        e0, e1 = max(0, x0 // f - 1), min(nx, -(-x1 // f) + 1)
-        weights, targets = _edges(cmap, options, slice(b0, b1), slice(e0, e1))
-        for row in range(b0, b1):
-            at = slice((row * nx + e0) * k, (row * nx + e1) * k)
-            graph.data[at] = weights[row - b0].ravel()
-            graph.indices[at] = targets[row - b0].ravel()
-    return graph
-
-
-def cost_to_go(
-    cmap: CSpaceMap, goal: tuple[int, int], options: SearchOptions | None = None
-) -> NDArray[np.float64]:
-    """The cost [m] from every cell to cell ``goal`` = ``(iy, ix)`` over the cells where some
-    heading is free, ``(ny, nx)`` (``inf`` where none leads there).  Turns cost nothing in it;
-    with ``field_pool`` 1 it is a lower bound of the lattice cost, pooled it is within a block's
-    diagonal of one (and much cheaper: the searches weigh their heuristic anyway)."""
-    o = options or SearchOptions()
-    graph = cmap.derived(
-        f"graph{o}", lambda: _graph(cmap, o), lambda g, windows: _graph_update(cmap, o, g, windows)
-    )
-    lat, f = cmap.lattice, o.field_pool
-    nx = -(-lat.nx // f)
-    dist = dijkstra(graph, directed=True, indices=(goal[0] // f) * nx + goal[1] // f)
-    field = np.asarray(dist, np.float64).reshape(-1, nx)
-    if f > 1:
-        field = np.repeat(np.repeat(field, f, axis=0), f, axis=1)
-    return np.ascontiguousarray(field[: lat.ny, : lat.nx])
 
 
 @dataclass(frozen=True)
@@ -290,13 +73,9 @@ class LatticeSearch:
         self.options = options
         lat = cmap.lattice
         self._turn = options.turn_weight * turn_radius * lat.dtheta
-        self._free = cmap.derived("free-bytes", lambda: cmap.free.tobytes())
-        pen = _penalty_of(cmap, options)
-        self._pen = cmap.derived(
-            f"penalty-list{options}",
-            lambda: pen.ravel().tolist(),
-            lambda values, windows: _list_update(cmap, options, pen, values, windows),
-        )
+        self._free = search_bytes(cmap)
+        self._penalty = penalty_of(cmap, options)
+        self._pen = penalty_list(cmap, options)
 
     def find(
         self,
@@ -322,7 +101,7 @@ class LatticeSearch:
         kg = goal[0]
         turns = [eps * turn * min((k - kg) % n_k, (kg - k) % n_k) for k in range(n_k)]
         cell = lat.cell
-        moves = [(dy * nx + dx, cell * math.hypot(dx, dy)) for dy, dx in _MOVES]
+        moves = [(dy * nx + dx, cell * math.hypot(dx, dy)) for dy, dx in MOVES]
         best: dict[int, float] = {s0: 0.0}
         parent: dict[int, int] = {}
         heap: list[tuple[float, float, int]] = [(hl[s0 % nyx] + turns[start[0]], 0.0, s0)]
@@ -342,8 +121,14 @@ class LatticeSearch:
             if not expansions & 1023:
                 if stop is not None and stop(expansions):
                     return _Found(None, expansions, timed_out=True)
-                if expansions == _LONG_SEARCH and not self._joined(start, goal):
-                    break  # the goal lies in another component of the lattice: no path
+                if expansions == _LONG_SEARCH:
+                    if not self._joined(start, goal):
+                        break  # the goal lies in another component of the lattice: no path
+                    states, too_large = self._window(start, goal, h)
+                    if states is not None:
+                        return _Found(states, expansions)
+                    if too_large:  # any path here is far longer than the field's: a finer
+                        break  # map may have a short one, where this A* would flood for long
             g = -neg_g
             c = s % nyx
             k = s // nyx
@@ -369,6 +154,29 @@ class LatticeSearch:
                     parent[t] = s
                     push(heap, (ng + hl[c] + turns[(k + dk) % n_k], -ng, t))
         return _Found(None, expansions)
+
+    def _window(
+        self, start: tuple[int, int, int], goal: tuple[int, int, int], to_goal: NDArray[np.float64]
+    ) -> tuple[tuple[int, ...] | None, bool]:
+        """The compiled search of the region whose cells lie on a way from the start to the
+        goal at most ``window_margin`` [m] longer than the field's (``to_goal``: the field
+        from the goal, flat), then three and nine times that, if the options ask for it: the
+        path found, and whether the search stopped at a region too large to search."""
+        margin = self.options.window_margin
+        if margin is None:
+            return None, False
+        lat = self.cmap.lattice
+        from_start = cost_to_go(self.cmap, start[1:], self.options)
+        way = from_start + to_goal.reshape(lat.ny, lat.nx)
+        least = to_goal[start[1] * lat.nx + start[2]]
+        for grown in (margin, 3 * margin, 9 * margin):  # a way may be longer than the field's
+            region = way <= least + grown
+            if region_states(self.cmap, region) > MAX_WINDOW_STATES:
+                return None, True
+            states = window_path(self.cmap, self._penalty, self._turn, start, goal, region)
+            if states is not None:
+                return states, False
+        return None, False
 
     def _joined(self, start: tuple[int, int, int], goal: tuple[int, int, int]) -> bool:
         """Whether states ``start`` and ``goal`` lie in one component of the lattice (asked

@@ -1,0 +1,100 @@
+"""The compiled search of a region of the lattice: for a search that the cost-to-go field
+guides badly (a narrow place that only some headings pass, a pocket that the body must turn
+into), the free states of a region of cells round the start and the goal, with the lattice
+moves and costs of :mod:`tamp_chairs.cspace.search`, become a graph that scipy's Dijkstra
+searches in compiled code: the cheapest lattice path within the region, in a fraction of the
+time the Python A* takes to flood the same states.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from tamp_chairs.cspace.fields import MOVES
+from tamp_chairs.cspace.map import CSpaceMap
+
+__all__ = ["MAX_WINDOW_STATES", "region_states", "window_path"]
+
+#: The most free states a region may hold (its graph holds 10 moves per state: about 120
+#: bytes each while it is built).
+MAX_WINDOW_STATES = 1_000_000
+
+
+def region_states(cmap: CSpaceMap, region: NDArray[np.bool_]) -> int:
+    """How many free states the cells ``region`` (``(ny, nx)``) hold."""
+    y0, y1, x0, x1 = _box(region)
+    return int(np.count_nonzero(cmap.free[:, y0:y1, x0:x1] & region[None, y0:y1, x0:x1]))
+
+
+def _box(region: NDArray[np.bool_]) -> tuple[int, int, int, int]:
+    """The rows and columns ``(y0, y1, x0, x1)`` that hold the cells ``region``."""
+    rows, cols = np.nonzero(region)
+    return int(rows.min()), int(rows.max()) + 1, int(cols.min()), int(cols.max()) + 1
+
+
+def window_path(
+    cmap: CSpaceMap,
+    penalty: NDArray[np.float64],
+    turn: float,
+    start: tuple[int, int, int],
+    goal: tuple[int, int, int],
+    region: NDArray[np.bool_],
+) -> tuple[int, ...] | None:
+    """The cheapest lattice path (flat state indices, start first) from state ``start`` to
+    state ``goal`` (both free) over the free states of the cells ``region`` (``(ny, nx)``,
+    which holds both ends); ``None`` when none lies within it, or when it holds more than
+    ``MAX_WINDOW_STATES`` free states.
+
+    A translation to one of the 8 neighbouring cells costs its length [m] times ``1 + (p_a +
+    p_b) / 2`` with ``penalty`` ``p`` of its two cells; a turn to a neighbouring heading bin
+    costs ``turn`` [m]; both ends of a move must be free."""
+    lat = cmap.lattice
+    n_k = lat.headings
+    y0, y1, x0, x1 = _box(region)
+    free = cmap.free[:, y0:y1, x0:x1] & region[None, y0:y1, x0:x1]
+    count = int(np.count_nonzero(free))
+    if count > MAX_WINDOW_STATES:
+        return None
+    h, w = y1 - y0, x1 - x0
+    ids = np.full((n_k, h, w), -1, np.int32)
+    ids[free] = np.arange(count, dtype=np.int32)
+    pen = penalty[y0:y1, x0:x1]
+    moves = len(MOVES) + 2
+    weights = np.full((count, moves), np.inf)
+    targets = np.repeat(np.arange(count, dtype=np.int32)[:, None], moves, axis=1)
+    for m, (dy, dx) in enumerate(MOVES):
+        a = (slice(None), slice(max(0, -dy), h - max(0, dy)), slice(max(0, -dx), w - max(0, dx)))
+        b = (slice(None), slice(max(0, dy), h + min(0, dy)), slice(max(0, dx), w + min(0, dx)))
+        both = free[a] & free[b]
+        cost = lat.cell * math.hypot(dx, dy) * (1.0 + 0.5 * (pen[a[1:]] + pen[b[1:]]))
+        src = ids[a][both]
+        weights[src, m] = np.broadcast_to(cost[None], both.shape)[both]
+        targets[src, m] = ids[b][both]
+    for m, dk in ((len(MOVES), 1), (len(MOVES) + 1, -1)):
+        turned = np.roll(free, -dk, axis=0)  # turned[k] = free[(k + dk) % n_k]
+        both = free & turned
+        src = ids[both]
+        weights[src, m] = turn
+        targets[src, m] = np.roll(ids, -dk, axis=0)[both]
+    graph = csr_matrix(
+        (weights.ravel(), targets.ravel(), np.arange(0, count * moves + 1, moves)),
+        shape=(count, count),
+    )
+    source = int(ids[start[0], start[1] - y0, start[2] - x0])
+    target = int(ids[goal[0], goal[1] - y0, goal[2] - x0])
+    if source < 0 or target < 0:
+        return None
+    dist, pred = dijkstra(graph, directed=True, indices=source, return_predecessors=True)
+    if not math.isfinite(float(dist[target])):
+        return None
+    chain = [target]
+    while chain[-1] != source:
+        chain.append(int(pred[chain[-1]]))
+    ks, ys, xs = np.nonzero(free)  # the states in id order
+    out = (ks[chain[::-1]] * lat.ny + ys[chain[::-1]] + y0) * lat.nx + xs[chain[::-1]] + x0
+    return tuple(int(v) for v in out)

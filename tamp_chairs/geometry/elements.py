@@ -41,12 +41,21 @@ class ObstacleElements:
 
     @classmethod
     def from_outlines(
-        cls, outlines: Sequence[tuple[str, Box2]], spacing: float
+        cls,
+        outlines: Sequence[tuple[str, Box2]],
+        spacing: float,
+        kept: dict[Box2, NDArray[np.float64]] | None = None,
     ) -> ObstacleElements:
-        """Sample every ``(name, outline)`` at ``spacing`` [m]."""
+        """Sample every ``(name, outline)`` at ``spacing`` [m] (an outline's samples are
+        taken from ``kept`` where it holds them, and put there: the outlines that did not
+        move need no new samples)."""
         pts, owner = [], []
         for i, (_, box) in enumerate(outlines):
-            p = sample_contour(box, spacing)
+            p = kept.get(box) if kept is not None else None
+            if p is None:
+                p = sample_contour(box, spacing)
+                if kept is not None:
+                    kept[box] = p
             pts.append(p)
             owner.append(np.full(len(p), i, dtype=np.int64))
         if not pts:

@@ -5,6 +5,9 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+from numpy.typing import NDArray
+
 from tamp_chairs.geometry.collision import CollisionWorld
 from tamp_chairs.geometry.elements import ObstacleElements
 from tamp_chairs.geometry.pose import Pose2
@@ -30,6 +33,7 @@ class World:
         self.collision = CollisionWorld()
         self._outlines: dict[str, Box2] = {}
         self._elements: ObstacleElements | None = None
+        self._samples: dict[Box2, NDArray[np.float64]] = {}  # contour samples per outline
         self._journal: list[str] = []  # the obstacle each change touched, oldest first
 
     @property
@@ -67,8 +71,11 @@ class World:
     def elements(self) -> ObstacleElements:
         """Obstacle elements of every obstacle (cached until the world changes)."""
         if self._elements is None:
+            now = set(self._outlines.values())
+            for gone in [box for box in self._samples if box not in now]:
+                del self._samples[gone]
             self._elements = ObstacleElements.from_outlines(
-                list(self._outlines.items()), self.element_spacing
+                list(self._outlines.items()), self.element_spacing, self._samples
             )
         return self._elements
 

@@ -78,6 +78,7 @@ class ContactMonitor:
             elsewhere than with the grasping links on its backrest.
         start_contacts: chair id -> the bodies it touches at the start.
         robot_collisions: every closed collision of the robot.
+        opened: how many collision episodes have begun.
     """
 
     def __init__(
@@ -95,6 +96,7 @@ class ContactMonitor:
         self.start_contacts: dict[str, set[str]] = {cid: set() for cid in sim.chairs}
         self.robot_collisions: list[Collision] = []
         self._open: dict[tuple[str, str], _Episode] = {}
+        self.opened = 0
         self._owner_ids = sim.owners_by_id()
 
     def check(self, t: float, first: bool) -> None:
@@ -126,6 +128,7 @@ class ContactMonitor:
             if ep is None:
                 links = (w0[1], w1[1]) if key[0] == w0[0] else (w1[1], w0[1])
                 ep = self._open[key] = _Episode(t, t, key, links)
+                self.opened += 1
             ep.last = t
             ep.impulse += impulse
             ep.penetration = max(ep.penetration, pen)

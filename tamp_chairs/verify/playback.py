@@ -18,6 +18,7 @@ from __future__ import annotations
 import logging
 import math
 import time
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -36,13 +37,13 @@ from tamp_chairs.verify.result import Verification
 from tamp_chairs.verify.scene import BASE_JOINTS, SimScene, build_scene
 from tamp_chairs.verify.timeline import GraspEvent, Timeline, chair_spans, grasp_events
 
-__all__ = ["run_verification"]
+__all__ = ["Playback", "run_verification"]
 
 log = logging.getLogger(__name__)
 
 FloatArray = NDArray[np.float64]
 _X_TO_Z = sapien.Pose([0, 0, 0], [math.sqrt(0.5), 0.0, -math.sqrt(0.5), 0.0])
-_MONITOR_DT = 0.05  # tilt and tracking checks [s]
+MONITOR_DT = 0.05  # tilt and tracking checks [s]
 
 
 class _RobotDriver:
@@ -70,8 +71,11 @@ class _RobotDriver:
             j.set_drive_target(float(v))
         self._set_arm(self.tl.joints[0])
 
-    def drive(self, t: float) -> None:
-        """Set the drive targets to the timeline at ``t`` [s] (interpolated)."""
+    def drive(
+        self, t: float, target: Callable[[float, FloatArray], FloatArray] | None = None
+    ) -> None:
+        """Set the drive targets to the timeline at ``t`` [s] (interpolated); ``target``
+        turns the timeline's base pose into the commanded one (a feedback)."""
         tl = self.tl
         k, a = tl.segment(t)
         if k + 1 < len(tl.t):
@@ -87,6 +91,8 @@ class _RobotDriver:
         else:
             base, vel = tl.base[-1], np.zeros(3)
             self._set_arm(tl.joints[-1])
+        if target is not None:
+            base = target(t, base)
         for j, p, v in zip(self.sim.base_joints, base, vel, strict=True):
             j.set_drive_target(float(p))
             j.set_drive_velocity_target(float(v))
@@ -137,17 +143,35 @@ class _Grasps:
         return drive
 
 
-class _Player:
+class Playback:
     """One playback: the scene, the plan's timeline, and the robot's drives, the grasps and
-    the contact monitor stepped together."""
+    the contact monitor stepped together.
+
+    Args:
+        domain, plan, options, robot: the room, the plan, the physics options, the robot.
+        starts: chair id -> where the chair really starts (default: the plan's
+            ``initial_chairs``).
+        chair_options: chair id -> the options its articulation is built with.
+
+    Subclasses hook into every physics step (:meth:`before_step`, :meth:`base_target`) and
+    every monitor check (:meth:`monitor`); the closed loop
+    (:mod:`~tamp_chairs.verify.closed_loop`) does.
+    """
 
     def __init__(
-        self, domain: Domain, plan: Plan, options: VerifyOptions, robot: AeroRobot
+        self,
+        domain: Domain,
+        plan: Plan,
+        options: VerifyOptions,
+        robot: AeroRobot,
+        starts: Mapping[str, Pose2] | None = None,
+        chair_options: Mapping[str, VerifyOptions] | None = None,
     ) -> None:
-        self.domain, self.plan, self.opt = domain, plan, options
-        starts = {cid: Pose2.from_array(p) for cid, p in plan.initial_chairs.items()}
-        self.starts = {c.id: starts.get(c.id, c.pose) for c in domain.chairs}
-        self.sim: SimScene = build_scene(domain, self.starts, robot, options)
+        self.domain, self.plan, self.opt, self.robot = domain, plan, options, robot
+        planned = {cid: Pose2.from_array(p) for cid, p in plan.initial_chairs.items()}
+        self.starts = {c.id: planned.get(c.id, c.pose) for c in domain.chairs}
+        self.starts.update(starts or {})
+        self.sim: SimScene = build_scene(domain, self.starts, robot, options, chair_options)
         arm_names = list(self.sim.arm_joints)
         reset = robot.reset_configuration()
         reset_by_name = dict(zip(robot.joint_names, reset, strict=True))
@@ -156,7 +180,9 @@ class _Player:
         )
         self.events = grasp_events(plan, self.tl)
         self.tracks = {cid: ChairTrack() for cid in self.sim.chairs}
-        self.contacts = ContactMonitor(self.sim, options, chair_spans(plan, self.tl), self.tracks)
+        spans = chair_spans(plan, self.tl)
+        self.contacts = ContactMonitor(self.sim, options, spans, self.tracks)
+        self.modes: dict[str, str | None] = {}
         self.grasps = _Grasps(self.sim, options, robot)
         self.driver = _RobotDriver(self.sim, self.tl)
         self.driver.place()
@@ -165,6 +191,23 @@ class _Player:
         )
         names = [j.name for j in self.sim.robot.active_joints]
         self._base_index = [names.index(n) for n in BASE_JOINTS]
+        self.pending: list[GraspEvent] = []
+
+    def base_pose(self) -> Pose2:
+        """The simulated base pose (x [m], y [m], yaw [rad])."""
+        q = self.sim.robot.get_qpos()
+        return Pose2(*(float(q[i]) for i in self._base_index))
+
+    def before_step(self, t: float) -> None:
+        """Called before the physics step that ends at ``t`` [s] (nothing here)."""
+
+    def base_target(self, t: float, base: FloatArray) -> FloatArray:
+        """The base pose commanded at ``t`` [s], given the timeline's ``base`` (x, y, yaw):
+        the timeline's, here (open loop)."""
+        return base
+
+    def monitor(self, t: float) -> None:
+        """Called at every monitor check, after the tracking (nothing here)."""
 
     def _apply(self, ev: GraspEvent) -> None:
         chair = self.sim.chairs.get(ev.chair)
@@ -182,6 +225,7 @@ class _Player:
             contacts.held = ev.chair
             # the hands of the mode active where the hold starts (both where no action says)
             self.grasps.attach(ev.chair, ev.mode)
+            self.modes[ev.chair] = ev.mode
         elif ev.kind == "detach":
             if contacts.held == ev.chair:
                 contacts.held = None
@@ -194,8 +238,7 @@ class _Player:
             tr = self.tracks[cid]
             tr.max_tilt = max(tr.max_tilt, chair.tilt())
         if self.keep_clear.regions:
-            q = self.sim.robot.get_qpos()
-            base = Pose2(*(float(q[i]) for i in self._base_index))
+            base = self.base_pose()
             chairs = {cid: c.pose() for cid, c in self.sim.chairs.items()}
             self.keep_clear.check(t, base, chairs)
         held = self.contacts.held
@@ -212,17 +255,17 @@ class _Player:
         """Step the scene to the end of the plan and ``settle_s`` beyond; judge every chair."""
         o = self.opt
         dt = o.dt
-        total = self.tl.end + o.settle_s
-        n_steps = max(1, math.ceil(total / dt))
-        events = list(self.events)
-        monitor_every = max(1, round(_MONITOR_DT / dt))
+        self.pending = list(self.events)
+        monitor_every = max(1, round(MONITOR_DT / dt))
         scene = self.sim.scene
         t0 = time.perf_counter()
-        for i in range(n_steps):
+        i = 0
+        while i < max(1, math.ceil((self.tl.end + o.settle_s) / dt)):  # a replan moves the end
             t = (i + 1) * dt
-            while events and events[0].time <= t - dt + 1e-9:
-                self._apply(events.pop(0))
-            self.driver.drive(min(t, self.tl.end))
+            while self.pending and self.pending[0].time <= t - dt + 1e-9:
+                self._apply(self.pending.pop(0))
+            self.before_step(t)
+            self.driver.drive(min(t, self.tl.end), self.base_target)
             scene.step()
             if i == 0:
                 self.contacts.check(t, first=True)
@@ -230,6 +273,9 @@ class _Player:
                 self.contacts.check(t, first=False)
             if i % monitor_every == 0:
                 self._track(t)
+                self.monitor(t)
+            i += 1
+        n_steps = i
         self.contacts.close_all()
         wall = time.perf_counter() - t0
         contacts = self.contacts
@@ -266,4 +312,4 @@ def run_verification(
     domain: Domain, plan: Plan, options: VerifyOptions, robot: AeroRobot | None = None
 ) -> Verification:
     """Simulate ``plan`` in ``domain`` and judge every chair (see the module docstring)."""
-    return _Player(domain, plan, options, robot or domain.robot.model()).run()
+    return Playback(domain, plan, options, robot or domain.robot.model()).run()

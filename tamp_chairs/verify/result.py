@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-__all__ = ["ChairVerification", "Collision", "Verification"]
+__all__ = ["ChairExecution", "ChairVerification", "Collision", "Verification"]
 
 
 def _r(v: float, nd: int = 6) -> float:
@@ -43,6 +43,38 @@ class Collision:
             "impulse": _r(self.impulse),
             "duration_s": _r(self.duration_s, 4),
             "penetration_m": _r(self.penetration_m),
+        }
+
+
+@dataclass
+class ChairExecution:
+    """How closed-loop execution went for one chair (:mod:`~tamp_chairs.verify.closed_loop`).
+
+    Attributes:
+        replans: the replans of its motion that were spliced in. failed_replans: those the
+            planner found no path for (the motion went on as it was).
+        max_deviation_m, max_deviation_rad: the largest error of the held chair against its
+            reference [m, rad].
+        pushed: whether a push disturbed it.
+        replan_times: when each replan was made [s of simulated time].
+    """
+
+    replans: int = 0
+    failed_replans: int = 0
+    max_deviation_m: float = 0.0
+    max_deviation_rad: float = 0.0
+    pushed: bool = False
+    replan_times: list[float] = field(default_factory=list)
+
+    def to_json(self) -> dict[str, Any]:
+        """Plain JSON data (the chair's ``execution`` object in ``report.json``)."""
+        return {
+            "replans": self.replans,
+            "failed_replans": self.failed_replans,
+            "max_deviation_m": _r(self.max_deviation_m),
+            "max_deviation_rad": _r(self.max_deviation_rad),
+            "pushed": self.pushed,
+            "replan_times": [_r(t, 3) for t in self.replan_times],
         }
 
 
@@ -89,6 +121,7 @@ class ChairVerification:
     tracking_error_rad: float = 0.0
     held_contacts: int = 0
     reason: str = ""
+    execution: ChairExecution | None = None
 
     def to_json(self) -> dict[str, Any]:
         """The ``verification`` object of this chair in ``report.json``."""
@@ -110,6 +143,7 @@ class ChairVerification:
             "tracking_error_rad": _r(self.tracking_error_rad),
             "held_contacts": self.held_contacts,
             "reason": self.reason,
+            **({} if self.execution is None else {"execution": self.execution.to_json()}),
         }
 
 
@@ -124,6 +158,8 @@ class Verification:
             listed under the chair being handled at the time, or the chair hit).
         sim_time_s: simulated time [s]. wall_time_s: wall time of the simulation [s].
         steps: physics steps taken.
+        execution: how it was executed (``mode``: open_loop or closed_loop, the disturbances
+            drawn, the replans and their planning time); ``None`` for a plain playback.
     """
 
     success: bool
@@ -132,6 +168,7 @@ class Verification:
     sim_time_s: float = 0.0
     wall_time_s: float = 0.0
     steps: int = 0
+    execution: dict[str, Any] | None = None
 
     @property
     def real_time_factor(self) -> float:
@@ -153,4 +190,5 @@ class Verification:
             "wall_time_s": _r(self.wall_time_s, 3),
             "real_time_factor": _r(self.real_time_factor, 2),
             "steps": self.steps,
+            **({} if self.execution is None else {"execution": self.execution}),
         }

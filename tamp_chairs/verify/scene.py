@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -108,8 +109,11 @@ def build_scene(
     chair_poses: dict[str, Pose2],
     robot: AeroRobot,
     options: VerifyOptions,
+    chair_options: Mapping[str, VerifyOptions] | None = None,
 ) -> SimScene:
-    """The scene of ``domain`` with the chairs at ``chair_poses`` and the robot at its start."""
+    """The scene of ``domain`` with the chairs at ``chair_poses`` and the robot at its start;
+    ``chair_options``: chair id -> the options its articulation is built with (its masses and
+    damping; default ``options``)."""
     physx.set_scene_config(physx.PhysxSceneConfig())
     body_cfg = physx.PhysxBodyConfig()
     body_cfg.solver_position_iterations = options.solver_iterations
@@ -149,7 +153,7 @@ def build_scene(
             k + 1,
             chair_poses.get(chair.id, chair.pose),
             domain.chair_spec,
-            options,
+            (chair_options or {}).get(chair.id, options),
             (body_mat, wheel_mat),
         )
         chairs[chair.id] = handle

@@ -13,7 +13,7 @@ from numpy.typing import NDArray
 from tamp_chairs.geometry import Pose2
 from tamp_chairs.plan import Plan, active_modes
 
-__all__ = ["GraspEvent", "Timeline", "chair_spans", "grasp_events"]
+__all__ = ["GraspEvent", "Inserted", "Timeline", "chair_spans", "grasp_events"]
 
 FloatArray = NDArray[np.float64]
 
@@ -92,6 +92,44 @@ class Timeline:
             if p1 is not None:
                 return pose0.interpolate(Pose2.from_array(p1), a)
         return pose0
+
+    def splice(
+        self,
+        k: int,
+        inserted: Inserted,
+        resume: int,
+        base_after: FloatArray,
+    ) -> float:
+        """Replace the samples after ``k`` up to ``resume`` by ``inserted`` (a replanned
+        motion that starts after sample ``k``), then go on from sample ``resume`` with its
+        base poses from ``base_after`` (one row per sample from ``resume`` on), later in time by
+        the returned delay [s] (the inserted motion's end minus ``t[resume]``).  Monotone
+        :meth:`segment` calls go on from sample ``k``."""
+        n = len(inserted.t)
+        delay = float(inserted.t[-1] - self.t[resume]) if n else float(self.t[k] - self.t[resume])
+        joints = np.tile(self.joints[k], (n, 1))
+        self.t = np.concatenate([self.t[: k + 1], inserted.t, self.t[resume:] + delay])
+        base = np.concatenate([self.base[: k + 1], inserted.base, base_after])
+        base[:, 2] = np.unwrap(base[:, 2])
+        self.base = base
+        self.joints = np.concatenate([self.joints[: k + 1], joints, self.joints[resume:]])
+        self.moving_joints = np.any(np.abs(np.diff(self.joints, axis=0)) > 1e-9, axis=1)
+        chair = self.held[k]
+        self.held = [*self.held[: k + 1], *([chair] * n), *self.held[resume:]]
+        self.held_pose = [*self.held_pose[: k + 1], *inserted.held_pose, *self.held_pose[resume:]]
+        self.end = float(self.t[-1])
+        self._k = k
+        return delay
+
+
+@dataclass
+class Inserted:
+    """Samples spliced into a :class:`Timeline`: times ``t`` [s], base poses ``base`` (x, y,
+    yaw rows) and the held chair's pose at each (``held_pose``)."""
+
+    t: FloatArray
+    base: FloatArray
+    held_pose: list[list[float] | None]
 
 
 def grasp_events(plan: Plan, timeline: Timeline) -> list[GraspEvent]:

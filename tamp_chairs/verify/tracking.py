@@ -1,0 +1,113 @@
+"""The feedback of closed-loop execution, and what it records per chair.  No SAPIEN import.
+
+The base's own drive (a stiff position drive to the commanded pose) is the inner loop; the outer
+loop here watches the held chair and shifts the commanded base so that the chair follows its
+reference: the chair's error, a gain times it, bounded, turns and moves the base about the
+chair.  A low-pass of the error (time constant ``filter_s``) tells a lasting deviation (a grasp
+off the planned one, a chair pushed aside) from the swing of a chair that the base turns, and
+only a lasting one past the tolerances asks for a replan.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from tamp_chairs.geometry import Pose2, wrap_angle
+from tamp_chairs.ranges import Checked, at_least, nonnegative, positive, within
+
+__all__ = ["ChairFollower", "ExecuteOptions", "corrected_base"]
+
+
+@dataclass(frozen=True)
+class ExecuteOptions(Checked):
+    """How the plan is executed closed loop.
+
+    Attributes:
+        gain: fraction of the held chair's error the base corrects per check (0: no feedback).
+        max_correction_m, max_correction_rad: the largest shift of the commanded base off its
+            reference [m, rad] (the reference is the checked path; the feedback stays near it).
+        max_rate_m_s, max_rate_rad_s: the fastest the correction may change [m/s, rad/s] (a
+            base that jerks tips the chair it holds).
+        filter_s: time constant of the low-pass of the chair's error [s].
+        replan_position_m, replan_yaw_rad: a lasting deviation of the held chair from its
+            reference past either asks for a replan of the rest of its motion [m, rad].
+        replan_on_contact: an unplanned contact of the robot or the held chair asks for one.
+        max_replans: replans of one chair at most.
+        cooldown_s: after a replan, none for this long [s].
+    """
+
+    gain: float = within(0.0, 1.0, 0.5)
+    max_correction_m: float = nonnegative(0.04)
+    max_correction_rad: float = nonnegative(math.radians(4.0))
+    max_rate_m_s: float = positive(0.08)
+    max_rate_rad_s: float = positive(0.15)
+    filter_s: float = positive(0.5)
+    replan_position_m: float = positive(0.04)
+    replan_yaw_rad: float = positive(math.radians(6.0))
+    replan_on_contact: bool = True
+    max_replans: int = at_least(0, 3)
+    cooldown_s: float = nonnegative(1.0)
+
+
+def corrected_base(base: Pose2, chair: Pose2, dx: float, dy: float, dyaw: float) -> Pose2:
+    """``base`` turned by ``dyaw`` [rad] about the chair's position and moved by (``dx``,
+    ``dy``) [m] (world frame), so that the held chair turns and moves by as much."""
+    c, s = math.cos(dyaw), math.sin(dyaw)
+    rx, ry = base.x - chair.x, base.y - chair.y
+    return Pose2(chair.x + c * rx - s * ry + dx, chair.y + s * rx + c * ry + dy, base.yaw + dyaw)
+
+
+class ChairFollower:
+    """The outer loop on one held chair: its filtered error and the base correction.
+
+    Args:
+        options: the gains, bounds and tolerances.
+        dt: the period of :meth:`update` [s].
+    """
+
+    def __init__(self, options: ExecuteOptions, dt: float) -> None:
+        self.opt = options
+        self._alpha = min(1.0, dt / options.filter_s)
+        self._step = (options.max_rate_m_s * dt, options.max_rate_rad_s * dt)
+        self.correction = (0.0, 0.0, 0.0)
+        self.filtered = (0.0, 0.0)  # [m], [rad]
+        self.max_m = 0.0
+        self.max_rad = 0.0
+
+    def reset(self) -> None:
+        """Forget the correction and the filtered error (a new hold or a new reference)."""
+        self.correction = (0.0, 0.0, 0.0)
+        self.filtered = (0.0, 0.0)
+
+    def update(self, reference: Pose2, actual: Pose2) -> None:
+        """One check: the chair at ``actual`` against its ``reference``; updates the largest
+        and filtered errors and the correction (bounded by the options)."""
+        o = self.opt
+        err_m, err_rad = actual.distance(reference), actual.yaw_error(reference)
+        self.max_m, self.max_rad = max(self.max_m, err_m), max(self.max_rad, err_rad)
+        a = self._alpha
+        fm, fr = self.filtered
+        self.filtered = (fm + a * (err_m - fm), fr + a * (err_rad - fr))
+        cx, cy, cyaw = self.correction
+        ux, uy = o.gain * (reference.x - actual.x), o.gain * (reference.y - actual.y)
+        step_m, step_rad = self._step
+        size = math.hypot(ux, uy)
+        if size > step_m:
+            ux, uy = ux * step_m / size, uy * step_m / size
+        uyaw = o.gain * wrap_angle(reference.yaw - actual.yaw)
+        cx, cy = cx + ux, cy + uy
+        cyaw += max(-step_rad, min(step_rad, uyaw))
+        norm = math.hypot(cx, cy)
+        if norm > o.max_correction_m:
+            cx, cy = cx * o.max_correction_m / norm, cy * o.max_correction_m / norm
+        lim = o.max_correction_rad
+        self.correction = (cx, cy, max(-lim, min(lim, cyaw)))
+
+    @property
+    def deviated(self) -> bool:
+        """Whether the filtered error is past a replan tolerance."""
+        return (
+            self.filtered[0] > self.opt.replan_position_m
+            or self.filtered[1] > self.opt.replan_yaw_rad
+        )

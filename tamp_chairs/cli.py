@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import math
 import signal
 import sys
 import threading
@@ -63,17 +64,8 @@ def _workers(text: str) -> int:
     return value
 
 
-def _parser() -> argparse.ArgumentParser:
-    p = _Parser(
-        prog="tamp-chairs",
-        description="Plan how a dual-arm mobile manipulator arranges office chairs in table slots.",
-    )
-    p.add_argument("-v", "--verbose", action="store_true", help="log progress")
-    sub = p.add_subparsers(dest="command", required=True)
-
-    s = sub.add_parser(
-        "solve", help="plan a room, check the plan, write plan.json, report.json, topview.png"
-    )
+def _solve_arguments(s: argparse.ArgumentParser) -> None:
+    """The arguments of ``solve`` and ``execute``."""
     s.add_argument("domain", help="domain YAML file")
     s.add_argument("--planner", help="base planner plugin (default: hybrid)")
     s.add_argument("--config", help="solve config YAML (plugins and their options)")
@@ -95,6 +87,38 @@ def _parser() -> argparse.ArgumentParser:
         metavar="MODULE",
         help="import a module (or .py file) that registers plugins; repeatable",
     )
+    s.add_argument(
+        "--disturbances", metavar="FILE", help="disturbances YAML (configs/disturbances/)"
+    )
+    s.add_argument(
+        "--disturbance-seed", type=_seed, default=0, help="seed of the disturbances (default 0)"
+    )
+    s.add_argument(
+        "--open-loop", action="store_true", help="execute open loop (no feedback, no replan)"
+    )
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = _Parser(
+        prog="tamp-chairs",
+        description="Plan how a dual-arm mobile manipulator arranges office chairs in table slots.",
+    )
+    p.add_argument("-v", "--verbose", action="store_true", help="log progress")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    s = sub.add_parser(
+        "solve", help="plan a room, check the plan, write plan.json, report.json, topview.png"
+    )
+    _solve_arguments(s)
+    s.add_argument(
+        "--execute", action="store_true", help="execute the plan closed loop (see execute)"
+    )
+    ex = sub.add_parser(
+        "execute",
+        help="plan a room and execute the plan in SAPIEN closed loop (feedback, replans), "
+        "under disturbances",
+    )
+    _solve_arguments(ex)
 
     v = sub.add_parser("validate", help="check a domain file and print a summary")
     v.add_argument("domain")
@@ -161,6 +185,7 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     if args.planner:
         registry.get("planner", args.planner)  # unknown name -> exit 2 before any work
     robot = args.robot if args.robot is not None else config.robot
+    execution = _execution(args)
     domain = load_domain(args.domain, seed=args.seed, robot=robot)
     out = Path(args.out) if args.out else default_out_dir(domain.name, domain.seed)
     result = solve(  # checks the output folder before planning
@@ -171,6 +196,7 @@ def _cmd_solve(args: argparse.Namespace) -> int:
         verify=not args.no_verify,
         html=not args.no_html,
         force=args.force,
+        execution=execution,
     )
     rep = result.report
     modes = ", ".join(f"{k} {v}" for k, v in sorted(rep["grasp_modes"].items())) or "none"
@@ -187,6 +213,8 @@ def _cmd_solve(args: argparse.Namespace) -> int:
             f"{v['sim_time_s']:.0f} s simulated in {v['wall_time_s']:.1f} s "
             f"({v['real_time_factor']:.0f}x real time)"
         )
+    if execution is not None:
+        _print_execution(rep)
     for c in rep["chairs"]:
         if c["status"] != "arranged":
             print(f"  {c['id']} -> {c['slot']}: failed: {c.get('reason', '')}")
@@ -198,6 +226,42 @@ def _cmd_solve(args: argparse.Namespace) -> int:
         print("live viewer on 127.0.0.1 (Ctrl-C closes it)")
         view(domain, result.plan, open_browser=True)
     return 0 if result.success else 1
+
+
+def _execution(args: argparse.Namespace) -> typing.Any:
+    """The :class:`~tamp_chairs.execute.ExecutionRequest` of ``solve --execute`` or
+    ``execute`` (``None``: the plain physics check); a bad disturbances file raises before
+    any planning."""
+    wanted = args.command == "execute" or args.execute
+    if not wanted:
+        if args.disturbances or args.open_loop:
+            raise InputError("--disturbances and --open-loop need --execute (or execute)")
+        return None
+    from tamp_chairs.execute import ExecutionRequest
+    from tamp_chairs.verify.disturbances import DisturbanceOptions, load_disturbances
+
+    dist = load_disturbances(args.disturbances) if args.disturbances else DisturbanceOptions()
+    return ExecutionRequest(not args.open_loop, dist, args.disturbance_seed)
+
+
+def _print_execution(rep: typing.Mapping[str, typing.Any]) -> None:
+    """One line per chair: replans, largest deviation, final errors, success."""
+    ex = rep["verification"].get("execution", {})
+    print(
+        f"execution ({ex.get('mode', '?')}): {ex.get('replans', 0)} replans "
+        f"({ex.get('failed_replans', 0)} failed, {ex.get('replan_time_s', 0):.1f} s planning)"
+    )
+    for c in rep["chairs"]:
+        v = c.get("verification") or {}
+        e = v.get("execution") or {}
+        print(
+            f"  {c['id']}: {'ok' if v.get('success') else 'FAILED'}, {e.get('replans', 0)} "
+            f"replans, max deviation {e.get('max_deviation_m', 0) * 100:.1f} cm / "
+            f"{math.degrees(e.get('max_deviation_rad', 0)):.1f} deg, final "
+            f"{v.get('position_error_m', 0) * 100:.1f} cm / "
+            f"{math.degrees(v.get('yaw_error_rad', 0)):.1f} deg"
+            + (" (pushed)" if e.get("pushed") else "")
+        )
 
 
 def _cmd_verify(args: argparse.Namespace) -> int:
@@ -336,6 +400,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     commands = {
         "solve": _cmd_solve,
+        "execute": _cmd_solve,
         "validate": _cmd_validate,
         "plugins": _cmd_plugins,
         "bench": _cmd_bench,

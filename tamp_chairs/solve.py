@@ -10,7 +10,7 @@ import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from tamp_chairs import registry
 from tamp_chairs.config import YNode, read_yaml
@@ -22,6 +22,9 @@ from tamp_chairs.outputs import atomic_path, prepare_out_dir
 from tamp_chairs.plan import Plan
 from tamp_chairs.planning import Budget
 from tamp_chairs.report import SolveReport
+
+if TYPE_CHECKING:
+    from tamp_chairs.execute import ExecutionRequest
 
 __all__ = [
     "PLUGIN_ROLES",
@@ -240,6 +243,7 @@ def solve(
     html: bool = False,
     force: bool = False,
     robot: str | Path | None = None,
+    execution: ExecutionRequest | None = None,
 ) -> SolveResult:
     """Plan the whole room and write ``plan.json``, ``report.json`` and ``topview.png``.
 
@@ -257,6 +261,9 @@ def solve(
             :func:`~tamp_chairs.outputs.prepare_out_dir`).
         robot: the robot config file; overrides ``config.robot`` (and a given
             :class:`Domain`'s robot; its start pose is then not checked again).
+        execution: an :class:`~tamp_chairs.execute.ExecutionRequest`: execute the plan in
+            SAPIEN (open or closed loop, under its disturbances) instead of the plain check,
+            and judge every chair by it (implies ``verify``).
 
     The output folder is checked and emptied of earlier outputs before planning starts; every
     file is written atomically, ``report.json`` last with ``complete: true`` (``false`` and
@@ -293,7 +300,7 @@ def solve(
             "wholebody", cfg.wholebody, cfg.wholebody_options, robot=dom.robot.model()
         )
     v_opts = None
-    if verify:
+    if verify or execution is not None:
         from tamp_chairs.verify import VerifyOptions
 
         v_opts = options_from_mapping(VerifyOptions, cfg.verify_options, "verify_options")
@@ -311,7 +318,7 @@ def solve(
     timings = {"load": t_load, "plan": t_plan, **motion.timings.as_dict()}
     plugins = {"planner": cfg.planner, "scorer": cfg.scorer, "sequencer": cfg.sequencer}
     report = SolveReport.of(dom, result, plugins, timings)
-    report.verified = verify
+    report.verified = v_opts is not None
     phase = "plan.json"
     try:
         if out is not None:
@@ -322,7 +329,12 @@ def solve(
 
             phase = "verification"
             t0 = time.perf_counter()
-            verification = verify_plan(dom, result.plan, v_opts)
+            if execution is None:
+                verification = verify_plan(dom, result.plan, v_opts)
+            else:
+                from tamp_chairs.execute import execute_plan
+
+                verification = execute_plan(dom, result.plan, execution, cfg)
             report.timings["verify"] = round(time.perf_counter() - t0, 4)
             report.attach_verification(verification.to_json())
         if out is not None and topview:

@@ -1,0 +1,114 @@
+"""Closed-loop execution: disturbances from strict files, the same result as the plain check
+without them, and a replan that recovers a held chair pushed aside."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from tamp_chairs.geometry import Pose2
+from tamp_chairs.plan import load_plan_and_domain
+from tamp_chairs.verify import VerifyOptions
+from tamp_chairs.verify.disturbances import DisturbanceOptions, draw, load_disturbances
+from tamp_chairs.verify.tracking import ChairFollower, ExecuteOptions, corrected_base
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _cli(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "tamp_chairs.cli", *args], capture_output=True, text=True
+    )
+
+
+@pytest.mark.parametrize(
+    ("text", "key"),
+    [
+        ("push_forse_n: 3\n", "push_forse_n"),
+        ("push_force_n: -3\n", "push_force_n"),
+        ("chair_mass_spread: lots\n", "chair_mass_spread"),
+    ],
+)
+def test_a_bad_disturbance_file_is_refused_with_its_file_and_key(
+    tmp_path: Path, tiny_domain: Path, text: str, key: str
+) -> None:
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("seed: 1\n" + text)
+    r = _cli("execute", str(tiny_domain), "--disturbances", str(bad), "--out", str(tmp_path / "o"))
+    assert r.returncode == 2
+    line = r.stderr.strip()
+    assert len(line.splitlines()) == 1 and "Traceback" not in line
+    assert str(bad) in line and key in line
+    assert not (tmp_path / "o").exists()  # refused before any planning
+
+
+def test_shipped_disturbance_files_load() -> None:
+    for f in sorted((ROOT / "configs" / "disturbances").glob("*.yaml")):
+        load_disturbances(f)
+    assert load_disturbances(ROOT / "configs" / "disturbances" / "none.yaml").none
+
+
+def test_the_draw_is_seeded(tiny_plan: Path) -> None:
+    domain, plan = load_plan_and_domain(tiny_plan)
+    opts = load_disturbances(ROOT / "configs" / "disturbances" / "realistic.yaml")
+    a = draw(opts, 3, domain, plan, VerifyOptions())
+    assert a == draw(opts, 3, domain, plan, VerifyOptions())
+    assert a != draw(opts, 4, domain, plan, VerifyOptions())
+    start = a.starts["c0"]
+    perceived = Pose2.from_array(plan.initial_chairs["c0"])
+    assert start.distance(perceived) <= math.hypot(0.05, 0.05) + 1e-9
+    assert draw(DisturbanceOptions(), 3, domain, plan, VerifyOptions()).starts["c0"] == perceived
+
+
+def test_the_correction_turns_the_base_about_the_chair() -> None:
+    chair, base = Pose2(1.0, 2.0, 0.3), Pose2(0.4, 2.1, 0.3)
+    in_base = chair.relative_to(base)
+    moved = corrected_base(base, chair, 0.02, -0.01, 0.05)
+    now = moved @ in_base
+    assert now.distance(Pose2(1.02, 1.99, 0.0)) < 1e-9
+    assert math.isclose(now.yaw, 0.35)
+    follower = ChairFollower(ExecuteOptions(), 0.05)
+    for _ in range(200):  # a lasting offset: the correction grows to its bound, never past
+        follower.update(Pose2(0.0, 0.0, 0.0), Pose2(0.5, 0.0, 0.0))
+    assert math.isclose(math.hypot(*follower.correction[:2]), ExecuteOptions().max_correction_m)
+    assert follower.deviated
+
+
+@pytest.mark.physics
+def test_without_disturbances_closed_loop_is_the_plain_check(tiny_plan: Path) -> None:
+    from tamp_chairs.execute import ExecutionRequest, execute_plan
+    from tamp_chairs.verify import verify_plan
+
+    domain, plan = load_plan_and_domain(tiny_plan)
+    plain = verify_plan(domain, plan)
+    closed = execute_plan(domain, plan, ExecutionRequest())
+    assert closed.success == plain.success is True
+    assert closed.execution is not None and closed.execution["replans"] == 0
+    for cid, c in closed.chairs.items():
+        assert c.success == plain.chairs[cid].success
+        assert c.execution is not None and c.execution.replans == 0
+        assert c.position_error_m < 0.05 and c.yaw_error_rad < math.radians(5)
+    assert closed.real_time_factor >= 5  # the CI machine is slow and shared; see the README
+
+
+@pytest.mark.physics
+def test_a_large_push_on_a_held_chair_is_recovered_by_a_replan(tiny_plan: Path) -> None:
+    from tamp_chairs.execute import ExecutionRequest, execute_plan
+
+    domain, plan = load_plan_and_domain(tiny_plan)
+    push = DisturbanceOptions(push_probability=1.0, push_force_n=40.0, push_duration_s=0.3)
+    opened = execute_plan(domain, plan, ExecutionRequest(False, push))
+    closed = execute_plan(domain, plan, ExecutionRequest(True, push))
+    c_open, c_closed = opened.chairs["c0"], closed.chairs["c0"]
+    assert c_open.execution is not None and c_open.execution.pushed
+    assert c_open.position_error_m > 0.05 or c_open.yaw_error_rad > math.radians(5)
+    ex = c_closed.execution
+    assert ex is not None and ex.pushed and ex.replans >= 1
+    assert ex.max_deviation_m > 0.08  # the push moved it well off the plan ...
+    assert c_closed.position_error_m < 0.05 and c_closed.yaw_error_rad < math.radians(5)
+    assert c_closed.success, c_closed.reason  # ... and the replan brought it into its slot
+    assert not closed.robot_collisions

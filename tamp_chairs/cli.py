@@ -350,6 +350,11 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
         print("tamp-chairs: interrupted; results so far are in " + str(out), file=sys.stderr)
         return 130
     print(markdown_table(result.rows))
+    from tamp_chairs.experiments.execution import execution_table
+
+    executed = execution_table(result.records)
+    if executed:
+        print(executed)
     print(
         f"{result.ran} trials run, {result.skipped} skipped, {len(result.errors)} errors "
         f"in {result.wall_s:.0f} s -> {out}"

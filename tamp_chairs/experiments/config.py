@@ -127,6 +127,7 @@ class Trial:
     planner: PlannerSpec
     time_limit_s: float
     plugins: tuple[str, ...] = ()
+    execute: Mapping[str, Any] | None = None
 
     def as_dict(self) -> dict[str, Any]:
         """The trial as the plain mapping :func:`~tamp_chairs.experiments.trial.run_trial`
@@ -142,14 +143,22 @@ class Trial:
             "verify": self.planner.verify,
             "time_limit_s": self.time_limit_s,
             "plugins": list(self.plugins),
+            **({} if self.execute is None else {"execute": copy.deepcopy(dict(self.execute))}),
         }
 
 
-def trial_id(layout: LayoutSpec, seed: int, planner: PlannerSpec, time_limit_s: float) -> str:
+def trial_id(
+    layout: LayoutSpec,
+    seed: int,
+    planner: PlannerSpec,
+    time_limit_s: float,
+    execute: Mapping[str, Any] | None = None,
+) -> str:
     """A stable 16-hex-digit id of a trial (independent of the grid's order and of the git
     revision, so ``--resume`` works across commits)."""
     key = json.dumps(
         {
+            **({} if execute is None else {"execute": execute}),
             "layout": layout.name,
             "domain": layout.digest(),
             "seed": seed,
@@ -174,6 +183,8 @@ class ExperimentConfig:
         time_limit_s: default budget of one trial [s] (a planner's ``time_limit_s`` wins).
         plugins: modules imported in every worker before its first trial.
         source: the file it was read from, if any.
+        execute: execute every plan in physics, per mode, under disturbances
+            (:func:`~tamp_chairs.experiments.execution.execution_fields`); ``None``: do not.
     """
 
     name: str
@@ -183,6 +194,7 @@ class ExperimentConfig:
     time_limit_s: float = 300.0
     plugins: tuple[str, ...] = ()
     source: str | None = None
+    execute: Mapping[str, Any] | None = None
 
     def __post_init__(self) -> None:
         if not self.layouts or not self.seeds or not self.planners:
@@ -205,12 +217,13 @@ class ExperimentConfig:
             limit = float(planner.solve.get("time_limit_s", self.time_limit_s))
             out.append(
                 Trial(
-                    trial_id(layout, seed, planner, limit),
+                    trial_id(layout, seed, planner, limit, self.execute),
                     layout,
                     seed,
                     planner,
                     limit,
                     self.plugins,
+                    self.execute,
                 )
             )
         return out
@@ -250,7 +263,15 @@ def load_experiment(path: str | Path) -> ExperimentConfig:
     planners: list[PlannerSpec] = []
     for node in top.req("planners").seq():
         planners.extend(_planners(node, defaults))
-    top.check_keys(("name", "seeds", "time_limit_s", "plugins", "layouts", "defaults", "planners"))
+    execute_node = top.get("execute")
+    execute = None
+    if execute_node is not None:
+        from tamp_chairs.experiments.execution import execution_fields
+
+        execute = execution_fields(execute_node, base)
+    top.check_keys(
+        ("name", "seeds", "time_limit_s", "plugins", "layouts", "defaults", "planners", "execute")
+    )
     try:
         return ExperimentConfig(
             name=name,
@@ -260,6 +281,7 @@ def load_experiment(path: str | Path) -> ExperimentConfig:
             time_limit_s=limit,
             plugins=plugins,
             source=str(path),
+            execute=execute,
         )
     except ConfigError as exc:
         raise ConfigError(exc.message, file=path) from None

@@ -20,6 +20,7 @@ from typing import Any
 
 from tamp_chairs.errors import ConfigError
 from tamp_chairs.experiments.config import ExperimentConfig
+from tamp_chairs.experiments.execution import execution_table
 from tamp_chairs.experiments.executors import make_executor
 from tamp_chairs.experiments.plots import plot_all
 from tamp_chairs.experiments.progress import Progress, format_duration
@@ -204,6 +205,14 @@ def run_experiment(
     return ExperimentResult(records, rows, out, [results, *files], len(fresh), skipped, wall)
 
 
+_EXEC_NOTE = (
+    "In slot: chairs within 5 cm and 5 deg of their slot; verified: chairs that pass the whole "
+    "physics check (also no collision, upright, at rest, under the top); robot-table/wall: "
+    "rooms where the robot touched a table, a wall or an obstacle; replans per room; RTF: "
+    "simulated s per wall s, replanning included."
+)
+
+
 def write_summary(
     config: ExperimentConfig,
     records: Iterable[Mapping[str, Any]],
@@ -245,6 +254,10 @@ def write_summary(
         notes=notes,
         errors=[r for r in recs if r.get("status") != "ok"],
     )
+    table = execution_table(recs)
+    if table:  # the plans executed open and closed loop, side by side
+        with md.open("a", encoding="utf-8") as f:
+            f.write(f"\n## Execution in physics, open and closed loop\n\n{table}\n\n{_EXEC_NOTE}\n")
     write_csv(rows, csv_path)
     files = [md, csv_path]
     try:

@@ -229,7 +229,9 @@ def run_trial(spec: Mapping[str, Any]) -> dict[str, Any]:
     Args:
         spec: ``trial_id``, ``layout``, ``domain_path`` (may be ``None``), ``domain_text``,
             ``seed``, ``planner_name``, ``solve_config`` (SolveConfig fields), ``verify``,
-            ``time_limit_s`` [s] and ``plugins`` (modules to import first).
+            ``time_limit_s`` [s], ``plugins`` (modules to import first) and ``execute``
+            (optional: execute the plan per mode,
+            :func:`~tamp_chairs.experiments.execution.run_execution`).
 
     Returns:
         The record: the spec's identity fields, ``status`` (``ok``, ``error`` or
@@ -260,13 +262,20 @@ def run_trial(spec: Mapping[str, Any]) -> dict[str, Any]:
                     _loaded_plugins.add(module)
             config = _solve_config(spec.get("solve_config") or {}, limit)
             record["solve_config"] = _jsonable(config)
+            domain_file = _domain_file(spec, Path(scratch))
             result = solve(
-                _domain_file(spec, Path(scratch)),
+                domain_file,
                 config=config,
                 seed=int(spec["seed"]),
                 verify=bool(spec.get("verify", False)),
             )
             record.update(metrics(result.report, result.plan.actions))
+            if spec.get("execute") is not None:
+                from tamp_chairs.experiments.execution import run_execution
+
+                record["execution"] = run_execution(
+                    domain_file, int(spec["seed"]), result, config, spec["execute"]
+                )
             record["status"] = "ok"
     except _TrialTimeout as exc:
         record.update(status="timeout", error=str(exc), error_type="TimeoutError")
@@ -298,6 +307,7 @@ def _trial_fields(spec: Mapping[str, Any]) -> dict[str, Any]:
         "verify": bool(spec.get("verify", False)),
         "time_limit_s": spec.get("time_limit_s"),
         "solve_config": _jsonable(spec.get("solve_config")),
+        **({} if spec.get("execute") is None else {"execute": _jsonable(spec["execute"])}),
     }
 
 

@@ -112,3 +112,45 @@ def test_a_large_push_on_a_held_chair_is_recovered_by_a_replan(tiny_plan: Path) 
     assert c_closed.position_error_m < 0.05 and c_closed.yaw_error_rad < math.radians(5)
     assert c_closed.success, c_closed.reason  # ... and the replan brought it into its slot
     assert not closed.robot_collisions
+
+
+def test_experiments_execute_both_modes_with_the_same_disturbances(tmp_path: Path) -> None:
+    from tamp_chairs.errors import ConfigError
+    from tamp_chairs.experiments import load_experiment
+    from tamp_chairs.experiments.execution import execution_table
+
+    exp = load_experiment(ROOT / "configs" / "experiments" / "execute.yaml")
+    trials = exp.trials()
+    assert len(trials) == 3 * 20
+    spec = trials[0].as_dict()["execute"]
+    assert spec["modes"] == ["open_loop", "closed_loop"]
+    assert spec["disturbances"]["push_force_n"] > 0
+    text = (ROOT / "configs" / "experiments" / "execute.yaml").read_text()
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(
+        text.replace("../../domains", str(ROOT / "domains")).replace(
+            "../disturbances/realistic.yaml", str(ROOT / "configs/disturbances/realistic.yaml")
+        )
+        + "  gains: 2\n"
+    )
+    with pytest.raises(ConfigError, match=r"bad\.yaml:\d+: execute\.gains"):
+        load_experiment(bad)
+    figures = {
+        "chairs_in_slot": 7,
+        "chairs_verified": 7,
+        "chairs": 8,
+        "robot_contacts": 0,
+        "replans": 2,
+        "rtf": 21.0,
+    }
+    records = [
+        {
+            "status": "ok",
+            "layout": "school",
+            "planner_name": "lattice",
+            "execution": {"open_loop": {**figures, "replans": 0}, "closed_loop": figures},
+        }
+    ]
+    table = execution_table(records)
+    assert "open_loop: in slot" in table and "closed_loop: in slot" in table
+    assert "| school | lattice | 1 | 87.5% | 87.5% | 0 | 0.00 | 21 / 21 | 87.5%" in table

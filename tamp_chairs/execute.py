@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -81,6 +81,7 @@ class MotionReplanner:
         )
         self.time_s = time_s
         self._robot = domain.robot.model()
+        self._domain, self._config = domain, config
 
     def _sync(self, chairs: Mapping[str, Pose2], held: str) -> None:
         """Move the room's chairs (all but ``held``) to ``chairs``."""
@@ -118,6 +119,30 @@ class MotionReplanner:
         base = np.asarray(tr.base, dtype=float)
         chair = [(Pose2(*b) @ r.in_base).as_list() for b in base]
         return Inserted(np.asarray(tr.t, dtype=float), base, list(chair))
+
+    def resolve(self, base: Pose2, chairs: Mapping[str, Pose2]) -> Plan | None:
+        """The room solved again (the config's sequencer and plugins) with the robot at
+        ``base`` and the chairs at ``chairs``, the same slots; ``None`` where that fails."""
+        from tamp_chairs.domain import Chair, RobotSpec
+        from tamp_chairs.errors import TampChairsError
+        from tamp_chairs.solve import solve
+
+        d = self._domain
+        room = replace(
+            d,
+            chairs=tuple(Chair(c.id, chairs.get(c.id, c.pose)) for c in d.chairs),
+            robot=RobotSpec(base, d.robot.config),
+            assignment_auto=False,
+        )
+        try:
+            result = solve(room, config=self._config, topview=False)
+        except TampChairsError as exc:
+            log.info("putting back: the room cannot be solved again: %s", exc)
+            return None
+        if not result.success:
+            s = result.summary
+            log.info("putting back: %d chairs not arranged", s.chairs_total - s.chairs_arranged)
+        return result.plan
 
 
 def execute_plan(

@@ -92,7 +92,7 @@ def test_without_disturbances_closed_loop_is_the_plain_check(tiny_plan: Path) ->
         assert c.success == plain.chairs[cid].success
         assert c.execution is not None and c.execution.replans == 0
         assert c.position_error_m < 0.05 and c.yaw_error_rad < math.radians(5)
-    assert closed.real_time_factor >= 5  # the CI machine is slow and shared; see the README
+    # the real-time factor is measured in the README (a shared CI machine makes it no test)
 
 
 @pytest.mark.physics
@@ -154,3 +154,28 @@ def test_experiments_execute_both_modes_with_the_same_disturbances(tmp_path: Pat
     table = execution_table(records)
     assert "open_loop: in slot" in table and "closed_loop: in slot" in table
     assert "| school | lattice | 1 | 87.5% | 87.5% | 0 | 0.00 | 21 / 21 | 87.5%" in table
+
+
+@pytest.mark.physics
+def test_a_chair_out_of_its_slot_is_noticed_and_put_back(tmp_path: Path) -> None:
+    from tamp_chairs.domain import load_domain
+    from tamp_chairs.execute import MotionReplanner
+    from tamp_chairs.solve import SolveConfig, solve
+    from tamp_chairs.verify.closed_loop import Execution
+    from tamp_chairs.verify.disturbances import DisturbanceDraw
+
+    from .conftest import arranged_tiny
+
+    domain = load_domain(arranged_tiny(tmp_path))
+    plan = solve(domain, topview=False).plan
+    assert not plan.actions  # the chair is seen in its slot: nothing to do ...
+    slot = domain.slot_of("c0").pose
+    nudged = DisturbanceDraw(VerifyOptions(), starts={"c0": slot @ Pose2(-0.3, 0.1, 0.2)})
+    robot = domain.robot.model()
+    left = Execution(domain, plan, robot, nudged).run()  # open loop: it stays where it is
+    assert not left.chairs["c0"].success
+    replanner = MotionReplanner(domain, SolveConfig())
+    v = Execution(domain, plan, robot, nudged, ExecuteOptions(), replanner).run()
+    c = v.chairs["c0"]  # ... but it really stands 30 cm out: closed loop puts it back
+    assert c.execution is not None and c.execution.put_back == 1
+    assert c.success, c.reason

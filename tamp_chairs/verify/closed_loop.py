@@ -38,7 +38,7 @@ from tamp_chairs.robot import AeroRobot
 from tamp_chairs.verify.disturbances import DisturbanceDraw, Push
 from tamp_chairs.verify.playback import MONITOR_DT, FloatArray, Playback
 from tamp_chairs.verify.result import ChairExecution, Verification
-from tamp_chairs.verify.timeline import Inserted
+from tamp_chairs.verify.timeline import Inserted, Timeline, chair_spans, grasp_events
 from tamp_chairs.verify.tracking import ChairFollower, ExecuteOptions, corrected_base
 
 __all__ = ["Execution", "ReplanRequest", "Replanner"]
@@ -71,10 +71,16 @@ class ReplanRequest:
 
 class Replanner(Protocol):
     """Plans a :class:`ReplanRequest`: the timed samples from its start (the first at time 0)
-    to its goal, or ``None`` where no path was found."""
+    to its goal, or ``None`` where no path was found; and the room again from a simulated
+    state."""
 
     def replan(self, request: ReplanRequest) -> Inserted | None:
         """The motion, timed (see the class docstring)."""
+        ...
+
+    def resolve(self, base: Pose2, chairs: Mapping[str, Pose2]) -> Plan | None:
+        """A plan that arranges the room from the base at ``base`` and the chairs at
+        ``chairs`` (``None``: none found)."""
         ...
 
 
@@ -117,6 +123,7 @@ class Execution(Playback):
         self._last_replan = -math.inf
         self._opened = 0
         self.replan_s = 0.0
+        self._put_backs = 0
         self._arm_names = list(self.sim.arm_joints)
 
     # -- disturbances ----------------------------------------------------------------------------
@@ -271,6 +278,46 @@ class Execution(Playback):
         self._pushes = [dataclasses.replace(p, time=later(p.time)) for p in self._pushes]
         self._slipping = {c: later(e) for c, e in self._slipping.items()}
 
+    # -- putting back ---------------------------------------------------------------------------
+    def extend(self, t: float) -> bool:
+        """When the plan is over: the chairs out of their slot are planned again from where
+        they stand and the robot goes on with that plan (at most ``max_put_backs`` times)."""
+        o = self.closed
+        if o is None or self.replanner is None or self._put_backs >= o.max_put_backs:
+            return False
+        self._put_backs += 1
+        poses = {cid: h.pose() for cid, h in self.sim.chairs.items()}
+        tol_m, tol_rad = self.opt.position_tolerance_m, self.opt.yaw_tolerance_rad
+        off = [
+            cid
+            for cid, p in poses.items()
+            if p.distance(self.domain.slot_of(cid).pose) > tol_m
+            or p.yaw_error(self.domain.slot_of(cid).pose) > tol_rad
+        ]
+        if not off:
+            return False
+        t0 = time.perf_counter()
+        plan = self.replanner.resolve(self.base_pose(), poses)
+        self.replan_s += time.perf_counter() - t0
+        if plan is None or not plan.actions or len(plan.trajectory) < 2:
+            return False
+        tl = Timeline(plan, self._arm_names, self.reset_arm)
+        tl.t = tl.t + t
+        tl.end = float(tl.t[-1])
+        self.tl = self.driver.tl = tl
+        self.pending = grasp_events(plan, tl)
+        spans = chair_spans(plan, tl)
+        self.contacts.spans = [*self.contacts.spans, *spans]
+        ts = tl.t
+        self._moves += [
+            (float(ts[a.start]), float(ts[a.end]), a.chair)
+            for a in plan.actions
+            if a.type in _MOVES
+        ]
+        for cid in {a.chair for a in plan.actions}:
+            self.records[cid].put_back += 1
+        return True
+
     def run(self) -> Verification:
         """Execute, judge every chair, and add what the execution did."""
         v = super().run()
@@ -281,6 +328,7 @@ class Execution(Playback):
             "replans": sum(r.replans for r in self.records.values()),
             "failed_replans": sum(r.failed_replans for r in self.records.values()),
             "replan_time_s": round(self.replan_s, 3),
+            "put_back": sum(r.put_back for r in self.records.values()),
             "disturbances": self.draw.to_json(),
         }
         return v

@@ -175,9 +175,8 @@ class Playback:
         arm_names = list(self.sim.arm_joints)
         reset = robot.reset_configuration()
         reset_by_name = dict(zip(robot.joint_names, reset, strict=True))
-        self.tl = Timeline(
-            plan, arm_names, np.array([reset_by_name.get(n, 0.0) for n in arm_names])
-        )
+        self.reset_arm = np.array([reset_by_name.get(n, 0.0) for n in arm_names])
+        self.tl = Timeline(plan, arm_names, self.reset_arm)
         self.events = grasp_events(plan, self.tl)
         self.tracks = {cid: ChairTrack() for cid in self.sim.chairs}
         spans = chair_spans(plan, self.tl)
@@ -208,6 +207,11 @@ class Playback:
 
     def monitor(self, t: float) -> None:
         """Called at every monitor check, after the tracking (nothing here)."""
+
+    def extend(self, t: float) -> bool:
+        """Called when the timeline and its settling time are over at ``t`` [s]: whether the
+        run goes on (a subclass that gave the timeline more to do); here, never."""
+        return False
 
     def _apply(self, ev: GraspEvent) -> None:
         chair = self.sim.chairs.get(ev.chair)
@@ -260,7 +264,9 @@ class Playback:
         scene = self.sim.scene
         t0 = time.perf_counter()
         i = 0
-        while i < max(1, math.ceil((self.tl.end + o.settle_s) / dt)):  # a replan moves the end
+        while True:
+            if i >= max(1, math.ceil((self.tl.end + o.settle_s) / dt)) and not self.extend(i * dt):
+                break  # a replan moves the end; an extension adds to it
             t = (i + 1) * dt
             while self.pending and self.pending[0].time <= t - dt + 1e-9:
                 self._apply(self.pending.pop(0))

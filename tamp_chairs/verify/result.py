@@ -57,6 +57,7 @@ class ChairExecution:
             reference [m, rad].
         pushed: whether a push disturbed it.
         replan_times: when each replan was made [s of simulated time].
+        put_back: how many times it was found out of its slot after the plan and put back.
     """
 
     replans: int = 0
@@ -65,6 +66,7 @@ class ChairExecution:
     max_deviation_rad: float = 0.0
     pushed: bool = False
     replan_times: list[float] = field(default_factory=list)
+    put_back: int = 0
 
     def to_json(self) -> dict[str, Any]:
         """Plain JSON data (the chair's ``execution`` object in ``report.json``)."""
@@ -75,6 +77,7 @@ class ChairExecution:
             "max_deviation_rad": _r(self.max_deviation_rad),
             "pushed": self.pushed,
             "replan_times": [_r(t, 3) for t in self.replan_times],
+            "put_back": self.put_back,
         }
 
 

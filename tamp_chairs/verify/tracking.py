@@ -35,6 +35,9 @@ class ExecuteOptions(Checked):
         replan_on_contact: an unplanned contact of the robot or the held chair asks for one.
         max_replans: replans of one chair at most.
         cooldown_s: after a replan, none for this long [s].
+        max_put_backs: when the plan is over, the chairs that are not in their slot (nudged
+            by accident, or left off by the disturbances) are planned again from where they
+            stand, and put back, at most this many times (0: never).
     """
 
     gain: float = within(0.0, 1.0, 0.5)
@@ -48,6 +51,7 @@ class ExecuteOptions(Checked):
     replan_on_contact: bool = True
     max_replans: int = at_least(0, 3)
     cooldown_s: float = nonnegative(1.0)
+    max_put_backs: int = at_least(0, 1)
 
 
 def corrected_base(base: Pose2, chair: Pose2, dx: float, dy: float, dyaw: float) -> Pose2:

@@ -179,3 +179,28 @@ def test_a_chair_out_of_its_slot_is_noticed_and_put_back(tmp_path: Path) -> None
     c = v.chairs["c0"]  # ... but it really stands 30 cm out: closed loop puts it back
     assert c.execution is not None and c.execution.put_back == 1
     assert c.success, c.reason
+
+
+def test_the_rest_of_a_hold_is_retargeted_to_the_actual_grasp(tiny_plan: Path) -> None:
+    import numpy as np
+
+    from tamp_chairs.verify.closed_loop import retargeted
+    from tamp_chairs.verify.timeline import Timeline
+
+    _, plan = load_plan_and_domain(tiny_plan)
+    names = list(plan.trajectory.joint_names or [])
+    tl = Timeline(plan, names, np.zeros(len(names)))
+    held = [j for j, c in enumerate(tl.held) if c == "c0"]
+    resume = held[len(held) // 2]
+    assert np.allclose(retargeted(tl, resume, "c0", Pose2()), tl.base[resume:])
+    delta = Pose2(0.04, -0.03, 0.12)  # the chair sits off the planned grasp by this much
+    rows = retargeted(tl, resume, "c0", delta)
+    for j in range(resume, held[-1] + 1):  # the chair is still where the plan has it ...
+        planned = Pose2.from_array(tl.held_pose[j])
+        grasp = planned.relative_to(Pose2(*tl.base[j]))
+        now = Pose2(*rows[j - resume]) @ grasp @ delta
+        assert now.distance(planned) < 1e-9 and now.yaw_error(planned) < 1e-9
+    after = rows[held[-1] + 1 - resume :]  # ... and the base returns to the plan's after it
+    t_after = tl.t[held[-1] + 1 :]
+    late = t_after - tl.t[held[-1]] >= 3.0
+    assert np.allclose(after[late], tl.base[held[-1] + 1 :][late])

@@ -25,7 +25,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -41,7 +41,7 @@ from tamp_chairs.verify.result import ChairExecution, Verification
 from tamp_chairs.verify.timeline import Inserted, Timeline, chair_spans, grasp_events
 from tamp_chairs.verify.tracking import ChairFollower, ExecuteOptions, corrected_base
 
-__all__ = ["Execution", "ReplanRequest", "Replanner"]
+__all__ = ["Execution", "ReplanRequest", "Replanner", "retargeted"]
 
 _BLEND_S = 3.0  # after a release, the base returns to the plan's over this long [s]
 _MOVES = ("transport", "rotate")
@@ -91,6 +91,72 @@ def _offset(base: FloatArray, chair: list[float], delta_inv: Pose2) -> FloatArra
     return np.array((p @ delta_inv @ p.relative_to(b).inverse()).as_list())
 
 
+def retargeted(tl: Timeline, resume: int, chair: str, delta: Pose2) -> FloatArray:
+    """The timeline's base rows from sample ``resume`` on, for a grasp of ``chair`` off the
+    planned one by ``delta`` (the actual grasp in the planned grasp's frame): while the chair
+    is held, the base that puts it at the plan's chair poses; after the release, back to the
+    plan's base over :data:`_BLEND_S`."""
+    delta_inv = delta.inverse()
+    base_after = tl.base[resume:].copy()
+    last = resume
+    for j in range(resume, len(tl.t)):
+        pose = tl.held_pose[j]
+        if tl.held[j] != chair or pose is None:
+            break
+        base_after[j - resume] = _offset(tl.base[j], pose, delta_inv)
+        last = j
+    off = Pose2(*tl.base[last]).inverse() @ Pose2(*base_after[last - resume])
+    for j in range(last + 1, len(tl.t)):
+        w = (tl.t[j] - tl.t[last]) / _BLEND_S
+        if w >= 1.0:
+            break
+        step = off.interpolate(Pose2(0.0, 0.0, 0.0), w)
+        base_after[j - resume] = np.array((Pose2(*tl.base[j]) @ step).as_list())
+    turn = base_after[:, 2] - tl.base[resume:, 2]  # the headings as continuous as the plan's
+    base_after[:, 2] = tl.base[resume:, 2] + np.arctan2(np.sin(turn), np.cos(turn))
+    return base_after
+
+
+class _Pushes:
+    """The pushes of a draw applied to a playback's held chairs: the hands slip (the grasp
+    drives go) while one lasts, and grip again where it left the chair."""
+
+    def __init__(self, play: Playback, pushes: Sequence[Push], records: dict[str, ChairExecution]):
+        self.play, self.records = play, records
+        self.pending = list(pushes)
+        self.slipping: dict[str, float] = {}  # chair -> when its push ends [s]
+
+    def step(self, t: float) -> None:
+        """Apply the pushes that act at ``t`` [s]."""
+        play = self.play
+        held = play.contacts.held
+        for cid, end in list(self.slipping.items()):
+            if t >= end:
+                del self.slipping[cid]
+                if held == cid:
+                    play.grasps.attach(cid, play.modes.get(cid))
+        while self.pending and self.pending[0].time + self.pending[0].duration < t:
+            self.pending.pop(0)
+        for p in self.pending:
+            if p.time <= t < p.time + p.duration and held == p.chair:
+                self._push(p)
+
+    def _push(self, p: Push) -> None:
+        seat = self.play.sim.chairs[p.chair].seat
+        if p.chair not in self.slipping:
+            self.slipping[p.chair] = p.time + p.duration
+            self.play.grasps.detach(p.chair)
+            self.records[p.chair].pushed = True
+        at = (seat.entity_pose * seat.cmass_local_pose).p
+        force = np.array([p.force[0], p.force[1], 0.0], dtype=np.float32)
+        seat.add_force_at_point(force, np.asarray(at, dtype=np.float32))
+
+    def shift(self, later: Callable[[float], float]) -> None:
+        """Re-time what is still to come (a replan delayed it)."""
+        self.pending = [dataclasses.replace(p, time=later(p.time)) for p in self.pending]
+        self.slipping = {c: later(e) for c, e in self.slipping.items()}
+
+
 class Execution(Playback):
     """One execution of ``plan`` in ``domain`` disturbed by ``draw`` (see the module docstring).
 
@@ -112,8 +178,7 @@ class Execution(Playback):
         self.draw, self.closed, self.replanner = draw, closed, replanner
         self.records = {cid: ChairExecution() for cid in self.sim.chairs}
         self.follower = ChairFollower(closed or ExecuteOptions(), MONITOR_DT)
-        self._pushes = list(draw.pushes)
-        self._slipping: dict[str, float] = {}
+        self.pushes = _Pushes(self, draw.pushes, self.records)
         t = self.tl.t
         self._moves = [
             (float(t[a.start]), float(t[a.end]), a.chair) for a in plan.actions if a.type in _MOVES
@@ -126,31 +191,9 @@ class Execution(Playback):
         self._put_backs = 0
         self._arm_names = list(self.sim.arm_joints)
 
-    # -- disturbances ----------------------------------------------------------------------------
     def before_step(self, t: float) -> None:
-        """Apply the pushes that act at ``t`` [s]: the hands slip (the grasp drives go) while
-        one lasts, and grip again where it left the chair."""
-        held = self.contacts.held
-        for cid, end in list(self._slipping.items()):
-            if t >= end:
-                del self._slipping[cid]
-                if held == cid:
-                    self.grasps.attach(cid, self.modes.get(cid))
-        while self._pushes and self._pushes[0].time + self._pushes[0].duration < t:
-            self._pushes.pop(0)
-        for p in self._pushes:
-            if p.time <= t < p.time + p.duration and held == p.chair:
-                self._push(p)
-
-    def _push(self, p: Push) -> None:
-        seat = self.sim.chairs[p.chair].seat
-        if p.chair not in self._slipping:
-            self._slipping[p.chair] = p.time + p.duration
-            self.grasps.detach(p.chair)
-            self.records[p.chair].pushed = True
-        at = (seat.entity_pose * seat.cmass_local_pose).p
-        force = np.array([p.force[0], p.force[1], 0.0], dtype=np.float32)
-        seat.add_force_at_point(force, np.asarray(at, dtype=np.float32))
+        """Apply the pushes that act at ``t`` [s]."""
+        self.pushes.step(t)
 
     # -- the outer loop --------------------------------------------------------------------------
     def base_target(self, t: float, base: FloatArray) -> FloatArray:
@@ -167,7 +210,7 @@ class Execution(Playback):
         held = self.contacts.held
         k, a = self.tl.segment(t)
         ref = self.tl.chair_pose(k, a) if held is not None and self.tl.held[k] == held else None
-        if held is None or ref is None or held in self._slipping:
+        if held is None or ref is None or held in self.pushes.slipping:
             self._decay()
             return
         if held != self._following:
@@ -218,15 +261,7 @@ class Execution(Playback):
         if planned is None:
             return
         grasp = planned.relative_to(Pose2(*tl.base[k]))  # the planned grasp (chair in base)
-        delta_inv = (grasp.inverse() @ in_base).inverse()  # the grasp off the planned one
-        base_after = tl.base[resume:].copy()
-        last_held = resume
-        for j in range(resume, len(tl.t)):
-            pose = tl.held_pose[j]
-            if tl.held[j] != cid or pose is None:
-                break
-            base_after[j - resume] = _offset(tl.base[j], pose, delta_inv)
-            last_held = j
+        base_after = retargeted(tl, resume, cid, grasp.inverse() @ in_base)
         goal = Pose2(*base_after[0])
         q = self.sim.robot.get_qpos()
         names = [j.name for j in self.sim.robot.active_joints]
@@ -241,29 +276,12 @@ class Execution(Playback):
         if inserted is None:
             rec.failed_replans += 1
             return
-        self._blend(base_after, resume, last_held)
         inserted = dataclasses.replace(inserted, t=inserted.t + t)
         delay = tl.splice(k, inserted, resume, base_after)
         self._shift(t, delay)
         self.follower.reset()
         rec.replans += 1
         rec.replan_times.append(t)
-
-    def _blend(self, base_after: FloatArray, resume: int, last_held: int) -> None:
-        """After the release, bring the base back to the plan's over :data:`_BLEND_S`."""
-        tl = self.tl
-        i = last_held - resume
-        if i + 1 >= len(base_after):
-            return
-        held_end = Pose2(*tl.base[last_held])
-        off = held_end.inverse() @ Pose2(*base_after[i])
-        t_end = tl.t[last_held]
-        for j in range(last_held + 1, len(tl.t)):
-            w = (tl.t[j] - t_end) / _BLEND_S
-            if w >= 1.0:
-                break
-            step = off.interpolate(Pose2(0.0, 0.0, 0.0), w)
-            base_after[j - resume] = np.array((Pose2(*tl.base[j]) @ step).as_list())
 
     def _shift(self, t: float, delay: float) -> None:
         """Everything planned after ``t`` [s] comes ``delay`` [s] later."""
@@ -275,8 +293,7 @@ class Execution(Playback):
             ev.time = later(ev.time)
         self.contacts.spans = [(later(s), later(e), c) for s, e, c in self.contacts.spans]
         self._moves = [(later(s), later(e), c) for s, e, c in self._moves]
-        self._pushes = [dataclasses.replace(p, time=later(p.time)) for p in self._pushes]
-        self._slipping = {c: later(e) for c, e in self._slipping.items()}
+        self.pushes.shift(later)
 
     # -- putting back ---------------------------------------------------------------------------
     def extend(self, t: float) -> bool:

@@ -187,6 +187,7 @@ class Execution(Playback):
         self._chair_now: Pose2 | None = None
         self._last_replan = -math.inf
         self._opened = 0
+        self._grip_check = True
         self.replan_s = 0.0
         self._put_backs = 0
         self._arm_names = list(self.sim.arm_joints)
@@ -205,12 +206,14 @@ class Execution(Playback):
         return np.array([pose.x, pose.y, base[2] + cyaw])
 
     def monitor(self, t: float) -> None:
-        """Compare the held chair with its reference; correct, and replan where it deviates
-        or an unplanned contact began."""
+        """Compare the held chair with its reference; correct, and replan where the grip is
+        off the planned one, the chair deviates lastingly, or an unplanned contact began."""
         held = self.contacts.held
         k, a = self.tl.segment(t)
         ref = self.tl.chair_pose(k, a) if held is not None and self.tl.held[k] == held else None
         if held is None or ref is None or held in self.pushes.slipping:
+            if held is None or held in self.pushes.slipping:
+                self._grip_check = True  # a new grip, or one after a slip, is checked
             self._decay()
             return
         if held != self._following:
@@ -219,20 +222,38 @@ class Execution(Playback):
         chair = self.sim.chairs[held].pose()
         self._chair_now = chair
         rec = self.records[held]
-        if self.closed is None:
-            rec.max_deviation_m = max(rec.max_deviation_m, chair.distance(ref))
-            rec.max_deviation_rad = max(rec.max_deviation_rad, chair.yaw_error(ref))
-            return
-        self.follower.update(ref, chair)
         rec.max_deviation_m = max(rec.max_deviation_m, chair.distance(ref))
         rec.max_deviation_rad = max(rec.max_deviation_rad, chair.yaw_error(ref))
-        contact = self.closed.replan_on_contact and self.contacts.opened > self._opened
-        self._opened = self.contacts.opened
         o = self.closed
-        wanted = (self.follower.deviated or contact) and self.replanner is not None
+        if o is None:
+            return
+        self.follower.update(ref, chair)
+        contact = o.replan_on_contact and self.contacts.opened > self._opened
+        self._opened = self.contacts.opened
+        in_move = any(m[2] == held and m[0] <= t < m[1] for m in self._moves)
+        grip_off = False
+        if self._grip_check and in_move:
+            grip_off = self._grip_off(k, a, ref, chair)
+        wanted = (grip_off or self.follower.deviated or contact) and self.replanner is not None
         budget_left = rec.replans + rec.failed_replans < o.max_replans
-        if wanted and budget_left and t - self._last_replan >= o.cooldown_s:
+        if wanted and budget_left and in_move and t - self._last_replan >= o.cooldown_s:
             self._replan(t, k, held, chair)
+            grip_off = False
+        self._grip_check = grip_off  # checked once, unless a replan is still due
+
+    def _grip_off(self, k: int, a: float, ref: Pose2, chair: Pose2) -> bool:
+        """Whether the chair sits in the hands off the planned grip by more than the
+        options' grip tolerances (at sample ``k`` + fraction ``a``)."""
+        o = self.closed
+        assert o is not None
+        tl = self.tl
+        row = tl.base[k] if k + 1 >= len(tl.t) else tl.base[k] + a * (tl.base[k + 1] - tl.base[k])
+        planned = ref.relative_to(Pose2(*row))
+        actual = chair.relative_to(self.base_pose())
+        return bool(
+            actual.distance(planned) > o.grip_position_m
+            or actual.yaw_error(planned) > o.grip_yaw_rad
+        )
 
     def _decay(self) -> None:
         """No chair followed: the correction fades out (over about half a second)."""

@@ -30,8 +30,14 @@ class ExecuteOptions(Checked):
         max_rate_m_s, max_rate_rad_s: the fastest the correction may change [m/s, rad/s] (a
             base that jerks tips the chair it holds).
         filter_s: time constant of the low-pass of the chair's error [s].
-        replan_position_m, replan_yaw_rad: a lasting deviation of the held chair from its
-            reference past either asks for a replan of the rest of its motion [m, rad].
+        grip_position_m, grip_yaw_rad: when the hands grip a chair (and again after a push
+            made them slip), a chair off the planned grip by more than either, in the base
+            frame, asks for a replan of the rest of its transport [m, rad] (a perception
+            error, a slip; a smaller offset is the feedback's: a chair handed from one hand
+            to both sits a few degrees off the plan's grip even undisturbed).
+        replan_position_m, replan_yaw_rad: so does a lasting deviation of the held chair from
+            its reference past either [m, rad] (looser: a chair held in one hand swings up to
+            7 cm and 0.22 rad about it in a turn, which the feedback and the margins absorb).
         replan_on_contact: an unplanned contact of the robot or the held chair asks for one.
         max_replans: replans of one chair at most.
         cooldown_s: after a replan, none for this long [s].
@@ -42,12 +48,14 @@ class ExecuteOptions(Checked):
 
     gain: float = within(0.0, 1.0, 0.5)
     max_correction_m: float = nonnegative(0.04)
-    max_correction_rad: float = nonnegative(math.radians(4.0))
+    max_correction_rad: float = nonnegative(math.radians(6.0))
     max_rate_m_s: float = positive(0.08)
     max_rate_rad_s: float = positive(0.15)
     filter_s: float = positive(0.5)
-    replan_position_m: float = positive(0.04)
-    replan_yaw_rad: float = positive(math.radians(6.0))
+    grip_position_m: float = positive(0.03)
+    grip_yaw_rad: float = positive(math.radians(7.0))
+    replan_position_m: float = positive(0.08)
+    replan_yaw_rad: float = positive(math.radians(15.0))
     replan_on_contact: bool = True
     max_replans: int = at_least(0, 3)
     cooldown_s: float = nonnegative(1.0)

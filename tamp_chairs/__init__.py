@@ -8,6 +8,7 @@ The public API::
 
 from tamp_chairs.domain import Domain, load_domain
 from tamp_chairs.errors import DomainError, InputError, PluginNotFound, TampChairsError
+from tamp_chairs.execute import ExecutionRequest, execute_plan
 from tamp_chairs.geometry import Pose2
 from tamp_chairs.plan import Action, Plan
 from tamp_chairs.registry import register
@@ -19,6 +20,7 @@ __all__ = [
     "Action",
     "Domain",
     "DomainError",
+    "ExecutionRequest",
     "InputError",
     "Plan",
     "PluginNotFound",
@@ -26,6 +28,7 @@ __all__ = [
     "SolveConfig",
     "SolveResult",
     "TampChairsError",
+    "execute_plan",
     "load_config",
     "load_domain",
     "register",

@@ -196,7 +196,9 @@ def test_the_rest_of_a_hold_is_retargeted_to_the_actual_grasp(tiny_plan: Path) -
     delta = Pose2(0.04, -0.03, 0.12)  # the chair sits off the planned grasp by this much
     rows = retargeted(tl, resume, "c0", delta)
     for j in range(resume, held[-1] + 1):  # the chair is still where the plan has it ...
-        planned = Pose2.from_array(tl.held_pose[j])
+        row = tl.held_pose[j]
+        assert row is not None
+        planned = Pose2.from_array(row)
         grasp = planned.relative_to(Pose2(*tl.base[j]))
         now = Pose2(*rows[j - resume]) @ grasp @ delta
         assert now.distance(planned) < 1e-9 and now.yaw_error(planned) < 1e-9

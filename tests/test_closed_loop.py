@@ -206,3 +206,9 @@ def test_the_rest_of_a_hold_is_retargeted_to_the_actual_grasp(tiny_plan: Path) -
     t_after = tl.t[held[-1] + 1 :]
     late = t_after - tl.t[held[-1]] >= 3.0
     assert np.allclose(after[late], tl.base[held[-1] + 1 :][late])
+
+
+def test_disturbances_without_execution_are_refused(tmp_path: Path, tiny_domain: Path) -> None:
+    none = ROOT / "configs" / "disturbances" / "none.yaml"
+    r = _cli("solve", str(tiny_domain), "--disturbances", str(none), "--out", str(tmp_path / "o"))
+    assert r.returncode == 2 and "--execute" in r.stderr

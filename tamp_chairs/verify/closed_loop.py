@@ -117,6 +117,12 @@ def retargeted(tl: Timeline, resume: int, chair: str, delta: Pose2) -> FloatArra
     return base_after
 
 
+def _causes(grip: bool, deviated: bool, contact: bool) -> list[tuple[str, bool]]:
+    """The replan causes by name: a grip off the planned one, a lasting deviation, an
+    unplanned contact."""
+    return [("grip", grip), ("deviation", deviated), ("contact", contact)]
+
+
 class _Pushes:
     """The pushes of a draw applied to a playback's held chairs: the hands slip (the grasp
     drives go) while one lasts, and grip again where it left the chair."""
@@ -187,7 +193,9 @@ class Execution(Playback):
         self._chair_now: Pose2 | None = None
         self._last_replan = -math.inf
         self._opened = 0
-        self._grip_check = True
+        self._gripped: set[str] = set()  # chairs whose first grip was checked
+        self._regrip: set[str] = set()  # chairs whose grip after a slip is to be checked
+        self._grip_due: set[str] = set()  # chairs whose grip is off and not yet replanned
         self.replan_s = 0.0
         self._put_backs = 0
         self._arm_names = list(self.sim.arm_joints)
@@ -212,8 +220,8 @@ class Execution(Playback):
         k, a = self.tl.segment(t)
         ref = self.tl.chair_pose(k, a) if held is not None and self.tl.held[k] == held else None
         if held is None or ref is None or held in self.pushes.slipping:
-            if held is None or held in self.pushes.slipping:
-                self._grip_check = True  # a new grip, or one after a slip, is checked
+            if held is not None and held in self.pushes.slipping:
+                self._regrip.add(held)  # its grip after the slip is checked
             self._decay()
             return
         if held != self._following:
@@ -231,15 +239,18 @@ class Execution(Playback):
         contact = o.replan_on_contact and self.contacts.opened > self._opened
         self._opened = self.contacts.opened
         in_move = any(m[2] == held and m[0] <= t < m[1] for m in self._moves)
-        grip_off = False
-        if self._grip_check and in_move:
-            grip_off = self._grip_off(k, a, ref, chair)
-        wanted = (grip_off or self.follower.deviated or contact) and self.replanner is not None
+        if in_move and (held not in self._gripped or held in self._regrip):
+            self._gripped.add(held)  # a chair's first grip (and one after a slip) is checked
+            self._regrip.discard(held)
+            if self._grip_off(k, a, ref, chair):
+                self._grip_due.add(held)
+        grip_off = held in self._grip_due
+        causes = [c for c, on in _causes(grip_off, self.follower.deviated, contact) if on]
         budget_left = rec.replans + rec.failed_replans < o.max_replans
-        if wanted and budget_left and in_move and t - self._last_replan >= o.cooldown_s:
-            self._replan(t, k, held, chair)
-            grip_off = False
-        self._grip_check = grip_off  # checked once, unless a replan is still due
+        ready = in_move and t - self._last_replan >= o.cooldown_s and self.replanner is not None
+        if causes and budget_left and ready:
+            self._replan(t, k, held, chair, "+".join(causes))
+            self._grip_due.discard(held)
 
     def _grip_off(self, k: int, a: float, ref: Pose2, chair: Pose2) -> bool:
         """Whether the chair sits in the hands off the planned grip by more than the
@@ -265,7 +276,7 @@ class Execution(Playback):
         self._following = None
 
     # -- replanning ------------------------------------------------------------------------------
-    def _replan(self, t: float, k: int, cid: str, chair: Pose2) -> None:
+    def _replan(self, t: float, k: int, cid: str, chair: Pose2, cause: str) -> None:
         """Plan the rest of the transport under way from the simulated state and splice it in
         (nothing where no transport of ``cid`` is under way)."""
         move = next((m for m in self._moves if m[2] == cid and m[0] <= t < m[1]), None)
@@ -303,6 +314,7 @@ class Execution(Playback):
         self.follower.reset()
         rec.replans += 1
         rec.replan_times.append(t)
+        rec.replan_causes.append(cause)
 
     def _shift(self, t: float, delay: float) -> None:
         """Everything planned after ``t`` [s] comes ``delay`` [s] later."""

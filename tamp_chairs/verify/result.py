@@ -56,7 +56,8 @@ class ChairExecution:
         max_deviation_m, max_deviation_rad: the largest error of the held chair against its
             reference [m, rad].
         pushed: whether a push disturbed it.
-        replan_times: when each replan was made [s of simulated time].
+        replan_times: when each replan was made [s of simulated time]; replan_causes: why
+            (``grip``, ``deviation``, ``contact``, joined by ``+``).
         put_back: how many times it was found out of its slot after the plan and put back.
     """
 
@@ -66,6 +67,7 @@ class ChairExecution:
     max_deviation_rad: float = 0.0
     pushed: bool = False
     replan_times: list[float] = field(default_factory=list)
+    replan_causes: list[str] = field(default_factory=list)
     put_back: int = 0
 
     def to_json(self) -> dict[str, Any]:
@@ -77,6 +79,7 @@ class ChairExecution:
             "max_deviation_rad": _r(self.max_deviation_rad),
             "pushed": self.pushed,
             "replan_times": [_r(t, 3) for t in self.replan_times],
+            "replan_causes": list(self.replan_causes),
             "put_back": self.put_back,
         }
 

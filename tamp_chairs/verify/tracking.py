@@ -30,11 +30,12 @@ class ExecuteOptions(Checked):
         max_rate_m_s, max_rate_rad_s: the fastest the correction may change [m/s, rad/s] (a
             base that jerks tips the chair it holds).
         filter_s: time constant of the low-pass of the chair's error [s].
-        grip_position_m, grip_yaw_rad: when the hands grip a chair (and again after a push
-            made them slip), a chair off the planned grip by more than either, in the base
-            frame, asks for a replan of the rest of its transport [m, rad] (a perception
-            error, a slip; a smaller offset is the feedback's: a chair handed from one hand
-            to both sits a few degrees off the plan's grip even undisturbed).
+        grip_position_m, grip_yaw_rad: when the hands first grip a chair (and again after a
+            push made them slip), a chair off the planned grip by more than either, in the
+            base frame, asks for a replan of the rest of its transport [m, rad] (a perception
+            error, a slip; a smaller offset is the feedback's).  The plan's own re-grasps are
+            not checked: a chair handed from one hand to both sits up to about 8 deg off the
+            plan's grip even undisturbed, which the feedback absorbs.
         replan_position_m, replan_yaw_rad: so does a lasting deviation of the held chair from
             its reference past either [m, rad] (looser: a chair held in one hand swings up to
             7 cm and 0.22 rad about it in a turn, which the feedback and the margins absorb).

@@ -334,6 +334,11 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
         records = [r for r in read_results(out / "results.jsonl") if r["trial_id"] in ids]
         rows, files = write_summary(config, records, out)
         print(markdown_table(rows))
+        from tamp_chairs.experiments.execution import execution_table
+
+        executed = execution_table(records)
+        if executed:
+            print(executed)
         print(f"{len(records)} of {len(ids)} trials recorded; wrote {', '.join(map(str, files))}")
         return 0
     try:

@@ -17,7 +17,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from tamp_chairs import registry
 from tamp_chairs.domain import Domain
 from tamp_chairs.geometry import Pose2
 from tamp_chairs.motion import Grasp, MotionLayer
@@ -68,16 +67,9 @@ class MotionReplanner:
     """
 
     def __init__(self, domain: Domain, config: SolveConfig, time_s: float = 5.0) -> None:
-        cfg = config
-        planner = registry.create("planner", cfg.planner, cfg.planner_options)
-        scorer = registry.create("posture_scorer", cfg.scorer, cfg.scorer_options)
-        wholebody = None
-        if cfg.wholebody is not None:
-            wholebody = registry.create(
-                "wholebody", cfg.wholebody, cfg.wholebody_options, robot=domain.robot.model()
-            )
+        planner, scorer, wholebody = config.motion_plugins(domain.robot.model())
         self.layer = MotionLayer(
-            domain, domain.robot.body(), planner, scorer, cfg.motion, wholebody
+            domain, domain.robot.body(), planner, scorer, config.motion, wholebody
         )
         self.time_s = time_s
         self._robot = domain.robot.model()

@@ -94,6 +94,18 @@ class SolveConfig:
         if isinstance(t, bool) or not isinstance(t, int | float) or not 0 < t < math.inf:
             raise ConfigError(f"time_limit_s must be a positive number [s], got {t!r}")
 
+    def motion_plugins(self, robot: Any) -> tuple[Any, Any, Any | None]:
+        """The planner, the posture scorer and the whole-body solver (``None`` when the
+        config has none) of this config, made for the robot model ``robot``."""
+        planner = registry.create("planner", self.planner, self.planner_options)
+        scorer = registry.create("posture_scorer", self.scorer, self.scorer_options)
+        wholebody = None
+        if self.wholebody is not None:
+            wholebody = registry.create(
+                "wholebody", self.wholebody, self.wholebody_options, robot=robot
+            )
+        return planner, scorer, wholebody
+
 
 _DEFAULTS = SolveConfig()
 
@@ -291,14 +303,8 @@ def solve(
     else:
         dom = load_domain(domain, seed=seed, robot=robot_file)
     t_load = time.perf_counter() - t0
-    planner_obj = registry.create("planner", cfg.planner, cfg.planner_options)
-    scorer_obj = registry.create("posture_scorer", cfg.scorer, cfg.scorer_options)
+    planner_obj, scorer_obj, wholebody = cfg.motion_plugins(dom.robot.model())
     sequencer_obj = registry.create("sequencer", cfg.sequencer, cfg.sequencer_options)
-    wholebody = None
-    if cfg.wholebody is not None:
-        wholebody = registry.create(
-            "wholebody", cfg.wholebody, cfg.wholebody_options, robot=dom.robot.model()
-        )
     v_opts = None
     if verify or execution is not None:
         from tamp_chairs.verify import VerifyOptions

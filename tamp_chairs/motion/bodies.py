@@ -95,11 +95,17 @@ class BodyFactory:
             self._chairs[name] = Body(name, self._chair_spec.parts, self._chair_spec.outline)
         return self._chairs[name]
 
-    def held_body(self, grasp: Grasp) -> Body:
+    def held_body(self, grasp: Grasp, margin: float | None = None) -> Body:
         """A chair held in ``grasp`` (chair frame): its boxes grown by the margin of the grasp
-        mode, with the arm boxes at the grasp posture, which are rigid with it while carried."""
+        mode (or, with the arm boxes, by ``margin`` [m]: a chair moved straight, never
+        turned, does not swing), with the arm boxes at the grasp posture, which are rigid with
+        it while carried."""
         chair_margin, one_arm_margin, arm_margin = self._margins
-        body = grown(self.chair, one_arm_margin if grasp.mode.one_arm else chair_margin)
+        if margin is None:
+            margin = one_arm_margin if grasp.mode.one_arm else chair_margin
+        else:
+            arm_margin = min(arm_margin, margin)
+        body = grown(self.chair, margin)
         if grasp.arms:
             to_chair = grasp.chair_in_base.inverse()
             arms = tuple(
@@ -109,9 +115,10 @@ class BodyFactory:
             body = with_parts(body, arms)
         return self._intern(body)
 
-    def held(self, chair: str, grasp: Grasp) -> HeldChair:
-        """Chair ``chair`` held in ``grasp``."""
-        return HeldChair(chair, self.held_body(grasp), grasp.chair_in_base)
+    def held(self, chair: str, grasp: Grasp, margin: float | None = None) -> HeldChair:
+        """Chair ``chair`` held in ``grasp`` (its boxes grown by ``margin`` [m], default the
+        grasp mode's)."""
+        return HeldChair(chair, self.held_body(grasp, margin), grasp.chair_in_base)
 
     def carried(self, grasp: Grasp) -> Body:
         """The robot with a chair held in ``grasp`` (and its arms), as one body."""

@@ -18,6 +18,7 @@ import numpy as np
 from tamp_chairs.geometry import Box2, Part, Pose2
 from tamp_chairs.motion.timings import Timings
 from tamp_chairs.posture import CandidateOffsets, GraspMode
+from tamp_chairs.posture.reposition import RepositionStance
 
 if TYPE_CHECKING:
     from tamp_chairs.robot import AeroRobot, ChairGeometry
@@ -105,6 +106,7 @@ class GraspKinematics:
         self._timings = timings
         self._grasps: dict[tuple[GraspMode, int], Grasp] = {}
         self._pushes: dict[GraspMode, WholeBodyResult | None] = {}
+        self._repositions: dict[RepositionStance, Grasp] = {}
         self._arms: dict[Any, tuple[Part, ...]] = {}
 
     # -- the joints of the robot -----------------------------------------------------------------
@@ -185,3 +187,26 @@ class GraspKinematics:
             self._pushes[mode] = result
             self._timings.add("wholebody", time.perf_counter() - t0)
         return self._pushes[mode]
+
+    def reposition_grasp(self, stance: RepositionStance) -> Grasp:
+        """The grasp of a pull or side-push ``stance``: a QP over arms, waist and lift from the
+        reset posture to the stance's hand target (the hand reaches over the seat or beside
+        the chair), solved on the first call and kept."""
+        if stance not in self._repositions:
+            joints = None
+            if self.wholebody is not None:
+                import pinocchio as pin
+
+                from tamp_chairs.robot.grasp import chair_to_base
+                from tamp_chairs.wholebody import ARMS_WAIST_LIFT
+
+                t0 = time.perf_counter()
+                x, y, z, roll, pitch, yaw = stance.hand
+                frame = pin.SE3(pin.rpy.rpyToMatrix(roll, pitch, yaw), np.array([x, y, z]))
+                targets = chair_to_base(stance.base_in_chair, {stance.mode.sides[0]: frame})
+                q0 = self.robot.reset_configuration()
+                joints = self.wholebody.solve(q0, targets, ARMS_WAIST_LIFT)
+                self._timings.add("wholebody", time.perf_counter() - t0)
+            arms = self.arm_boxes(joints.q) if joints is not None and joints else ()
+            self._repositions[stance] = Grasp(stance.mode, 0, stance.base_in_chair, joints, arms)
+        return self._repositions[stance]

@@ -49,6 +49,12 @@ class MotionOptions(Checked):
             (the cost-to-go field of the room's configuration-space map) instead of the
             straight line of Eq. (1), and leave out those the map proves unreachable; off gives
             the paper's straight-line distance.
+        reposition: where no grasp stance works, pull the chair out by its backrest or push
+            it sideways first (candidate kinds ``pull`` and ``side_push``); only with
+            ``extra_stances`` (the paper's p1..p3 alone never move a chair this way).
+        reposition_step: the chair is pulled or pushed in steps of this much [m], until its
+            grasp stances are free ...
+        reposition_max: ... or it has moved this far [m].
         base_speed: the base's speed in the plan's timing [m/s]; ``base_speed_held`` while it
             holds a chair.
         turn_rate: the base's turn rate in the plan's timing [rad/s].
@@ -69,6 +75,9 @@ class MotionOptions(Checked):
     arm_margin: float = within(0.0, 0.2, 0.03)
     extra_stances: bool = True
     map_ranking: bool = True
+    reposition: bool = True
+    reposition_step: float = positive(0.10)
+    reposition_max: float = positive(1.50)
     base_speed: float = positive(0.30)
     base_speed_held: float = positive(0.20)
     turn_rate: float = positive(0.6)

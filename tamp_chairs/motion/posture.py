@@ -29,6 +29,11 @@ from tamp_chairs.posture import (
     select_candidates,
     stow_candidates,
 )
+from tamp_chairs.posture.reposition import (
+    RepositionStance,
+    reposition_candidates,
+    reposition_stances,
+)
 from tamp_chairs.posture.selection import Travel
 
 __all__ = ["PostureService"]
@@ -112,6 +117,27 @@ class PostureService(MotionService):
                 )
                 sel = Selection(sel.ranked + more.ranked, sel.excluded + more.excluded)
             return sel
+
+    def reposition_selection(self, chair: str, robot_pose: Pose2) -> Selection:
+        """The pull and side-push candidates around ``chair`` (see
+        :mod:`tamp_chairs.posture.reposition`), colliding ones excluded, ranked by the scorer;
+        none without ``reposition`` and ``extra_stances``."""
+        o = self._options
+        if not (o.reposition and o.extra_stances):
+            return Selection((), ())
+        with self._timings.timed("posture"):
+            cands = reposition_candidates(self._room.pose(chair), self.stances)
+            bodies = dict.fromkeys(GraspMode, self._bodies.robot)
+            travel = self._travel(robot_pose)
+            world = self._room.world
+            return select_candidates(
+                cands, world, bodies, self._scorer, robot_pose.position, [chair], travel
+            )
+
+    @property
+    def stances(self) -> tuple[RepositionStance, ...]:
+        """The pull and side-push stances for the room's chair."""
+        return reposition_stances(self._grasps.chair)
 
     def stow_selection(self, chair: str, robot_pose: Pose2) -> Selection:
         """Stow candidates p1..p3 at ``chair``'s slot (the chair must be lifted), ranked; each

@@ -40,7 +40,18 @@ __all__ = [
 ]
 
 SCHEMA_VERSION = 1
-ACTION_TYPES = ("approach", "grasp", "transport", "regrasp", "rotate", "stow", "release")
+ACTION_TYPES = (
+    "approach",
+    "grasp",
+    "transport",
+    "regrasp",
+    "rotate",
+    "stow",
+    "release",
+    "pull",
+    "side_push",
+    "park",
+)
 #: Longest plan accepted [s] (the last time of its trajectory); the 8-chair school room's plan
 #: lasts about 500 s.  Longer ones would keep ``verify`` and ``view`` busy without end.
 MAX_PLAN_DURATION_S = 1e5

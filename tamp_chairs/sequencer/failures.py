@@ -54,6 +54,13 @@ class Stage(enum.Enum):
     REGRASP = "regrasp"
     """The switch to another grasp mode on the way."""
 
+    REPOSITION = "reposition"
+    """A pull or side push of the chair before the grasp, where no grasp stance worked
+    (``children``: each stance and distance tried)."""
+
+    PARK = "park"
+    """Carrying a chair that is in another chair's way to a temporary spot."""
+
 
 class FailureStatus(enum.Enum):
     """How a stage failed when no planner or whole-body solver says it (those give their own

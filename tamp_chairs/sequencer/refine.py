@@ -19,6 +19,7 @@ from tamp_chairs.motion import Lift, MotionLayer
 from tamp_chairs.planning import Budget
 from tamp_chairs.posture import Candidate, GraspMode
 from tamp_chairs.sequencer.failures import FailureStatus, RefineFailure, Stage
+from tamp_chairs.sequencer.reposition import RepositionSearch
 from tamp_chairs.sequencer.steps import Approach, Refinement, Regrasp, Step, Transport
 from tamp_chairs.sequencer.stow import StowSearch, fallback_at, qp_figures
 from tamp_chairs.sequencer.symbolic import SymbolicState, mode_sequences
@@ -68,6 +69,7 @@ class ChairRefiner:
         self.motion = motion
         self.options = options or RefineOptions()
         self._stows = StowSearch(motion)
+        self._repositions = RepositionSearch(motion, self._refine_direct)
 
     def refine(self, cid: str, robot: Pose2, budget: Budget) -> Refinement | RefineFailure:
         """All steps for chair ``cid`` from base pose ``robot``, or why it cannot be arranged
@@ -76,6 +78,21 @@ class ChairRefiner:
             return self._refine(cid, robot, budget)
 
     def _refine(self, cid: str, robot: Pose2, budget: Budget) -> Refinement | RefineFailure:
+        """From a grasp stance; where none works, after a pull or side push (with the motion
+        options' ``reposition`` and ``extra_stances``)."""
+        direct = self._refine_direct(cid, robot, budget)
+        m = self.motion
+        if not isinstance(direct, RefineFailure) or m.out_of_time or budget.expired():
+            return direct
+        if not (m.options.reposition and m.options.extra_stances):
+            return direct
+        moved = self._repositions.refine(cid, robot, budget)
+        if isinstance(moved, RefineFailure):
+            return RefineFailure.of_all(Stage.CHAIR, [direct, moved])
+        SymbolicState().run(moved.symbolic())  # raises on an inconsistent sequence
+        return moved
+
+    def _refine_direct(self, cid: str, robot: Pose2, budget: Budget) -> Refinement | RefineFailure:
         m = self.motion
         grasps = m.posture.grasp_selection(cid, robot)
         if not grasps.ranked:

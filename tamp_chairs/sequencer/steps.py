@@ -4,7 +4,10 @@ A chair's refinement is a sequence of steps: :class:`Approach` (the base to the 
 candidate; the hands close after it), :class:`Transport`, :class:`Regrasp` (release,
 reposition, grasp in another mode), :class:`Rotate` (a one-arm stow turns the chair toward the
 table), :class:`BasePush` (the base pushes the chair into its slot) and :class:`ArmPush` (the
-arms and waist push its last part, the base standing still).  Each step knows the plan action
+arms and waist push its last part, the base standing still); before them, a
+:class:`Reposition` (``pull`` or ``side_push``: approach, grasp, move the chair a short way,
+release) where no grasp stance was free, and instead of the transport to the slot a
+:class:`Park` (the chair carried to a temporary spot, out of another chair's way).  Each step knows the plan action
 it becomes (``action``, ``info()``) and the symbolic actions it stands for (``symbolic()``).
 """
 
@@ -23,7 +26,9 @@ __all__ = [
     "ArmPush",
     "BasePush",
     "Refinement",
+    "Park",
     "Regrasp",
+    "Reposition",
     "Rotate",
     "Step",
     "Transport",
@@ -168,8 +173,67 @@ class ArmPush:
         return []
 
 
+@dataclass(frozen=True)
+class Reposition:
+    """Move the chair a short way before the grasp proper (``kind``: ``pull`` or
+    ``side_push``): the base drives along ``approach`` to stance ``candidate``, the hand of
+    ``mode`` closes on the backrest in ``joints`` (the whole-body QP's waypoints to the reach),
+    the base moves along ``path`` with the chair, the hand lets go.  ``qp``: the QP's figures;
+    ``distance``: how far the chair moved [m]."""
+
+    kind: str
+    mode: GraspMode
+    approach: tuple[Pose2, ...]
+    path: tuple[Pose2, ...]
+    candidate: str
+    chair_in_base: Pose2
+    joints: tuple[tuple[float, ...], ...] | None
+    distance: float
+    qp: dict[str, Any] | None = None
+    fallback_at: list[float] | None = None
+
+    @property
+    def action(self) -> str:
+        """The plan action of the move (``pull`` or ``side_push``)."""
+        return self.kind
+
+    def info(self) -> dict[str, Any]:
+        """The plan action's ``info``."""
+        return {"candidate": self.candidate, "distance_m": round(self.distance, 3)}
+
+    def symbolic(self, chair: str) -> list[SymbolicAction]:
+        """Approach, grasp in the stance, the move, release."""
+        return [
+            SymbolicAction("approach", chair),
+            SymbolicAction("grasp", chair, self.mode, stance=self.kind),
+            SymbolicAction(self.kind, chair, self.mode),
+            SymbolicAction("release", chair),
+        ]
+
+
+@dataclass(frozen=True)
+class Park:
+    """The base carrying the chair held in ``mode`` (stance ``variant``) along ``path`` to a
+    temporary ``spot`` (chair pose), out of another chair's way; the chair is arranged later."""
+
+    action: ClassVar[str] = "park"
+    mode: GraspMode
+    variant: int
+    path: tuple[Pose2, ...]
+    spot: Pose2
+    fallback_at: list[float] | None = None
+
+    def info(self) -> dict[str, Any]:
+        """The plan action's ``info``."""
+        return {"spot": [round(v, 6) for v in self.spot.as_list()], **_fallbacks(self.fallback_at)}
+
+    def symbolic(self, chair: str) -> list[SymbolicAction]:
+        """Park."""
+        return [SymbolicAction("park", chair, self.mode)]
+
+
 #: One refined step.
-Step = Approach | Transport | Regrasp | Rotate | BasePush | ArmPush
+Step = Reposition | Approach | Transport | Regrasp | Rotate | BasePush | ArmPush | Park
 
 
 @dataclass(frozen=True)
@@ -187,8 +251,19 @@ class Refinement:
         return sum(
             1
             for s in self.steps
-            if isinstance(s, Approach | Transport | Regrasp) and s.fallback_at is not None
+            if isinstance(s, Approach | Transport | Regrasp | Park | Reposition)
+            and s.fallback_at is not None
         )
+
+    @property
+    def repositions(self) -> list[str]:
+        """The pulls and side pushes before the grasp (their kinds)."""
+        return [s.kind for s in self.steps if isinstance(s, Reposition)]
+
+    @property
+    def parked(self) -> Pose2 | None:
+        """The temporary spot, for a chair parked (not stowed) by this refinement."""
+        return next((s.spot for s in self.steps if isinstance(s, Park)), None)
 
     @property
     def modes(self) -> list[str]:

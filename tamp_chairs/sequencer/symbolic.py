@@ -25,24 +25,29 @@ class SymbolicError(TampChairsError):
 
 @dataclass(frozen=True)
 class SymbolicAction:
-    """A symbolic action: ``kind`` (approach, grasp, transport, regrasp, rotate, stow, release),
-    its ``chair``, the grasp ``mode`` and stance ``variant`` it ends in (0: the nominal p1..p3)
-    and, for a re-grasp, the ``from_mode``."""
+    """A symbolic action: ``kind`` (approach, grasp, transport, regrasp, rotate, stow, release,
+    pull, side_push, park), its ``chair``, the grasp ``mode`` and stance ``variant`` it ends in
+    (0: the nominal p1..p3), for a grasp the ``stance`` kind (``grasp``, or ``pull`` /
+    ``side_push`` for a hand on the backrest that only moves the chair a short way) and, for a
+    re-grasp, the ``from_mode``."""
 
     kind: str
     chair: str
     mode: GraspMode | None = None
     from_mode: GraspMode | None = None
     variant: int = 0
+    stance: str = "grasp"
 
 
 @dataclass(frozen=True)
 class SymbolicState:
-    """Chairs ``in_slot`` and the ``held`` chair with its grasp mode and stance variant
-    (``None``: hands free)."""
+    """Chairs ``in_slot``, chairs ``parked`` at a temporary spot, and the ``held`` chair with
+    its grasp mode, stance variant and stance kind (``None``: hands free)."""
 
     in_slot: frozenset[str] = frozenset()
     held: tuple[str, GraspMode, int] | None = None
+    stance: str = "grasp"
+    parked: frozenset[str] = frozenset()
 
     def apply(self, a: SymbolicAction) -> SymbolicState:
         """The state after ``a``.
@@ -64,12 +69,20 @@ class SymbolicState:
             need(self.held is None and a.mode is not None, "the hands are not free")
             need(a.chair not in self.in_slot, "the chair is already in its slot")
             assert a.mode is not None
-            return replace(self, held=(a.chair, a.mode, a.variant))
+            return replace(self, held=(a.chair, a.mode, a.variant), stance=a.stance)
         need(holding, "the chair is not held")
         assert self.held is not None
         mode, variant = self.held[1], self.held[2]
+        if a.kind in ("pull", "side_push"):
+            need(self.stance == a.kind, f"a {a.kind} needs the hand in a {a.kind} stance")
+            return self
+        if a.kind == "release":
+            return replace(self, held=None, stance="grasp")
+        need(self.stance == "grasp", f"the hand is in a {self.stance} stance (release first)")
         if a.kind == "transport":
             return self
+        if a.kind == "park":
+            return replace(self, parked=self.parked | {a.chair})
         if a.kind == "regrasp":
             need(
                 a.from_mode is mode
@@ -85,9 +98,7 @@ class SymbolicState:
         if a.kind == "stow":
             need(a.mode is mode, "stowing in a mode the chair is not held in")
             need(variant == 0, "stowing from an extra stance (re-grasp to p1..p3 first)")
-            return replace(self, in_slot=self.in_slot | {a.chair})
-        if a.kind == "release":
-            return replace(self, held=None)
+            return replace(self, in_slot=self.in_slot | {a.chair}, parked=self.parked - {a.chair})
         raise SymbolicError(f"unknown action {a.kind!r}")
 
     def run(self, actions: Iterable[SymbolicAction]) -> SymbolicState:

@@ -6,7 +6,7 @@ from __future__ import annotations
 from tamp_chairs.motion import MotionLayer
 from tamp_chairs.plan import PlanBuilder
 from tamp_chairs.posture import GraspMode
-from tamp_chairs.sequencer.steps import Approach, ArmPush, Refinement, Regrasp
+from tamp_chairs.sequencer.steps import Approach, ArmPush, Refinement, Regrasp, Reposition
 from tamp_chairs.sequencer.stow import qp_figures
 
 __all__ = ["PlanWriter"]
@@ -34,6 +34,9 @@ class PlanWriter:
         approach, a ``release`` at the end."""
         cid = ref.chair
         for step in ref.steps:
+            if isinstance(step, Reposition):
+                self._reposition(step, cid, builder)
+                continue
             builder.begin(step.action, cid, step.mode.value, **step.info())
             if isinstance(step, Regrasp):  # release, reposition, grasp in the new mode
                 self._open_hands(builder)
@@ -51,6 +54,27 @@ class PlanWriter:
                 self._close_hands(step.mode, cid, builder, step.variant)
                 builder.end()
         builder.begin("release", cid, ref.steps[-1].mode.value)
+        self._open_hands(builder)
+        builder.end()
+
+    def _reposition(self, step: Reposition, cid: str, builder: PlanBuilder) -> None:
+        """A pull or side push: ``approach``, ``grasp`` (the hand of the stance closes on the
+        backrest), the move (``pull`` / ``side_push``), ``release``."""
+        mode = step.mode.value
+        builder.begin("approach", cid, mode, candidate=step.candidate)
+        builder.move(step.approach)
+        builder.end()
+        builder.begin("grasp", cid, mode, **({} if step.qp is None else {"qp": step.qp}))
+        if step.joints is not None:
+            builder.move_joints([list(q) for q in step.joints], self.motion.grasps.step_s)
+        builder.wait(self.dwell_s)
+        builder.hold(cid, step.chair_in_base)
+        builder.wait(0.0)
+        builder.end()
+        builder.begin(step.action, cid, mode, **step.info())
+        builder.move(step.path)
+        builder.end()
+        builder.begin("release", cid, mode)
         self._open_hands(builder)
         builder.end()
 

@@ -37,7 +37,7 @@ _PULL_FRONT = 0.43
 #: The pull stance's sideways offset [m]: the robot's pulling shoulder in line with the chair.
 _PULL_SIDE = 0.25
 #: How far beside the chair's side the base origin stands for a side push [m].
-_SIDE_OUT = 0.37
+_SIDE_OUT = 0.40
 #: The hand targets' height under the backrest's top [m] (pull: on the top edge; side push:
 #: on the side of the backrest).
 _PULL_BELOW_TOP = 0.02

@@ -36,8 +36,11 @@ REPOSITION_KINDS = ("pull", "side_push")
 _PULL_FRONT = 0.43
 #: The pull stance's sideways offset [m]: the robot's pulling shoulder in line with the chair.
 _PULL_SIDE = 0.25
-#: How far beside the chair's side the base origin stands for a side push [m].
+#: How far beside the chair's side the base origin stands for a side push [m], and how far
+#: ahead of the backrest (the hand nearer the backrest reaches back to it, its arm clear of
+#: what stands behind the chair).
 _SIDE_OUT = 0.40
+_SIDE_AHEAD = 0.20
 #: The hand targets' height under the backrest's top [m] (pull: on the top edge; side push:
 #: on the side of the backrest).
 _PULL_BELOW_TOP = 0.02
@@ -103,8 +106,8 @@ def reposition_stances(chair: ChairGeometry) -> tuple[RepositionStance, ...]:
     side = RepositionStance(
         "side_push",
         GraspMode.RIGHT,
-        Pose2(mid, chair.width / 2 + _SIDE_OUT, -math.pi / 2),
-        (mid, chair.width / 2, chair.height - _SIDE_BELOW_TOP, math.pi, 0.75, -math.pi / 2),
+        Pose2(mid + _SIDE_AHEAD, chair.width / 2 + _SIDE_OUT, -math.pi / 2),
+        (mid, chair.width / 2, chair.height - _SIDE_BELOW_TOP, math.pi / 2, 0.0, -math.pi / 2),
         (0.0, -1.0),
     )
     return (pull, _mirror(pull), side, _mirror(side))

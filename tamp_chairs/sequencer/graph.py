@@ -34,11 +34,12 @@ _PRIORITY = {"corridor": 1, "slot order": 2, "slot": 3, "grasp": 4}
 
 @dataclass(frozen=True)
 class GraphOptions(GreedyOptions):
-    """Options of the graph sequencer (those of :class:`GreedyOptions`, with retries and
-    re-grasps on)."""
+    """Options of the graph sequencer (those of :class:`GreedyOptions`, with retries,
+    re-grasps and parking on)."""
 
     max_passes: int = 3
     regrasp: bool = True
+    park: bool = True
     corridor_step: float = 0.25
 
     def __post_init__(self) -> None:

@@ -4,6 +4,7 @@ pass, no re-grasp) and the shared loop of chair-by-chair sequencers."""
 from __future__ import annotations
 
 import abc
+import logging
 from dataclasses import dataclass
 
 from tamp_chairs.domain import Domain
@@ -15,10 +16,14 @@ from tamp_chairs.sequencer.base import (
     Sequencer,
     SequenceResult,
 )
+from tamp_chairs.sequencer.failures import RefineFailure
+from tamp_chairs.sequencer.park import ParkSearch
 from tamp_chairs.sequencer.refine import RefineOptions
 from tamp_chairs.sequencer.run import RoomRun
 
 __all__ = ["ChairByChair", "GreedyOptions", "GreedySequencer"]
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -31,12 +36,17 @@ class GreedyOptions:
         regrasp: allow re-grasps (release, reposition, grasp in another mode).
         regrasp_clearance: the re-grasp rule's clearance threshold [m].
         dwell_s: duration of closing or opening the hands [s].
+        park: when a chair fails and the failure names chairs still to arrange in its way,
+            carry one of them to a temporary spot and try the chair again (each chair is
+            parked at most once); only with the motion option ``extra_stances`` (the paper's
+            p1..p3-only configuration never parks).
     """
 
     max_passes: int = 1
     regrasp: bool = False
     regrasp_clearance: float = 0.25
     dwell_s: float = 1.0
+    park: bool = False
 
     def __post_init__(self) -> None:
         if self.max_passes < 1:
@@ -68,6 +78,7 @@ class ChairByChair(Sequencer):
             RefineOptions(regrasp=o.regrasp, regrasp_clearance=o.regrasp_clearance),
             o.dwell_s,
         )
+        parker = ParkSearch(motion) if o.park and motion.options.extra_stances else None
         with motion.within(budget):  # every planner call inside gets what remains of it
             self.prepare(run.todo, motion)
             for _ in range(o.max_passes):
@@ -76,11 +87,41 @@ class ChairByChair(Sequencer):
                 while remaining and not motion.out_of_time:
                     cid = self.choose(remaining, motion, run.builder)
                     remaining.remove(cid)
-                    if run.attempt(cid, budget) is None:
+                    failure = run.attempt(cid, budget)
+                    if failure is None:
+                        progress = True
+                    elif parker is not None and _park_for(run, parker, cid, failure, budget):
                         progress = True
                 if not run.todo or not progress:
                     break
         return run.result()
+
+
+def _park_for(
+    run: RoomRun, parker: ParkSearch, cid: str, failure: RefineFailure, budget: Budget
+) -> bool:
+    """Park the chairs still to arrange that ``failure`` names in the way of ``cid`` (nearest
+    first, each at most once in the run) until ``cid`` is arranged; whether any was parked."""
+    room = run.motion.room
+    here = room.pose(cid)
+    blockers = sorted(
+        (b for b in failure.blocked_by if b in run.todo and b != cid and b not in run.parked),
+        key=lambda b: room.pose(b).distance(here),
+    )
+    parked = False
+    for b in blockers:
+        if run.motion.out_of_time:
+            break
+        ref = parker.park(b, run.builder.pose, list(run.todo), budget)
+        if isinstance(ref, RefineFailure):
+            log.info("park %s for %s: %s", b, cid, ref.line())
+            continue
+        log.info("parked %s at %s, out of the way of %s", b, ref.parked, cid)
+        run.park(ref)
+        parked = True
+        if run.attempt(cid, budget) is None:
+            break
+    return parked
 
 
 @register("sequencer")

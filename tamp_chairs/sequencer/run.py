@@ -10,6 +10,7 @@ from tamp_chairs.planning import Budget
 from tamp_chairs.sequencer.base import ChairOutcome, ChairStatus, OrderEntry, SequenceResult
 from tamp_chairs.sequencer.failures import FailureStatus, RefineFailure, Stage
 from tamp_chairs.sequencer.refine import ChairRefiner, RefineOptions
+from tamp_chairs.sequencer.steps import Refinement
 from tamp_chairs.sequencer.writer import PlanWriter
 
 __all__ = ["RoomRun"]
@@ -25,6 +26,17 @@ def _budget(failure: RefineFailure) -> RefineFailure:
     if failure.stage is Stage.CHAIR and failure.status is FailureStatus.BUDGET_EXHAUSTED:
         return failure
     return RefineFailure(Stage.CHAIR, FailureStatus.BUDGET_EXHAUSTED, children=(failure,))
+
+
+def _candidates(ref: Refinement, parked: list[float] | None) -> dict[str, str]:
+    """The report's candidates of a chair: grasp and stow, and the pull or side push and the
+    parking spot where there was one."""
+    out = {"grasp": ref.grasp.label, "stow": ref.stow.label}
+    if ref.repositions:
+        out["reposition"] = ", ".join(ref.repositions)
+    if parked is not None:
+        out["parked_at"] = ", ".join(f"{v:g}" for v in parked)
+    return out
 
 
 class RoomRun:
@@ -65,6 +77,7 @@ class RoomRun:
         self.outcomes: dict[str, ChairOutcome] = {}
         self.failures: dict[str, RefineFailure] = {}
         self.order: list[OrderEntry] = []
+        self.parked: dict[str, list[float]] = {}
         self.todo: list[str] = []
         for c in domain.chairs:
             if motion.room.in_slot(c.id):
@@ -98,9 +111,17 @@ class RoomRun:
             modes=ref.modes,
             regrasps=ref.regrasps,
             fallbacks=ref.fallbacks,
-            candidates={"grasp": ref.grasp.label, "stow": ref.stow.label},
+            candidates=_candidates(ref, self.parked.get(chair)),
         )
         return None
+
+    def park(self, ref: Refinement) -> None:
+        """Write the parking of ``ref.chair`` (a refinement that ends at a temporary spot) into
+        the plan; the chair stays to do."""
+        self.writer.write(ref, self.builder)
+        spot = ref.parked
+        assert spot is not None
+        self.parked[ref.chair] = [round(v, 3) for v in spot.as_list()]
 
     def result(self) -> SequenceResult:
         """The plan and every chair's outcome (those still to do failed, with their last

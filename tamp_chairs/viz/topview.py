@@ -22,6 +22,14 @@ _PATH_STYLES: dict[str | None, tuple[str, str]] = {
 """Grasp mode (``None``: no chair held) -> colour and words of the base path, in the legend's
 order."""
 
+#: The chair moves that let the chair go on the way (colour, marker, legend label): drawn where
+#: the chair was let go.
+_MOVE_STYLES = {
+    "pull": ("tab:blue", "v", "pulled out to"),
+    "side_push": ("tab:cyan", ">", "pushed sideways to"),
+    "park": ("tab:orange", "D", "parked at"),
+}
+
 
 def _poly(ax: Any, box: Box2, **kw: Any) -> None:
     from matplotlib.patches import Polygon
@@ -128,17 +136,25 @@ def draw_topview(
         grasps: list[Any] = []
         regrasps: list[Any] = []
         fallbacks: list[Any] = []
+        moves: dict[str, list[Any]] = {kind: [] for kind in _MOVE_STYLES}
         for a in plan.actions:
             if a.type == "grasp":
                 grasps.append(base[a.end, :2])
             if a.type == "regrasp":
                 regrasps.append(base[a.end, :2])
+            if a.type in moves:  # where the chair was let go: after a pull, push or park
+                moves[a.type].append(plan.chair_poses(a.end)[a.chair].as_list()[:2])
             fallbacks.extend(p[:2] for p in a.info.get("fallbacks_at", []))
         for pts, style in ((grasps, "k^"), (regrasps, "m*"), (fallbacks, "rx")):
             if pts:
                 xy = np.asarray(pts, dtype=float)
                 ms = {"k^": 4, "m*": 10, "rx": 7}[style]
                 ax.plot(xy[:, 0], xy[:, 1], style, ms=ms, mew=1.5, zorder=5)
+        for kind, pts in moves.items():
+            if pts:
+                xy = np.asarray(pts, dtype=float)
+                colour, marker, _ = _MOVE_STYLES[kind]
+                ax.plot(xy[:, 0], xy[:, 1], marker, color=colour, ms=8, mfc="none", mew=1.6)
         end_poses = plan.chair_poses()
         for chair in domain.chairs:
             end = end_poses.get(chair.id)
@@ -168,6 +184,12 @@ def draw_topview(
             Line2D([], [], color="k", marker="^", ls="", label=f"grasp ({len(grasps)})"),
             Line2D([], [], color="m", marker="*", ls="", ms=9, label=f"re-grasp ({len(regrasps)})"),
             Line2D([], [], color="r", marker="x", ls="", label=f"OMPL fallback ({len(fallbacks)})"),
+            *(
+                Line2D([], [], color=c, marker=mk, mfc="none", ls="", label=f"{lb} ({len(pts)})")
+                for kind, pts in moves.items()
+                if pts
+                for c, mk, lb in [_MOVE_STYLES[kind]]
+            ),
             Line2D([], [], color="k", marker="s", mfc="none", ls="", label="robot start"),
             Line2D(
                 [],

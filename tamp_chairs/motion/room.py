@@ -84,6 +84,15 @@ class RoomState:
         """The pose of ``chair`` stowed in its slot."""
         return self._domain.slot_of(chair).pose
 
+    @property
+    def chair_ids(self) -> tuple[str, ...]:
+        """Every chair of the room, in the domain's order."""
+        return tuple(self._poses)
+
+    def table_of(self, chair: str) -> str:
+        """The id of the table whose slot ``chair`` belongs to."""
+        return self._domain.slot_of(chair).table
+
     def pre_slot(self, chair: str) -> Pose2:
         """The chair pose ``push_distance`` in front of its slot, facing the table."""
         return self.slot(chair) @ Pose2(-self._options.push_distance, 0.0, 0.0)

@@ -113,9 +113,7 @@ def reposition_stances(chair: ChairGeometry) -> tuple[RepositionStance, ...]:
     return (pull, _mirror(pull), side, _mirror(side))
 
 
-def reposition_candidates(
-    chair: Pose2, stances: tuple[RepositionStance, ...]
-) -> list[Candidate]:
+def reposition_candidates(chair: Pose2, stances: tuple[RepositionStance, ...]) -> list[Candidate]:
     """One candidate per stance around a chair at ``chair``: kind ``pull`` or ``side_push``,
     ``variant`` the stance's index in ``stances``."""
     return [

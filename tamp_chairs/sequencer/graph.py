@@ -12,6 +12,7 @@ with one arm is switched to two arms as soon as the clearance allows (the paper'
 
 from __future__ import annotations
 
+import itertools
 import logging
 import math
 from dataclasses import dataclass
@@ -20,6 +21,7 @@ import networkx as nx
 
 from tamp_chairs.geometry import Body, CollisionWorld, Pose2
 from tamp_chairs.motion import MotionLayer
+from tamp_chairs.motion.room import RoomState
 from tamp_chairs.plan import PlanBuilder
 from tamp_chairs.posture import GraspMode, grasp_candidates, stow_candidates
 from tamp_chairs.registry import register
@@ -95,7 +97,9 @@ def dependency_graph(
             chair = Pose2(float(xy[0]), float(xy[1]), heading)
             for a in blockers(carried[GraspMode.TWO_ARM], chair @ held_in_base.inverse()):
                 edge(a, b, "corridor", f"{a} stands in the corridor of {b} to its slot")
-    # a stowed chair that would block another slot's stow postures: fill that slot first
+    # a stowed chair that would block another slot's stow postures: fill that slot first;
+    # the seats of one table are one resource, filled in one order (see _seat_order)
+    blocked: dict[tuple[str, str], list[str]] = {}
     for a in chairs:
         if motion.out_of_time:
             break
@@ -104,11 +108,26 @@ def dependency_graph(
         for b in chairs:
             if a == b:
                 continue
-            slot_b = room.slot(b)
-            for cand in stow_candidates(slot_b, offsets):
-                if stowed.in_collision(carried[cand.mode], cand.pose):
-                    edge(b, a, "slot order", f"{a} in its slot would block {cand.label} of {b}")
-                    break
+            blocked[a, b] = [
+                cand.label
+                for cand in stow_candidates(room.slot(b), offsets)
+                if stowed.in_collision(carried[cand.mode], cand.pose)
+            ]
+    tables: dict[str, list[str]] = {}
+    for c in chairs:
+        tables.setdefault(room.table_of(c), []).append(c)
+    for (a, b), labels in blocked.items():
+        if labels and not _same_table_pair(room, a, b, blocked):
+            edge(b, a, "slot order", f"{a} in its slot would block {labels[0]} of {b}")
+    for seats in tables.values():
+        order = _seat_order(motion, seats, blocked, carried)
+        for first, later in itertools.pairwise(order):
+            edge(
+                first,
+                later,
+                "slot order",
+                f"{first}'s seat first: {later}'s seat keeps a stow approach beside it",
+            )
     while True:
         try:
             cycle = nx.find_cycle(graph)
@@ -118,6 +137,53 @@ def dependency_graph(
         log.debug("dropping %s -> %s to break a cycle", weakest[0], weakest[1])
         graph.remove_edge(weakest[0], weakest[1])
     return graph
+
+
+def _same_table_pair(
+    room: RoomState, a: str, b: str, blocked: dict[tuple[str, str], list[str]]
+) -> bool:
+    """Whether ``a`` and ``b`` are seats of one table that block each other's stow postures
+    (their order is then :func:`_seat_order`'s)."""
+    if room.table_of(a) != room.table_of(b):
+        return False
+    return bool(blocked.get((a, b))) and bool(blocked.get((b, a)))
+
+
+def _seat_order(
+    motion: MotionLayer,
+    seats: list[str],
+    blocked: dict[tuple[str, str], list[str]],
+    carried: dict[GraspMode, Body],
+) -> list[str]:
+    """The order to fill the seats of one table whose seats block each other's stow postures
+    (the others keep the pairwise rule): the order in which every later seat keeps the most
+    stow postures free of the walls, the tables and the seats filled before it (the inner
+    seat first, the one beside an aisle last); ties keep the given order.  Empty when no two
+    seats block each other."""
+    pairs = [(a, b) for a in seats for b in seats if a != b and blocked.get((a, b))]
+    if not any((b, a) in pairs for a, b in pairs):
+        return []
+    room, offsets = motion.room, motion.grasps.offsets
+    chairs = set(room.chair_ids)
+    free: dict[str, set[str]] = {}
+    for s in seats:  # the stow postures that only chairs (which move) could block
+        free[s] = {
+            c.label
+            for c in stow_candidates(room.slot(s), offsets)
+            if room.world.bounds_contain(carried[c.mode], c.pose)
+            and set(room.world.collision.collisions(carried[c.mode], c.pose)) <= chairs
+        }
+
+    def kept(order: tuple[str, ...]) -> tuple[int, int]:
+        left = [
+            len(free[s] - {x for f in order[:k] for x in blocked.get((f, s), [])})
+            for k, s in enumerate(order)
+        ]
+        return (min(left), sum(left))
+
+    orders = itertools.permutations(seats) if len(seats) <= 4 else iter([tuple(seats)])
+    best = max(orders, key=kept)  # max keeps the first of equals: the given order on ties
+    return list(best)
 
 
 @register("sequencer")

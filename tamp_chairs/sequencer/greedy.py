@@ -88,9 +88,9 @@ class ChairByChair(Sequencer):
                     cid = self.choose(remaining, motion, run.builder)
                     remaining.remove(cid)
                     failure = run.attempt(cid, budget)
-                    if failure is None:
-                        progress = True
-                    elif parker is not None and _park_for(run, parker, cid, failure, budget):
+                    if failure is None or (
+                        parker is not None and _park_for(run, parker, cid, failure, budget)
+                    ):
                         progress = True
                 if not run.todo or not progress:
                     break
@@ -100,28 +100,34 @@ class ChairByChair(Sequencer):
 def _park_for(
     run: RoomRun, parker: ParkSearch, cid: str, failure: RefineFailure, budget: Budget
 ) -> bool:
-    """Park the chairs still to arrange that ``failure`` names in the way of ``cid`` (nearest
-    first, each at most once in the run) until ``cid`` is arranged; whether any was parked."""
+    """Park one of the chairs still to arrange that ``failure`` names in the way of ``cid``
+    (nearest first, each at most once in the run) so that ``cid`` is arranged; whether it
+    was."""
     room = run.motion.room
     here = room.pose(cid)
     blockers = sorted(
         (b for b in failure.blocked_by if b in run.todo and b != cid and b not in run.parked),
         key=lambda b: room.pose(b).distance(here),
     )
-    parked = False
     for b in blockers:
         if run.motion.out_of_time:
             break
-        ref = parker.park(b, run.builder.pose, list(run.todo), budget)
-        if isinstance(ref, RefineFailure):
-            log.info("park %s for %s: %s", b, cid, ref.line())
+        out = parker.park(
+            b,
+            run.builder.pose,
+            list(run.todo),
+            budget,
+            lambda base: run.refiner.refine(cid, base, budget),
+        )
+        if isinstance(out, RefineFailure):
+            log.info("park %s for %s: %s", b, cid, out.line())
             continue
-        log.info("parked %s at %s, out of the way of %s", b, ref.parked, cid)
-        run.park(ref)
-        parked = True
-        if run.attempt(cid, budget) is None:
-            break
-    return parked
+        park, ref = out
+        log.info("parked %s at %s, out of the way of %s", b, park.parked, cid)
+        run.park(park)
+        run.commit(ref)
+        return True
+    return False
 
 
 @register("sequencer")

@@ -8,12 +8,15 @@ held chair's margin, a grasp stance p1..p3 around it is free (it must be taken a
 and it blocks nothing still to be done: no grasp stance, stow posture or straight corridor of
 any chair still to arrange (the parked chair's own included), and no slot.  The blocker is
 then grasped as usual and carried there (action ``park``); the chair stays on the list and is
-arranged from the spot later.
+arranged from the spot later.  The spot is kept only if the chair it was parked for can then
+be arranged (its refinement runs with the parked chair at the spot); else the next spot is
+tried.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 from tamp_chairs.geometry import Body, CollisionWorld, Pose2
 from tamp_chairs.motion import MotionLayer
@@ -24,7 +27,10 @@ from tamp_chairs.sequencer.failures import FailureStatus, RefineFailure, Stage
 from tamp_chairs.sequencer.steps import Approach, Park, Refinement
 from tamp_chairs.sequencer.stow import fallback_at
 
-__all__ = ["ParkSearch"]
+__all__ = ["ParkSearch", "Then"]
+
+#: What is done from the base pose after a park (the blocked chair's refinement).
+Then = Callable[[Pose2], "Refinement | RefineFailure"]
 
 
 class ParkSearch:
@@ -48,10 +54,12 @@ class ParkSearch:
         self.spot_step, self.max_spots, self.corridor_step = spot_step, max_spots, corridor_step
 
     def park(
-        self, cid: str, robot: Pose2, todo: list[str], budget: Budget
-    ) -> Refinement | RefineFailure:
+        self, cid: str, robot: Pose2, todo: list[str], budget: Budget, then: Then
+    ) -> tuple[Refinement, Refinement] | RefineFailure:
         """Approach, grasp and carry ``cid`` from base pose ``robot`` to a spot that blocks
-        none of ``todo``; on success ``cid`` stands at the spot in the room."""
+        none of ``todo``, where ``then`` (the refinement of the chair it was in the way of,
+        from the base pose after the park) works; both refinements, and ``cid`` stands at the
+        spot in the room.  A spot after which ``then`` fails is given up for the next one."""
         m = self.motion
         spots = self.spots(cid, todo)
         if not spots:
@@ -80,13 +88,18 @@ class ParkSearch:
                     if not carry:
                         failures.append(RefineFailure.of_motion(Stage.PARK, carry, cand.label))
                         continue
+                    with lift.let_go(spot):
+                        after = then(goal)
+                    if isinstance(after, RefineFailure):
+                        failures.append(RefineFailure.of_all(Stage.PARK, [after], "spot"))
+                        continue
                     lift.set_down(spot)
                     first = Approach(
                         cand.mode, cand.variant, approach.path, cand.label, fallback_at(approach)
                     )
                     step = Park(cand.mode, cand.variant, carry.path, spot, fallback_at(carry))
                     where = Candidate("spot", cand.mode, "park", goal)
-                    return Refinement(cid, (first, step), cand, where)
+                    return Refinement(cid, (first, step), cand, where), after
         return RefineFailure.of_all(Stage.PARK, failures)
 
     def spots(self, cid: str, todo: list[str]) -> list[Pose2]:

@@ -93,12 +93,20 @@ class RoomRun:
         """Refine ``chair`` from where the robot stands: written into the plan, or its failure
         kept for the report and returned (as the refiner gave it).  ``predicted_s`` [s]: the
         robot time a sequencer expected, for the report's order."""
-        domain, motion, builder = self.domain, self.motion, self.builder
-        t0 = builder.time
+        motion, builder = self.motion, self.builder
         ref = self.refiner.refine(chair, builder.pose, budget)
         if isinstance(ref, RefineFailure):
             self.failures[chair] = _budget(ref) if motion.out_of_time else ref
             return ref
+        self.commit(ref, predicted_s)
+        return None
+
+    def commit(self, ref: Refinement, predicted_s: float | None = None) -> None:
+        """Write the refined chair ``ref.chair`` (arranged in its slot) into the plan and
+        record its outcome."""
+        domain, motion, builder = self.domain, self.motion, self.builder
+        chair = ref.chair
+        t0 = builder.time
         self.writer.write(ref, builder)
         self.todo.remove(chair)
         slot = domain.assignment[chair]
@@ -113,7 +121,6 @@ class RoomRun:
             fallbacks=ref.fallbacks,
             candidates=_candidates(ref, self.parked.get(chair)),
         )
-        return None
 
     def park(self, ref: Refinement) -> None:
         """Write the parking of ``ref.chair`` (a refinement that ends at a temporary spot) into

@@ -7,8 +7,9 @@ table), :class:`BasePush` (the base pushes the chair into its slot) and :class:`
 arms and waist push its last part, the base standing still); before them, a
 :class:`Reposition` (``pull`` or ``side_push``: approach, grasp, move the chair a short way,
 release) where no grasp stance was free, and instead of the transport to the slot a
-:class:`Park` (the chair carried to a temporary spot, out of another chair's way).  Each step knows the plan action
-it becomes (``action``, ``info()``) and the symbolic actions it stands for (``symbolic()``).
+:class:`Park` (the chair carried to a temporary spot, out of another chair's way).  Each step
+knows the plan action it becomes (``action``, ``info()``) and the symbolic actions it stands
+for (``symbolic()``).
 """
 
 from __future__ import annotations
@@ -25,8 +26,8 @@ __all__ = [
     "Approach",
     "ArmPush",
     "BasePush",
-    "Refinement",
     "Park",
+    "Refinement",
     "Regrasp",
     "Reposition",
     "Rotate",

@@ -99,7 +99,8 @@ def dependency_graph(
                 edge(a, b, "corridor", f"{a} stands in the corridor of {b} to its slot")
     # a stowed chair that would block another slot's stow postures: fill that slot first;
     # the seats of one table are one resource, filled in one order (see _seat_order)
-    blocked: dict[tuple[str, str], list[str]] = {}
+    blocked: dict[tuple[str, str], list[str]] = {}  # in front of the slot
+    pushed: dict[tuple[str, str], list[str]] = {}  # there or on the push into it
     for a in chairs:
         if motion.out_of_time:
             break
@@ -108,19 +109,23 @@ def dependency_graph(
         for b in chairs:
             if a == b:
                 continue
-            blocked[a, b] = [
-                cand.label
-                for cand in stow_candidates(room.slot(b), offsets)
-                if stowed.in_collision(carried[cand.mode], cand.pose)
-            ]
+            slot_b = room.slot(b)
+            blocked[a, b], pushed[a, b] = [], []
+            for cand in stow_candidates(slot_b, offsets):
+                end = slot_b @ offsets.base_in_chair(cand.mode)
+                if stowed.in_collision(carried[cand.mode], cand.pose):
+                    blocked[a, b].append(cand.label)
+                    pushed[a, b].append(cand.label)
+                elif stowed.in_collision(carried[cand.mode], end):
+                    pushed[a, b].append(cand.label)
     tables: dict[str, list[str]] = {}
     for c in chairs:
         tables.setdefault(room.table_of(c), []).append(c)
     for (a, b), labels in blocked.items():
-        if labels and not _same_table_pair(room, a, b, blocked):
+        if labels and not _same_table_pair(room, a, b, pushed):
             edge(b, a, "slot order", f"{a} in its slot would block {labels[0]} of {b}")
     for seats in tables.values():
-        order = _seat_order(motion, seats, blocked, carried)
+        order = _seat_order(motion, seats, pushed, carried)
         for first, later in itertools.pairwise(order):
             edge(
                 first,
@@ -143,7 +148,8 @@ def _same_table_pair(
     room: RoomState, a: str, b: str, blocked: dict[tuple[str, str], list[str]]
 ) -> bool:
     """Whether ``a`` and ``b`` are seats of one table that block each other's stow postures
-    (their order is then :func:`_seat_order`'s)."""
+    (in front of the slot or on the push into it, ``blocked``): their order is then
+    :func:`_seat_order`'s."""
     if room.table_of(a) != room.table_of(b):
         return False
     return bool(blocked.get((a, b))) and bool(blocked.get((b, a)))
@@ -165,13 +171,22 @@ def _seat_order(
         return []
     room, offsets = motion.room, motion.grasps.offsets
     chairs = set(room.chair_ids)
+    world = room.world
+
+    def open_(body: Body, pose: Pose2) -> bool:  # only chairs (which move) in the way
+        return (
+            world.bounds_contain(body, pose)
+            and set(world.collision.collisions(body, pose)) <= chairs
+        )
+
     free: dict[str, set[str]] = {}
-    for s in seats:  # the stow postures that only chairs (which move) could block
+    for s in seats:  # the stow postures, in front of the slot and pushed in
+        slot = room.slot(s)
         free[s] = {
             c.label
-            for c in stow_candidates(room.slot(s), offsets)
-            if room.world.bounds_contain(carried[c.mode], c.pose)
-            and set(room.world.collision.collisions(carried[c.mode], c.pose)) <= chairs
+            for c in stow_candidates(slot, offsets)
+            if open_(carried[c.mode], c.pose)
+            and open_(carried[c.mode], slot @ offsets.base_in_chair(c.mode))
         }
 
     def kept(order: tuple[str, ...]) -> tuple[int, int]:

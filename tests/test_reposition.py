@@ -100,3 +100,58 @@ def test_a_pulled_chair_ends_clear_of_the_wall_and_in_its_slot(tmp_path: Path) -
     assert abs(after.x - start.x) < 1e-6 and after.yaw_error(start) < 1e-6
     verified = res.report["chairs"][0]["verification"]
     assert verified["success"] and not verified["tipped"]
+
+
+@pytest.mark.physics
+def test_a_side_pushed_chair_rolls_sideways_without_tipping() -> None:
+    """The robot beside a chair, its hand on the side of the backrest, drives 0.4 m toward
+    it: in physics the chair rolls sideways on its casters, upright, and stays where it was
+    let go."""
+    from tamp_chairs.domain import load_domain
+    from tamp_chairs.motion import MotionLayer
+    from tamp_chairs.plan import Plan
+    from tamp_chairs.planning import SimilarityPlanner
+    from tamp_chairs.posture import PaperScorer
+    from tamp_chairs.sequencer.stow import qp_figures
+    from tamp_chairs.sequencer.writer import PlanWriter
+    from tamp_chairs.verify import verify_plan
+    from tamp_chairs.wholebody import CasadiQP
+
+    d = load_domain(ROOMS / "side_push_open.yaml")
+    qp = CasadiQP(robot=d.robot.model())
+    m = MotionLayer(d, d.robot.body(), SimilarityPlanner(), PaperScorer(), None, qp)
+    stance = next(s for s in m.posture.stances if s.kind == "side_push")
+    grasp = m.grasps.reposition_grasp(stance)
+    assert grasp.reachable and grasp.joints is not None
+    start = d.chairs[0].pose
+    stand = start @ stance.base_in_chair
+    approach = m.paths.plan(d.robot.start, stand)
+    assert approach
+    distance = 0.4
+    end = stance.chair_after(start, distance)
+    with m.room.lifted("c0"):
+        move = m.paths.push(m.bodies.held("c0", grasp, margin=0.0), start, end)
+    assert move
+    joints = tuple(tuple(float(v) for v in q) for q in grasp.joints.waypoints)
+    step = Reposition(
+        "side_push",
+        stance.mode,
+        approach.path,
+        move.path,
+        stance.label,
+        grasp.chair_in_base,
+        joints,
+        distance,
+        qp_figures(grasp.joints),
+    )
+    plan = Plan(d.name, 0, "similarity", {"c0": start.as_list()})
+    builder = m.builder(plan, d.robot.start)
+    PlanWriter(m, 1.0).write_reposition(step, "c0", builder)
+    assert [a.type for a in plan.actions] == ["approach", "grasp", "side_push", "release"]
+    v = verify_plan(d, plan).chairs["c0"]
+    x, y, yaw = v.final_pose
+    sideways = Pose2(x, y, yaw).relative_to(start)
+    # it moved along its own y (sideways), by about the pushed distance, not forward
+    assert abs(abs(sideways.y) - distance) < 0.08, v
+    assert abs(sideways.x) < 0.05 and abs(sideways.yaw) < 0.15, v
+    assert not v.tipped and v.max_tilt_rad < 0.2 and not v.collisions, v

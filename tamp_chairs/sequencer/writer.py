@@ -35,7 +35,7 @@ class PlanWriter:
         cid = ref.chair
         for step in ref.steps:
             if isinstance(step, Reposition):
-                self._reposition(step, cid, builder)
+                self.write_reposition(step, cid, builder)
                 continue
             builder.begin(step.action, cid, step.mode.value, **step.info())
             if isinstance(step, Regrasp):  # release, reposition, grasp in the new mode
@@ -57,7 +57,7 @@ class PlanWriter:
         self._open_hands(builder)
         builder.end()
 
-    def _reposition(self, step: Reposition, cid: str, builder: PlanBuilder) -> None:
+    def write_reposition(self, step: Reposition, cid: str, builder: PlanBuilder) -> None:
         """A pull or side push: ``approach``, ``grasp`` (the hand of the stance closes on the
         backrest), the move (``pull`` / ``side_push``), ``release``."""
         mode = step.mode.value

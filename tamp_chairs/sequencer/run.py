@@ -10,6 +10,7 @@ from tamp_chairs.planning import Budget
 from tamp_chairs.sequencer.base import ChairOutcome, ChairStatus, OrderEntry, SequenceResult
 from tamp_chairs.sequencer.failures import FailureStatus, RefineFailure, Stage
 from tamp_chairs.sequencer.refine import ChairRefiner, RefineOptions
+from tamp_chairs.sequencer.steps import Refinement
 from tamp_chairs.sequencer.writer import PlanWriter
 
 __all__ = ["RoomRun"]
@@ -25,6 +26,17 @@ def _budget(failure: RefineFailure) -> RefineFailure:
     if failure.stage is Stage.CHAIR and failure.status is FailureStatus.BUDGET_EXHAUSTED:
         return failure
     return RefineFailure(Stage.CHAIR, FailureStatus.BUDGET_EXHAUSTED, children=(failure,))
+
+
+def _candidates(ref: Refinement, parked: list[float] | None) -> dict[str, str]:
+    """The report's candidates of a chair: grasp and stow, and the pull or side push and the
+    parking spot where there was one."""
+    out = {"grasp": ref.grasp.label, "stow": ref.stow.label}
+    if ref.repositions:
+        out["reposition"] = ", ".join(ref.repositions)
+    if parked is not None:
+        out["parked_at"] = ", ".join(f"{v:g}" for v in parked)
+    return out
 
 
 class RoomRun:
@@ -65,6 +77,7 @@ class RoomRun:
         self.outcomes: dict[str, ChairOutcome] = {}
         self.failures: dict[str, RefineFailure] = {}
         self.order: list[OrderEntry] = []
+        self.parked: dict[str, list[float]] = {}
         self.todo: list[str] = []
         for c in domain.chairs:
             if motion.room.in_slot(c.id):
@@ -80,12 +93,20 @@ class RoomRun:
         """Refine ``chair`` from where the robot stands: written into the plan, or its failure
         kept for the report and returned (as the refiner gave it).  ``predicted_s`` [s]: the
         robot time a sequencer expected, for the report's order."""
-        domain, motion, builder = self.domain, self.motion, self.builder
-        t0 = builder.time
+        motion, builder = self.motion, self.builder
         ref = self.refiner.refine(chair, builder.pose, budget)
         if isinstance(ref, RefineFailure):
             self.failures[chair] = _budget(ref) if motion.out_of_time else ref
             return ref
+        self.commit(ref, predicted_s)
+        return None
+
+    def commit(self, ref: Refinement, predicted_s: float | None = None) -> None:
+        """Write the refined chair ``ref.chair`` (arranged in its slot) into the plan and
+        record its outcome."""
+        domain, motion, builder = self.domain, self.motion, self.builder
+        chair = ref.chair
+        t0 = builder.time
         self.writer.write(ref, builder)
         self.todo.remove(chair)
         slot = domain.assignment[chair]
@@ -98,9 +119,16 @@ class RoomRun:
             modes=ref.modes,
             regrasps=ref.regrasps,
             fallbacks=ref.fallbacks,
-            candidates={"grasp": ref.grasp.label, "stow": ref.stow.label},
+            candidates=_candidates(ref, self.parked.get(chair)),
         )
-        return None
+
+    def park(self, ref: Refinement) -> None:
+        """Write the parking of ``ref.chair`` (a refinement that ends at a temporary spot) into
+        the plan; the chair stays to do."""
+        self.writer.write(ref, self.builder)
+        spot = ref.parked
+        assert spot is not None
+        self.parked[ref.chair] = [round(v, 3) for v in spot.as_list()]
 
     def result(self) -> SequenceResult:
         """The plan and every chair's outcome (those still to do failed, with their last

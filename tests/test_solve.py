@@ -170,8 +170,16 @@ def test_a_grasp_the_qp_cannot_reach_rejects_the_candidate(tiny_domain: Path) ->
     res = solve(tiny_domain, config=cfg)
     chair = res.report["chairs"][0]
     assert chair["status"] == "failed"
-    tried = chair["failure"]["children"]  # one per grasp candidate, each rejected by the QP
-    assert all(f["stage"] == "grasp" and not f["children"] for f in tried)
+    # one per grasp candidate, each rejected by the QP; then the pulls and side pushes tried
+    # when no grasp works, each rejected by the QP too
+    children = chair["failure"]["children"]
+    tried = [f for f in children if f["stage"] == "grasp"]
+    moved = [f for f in children if f["stage"] == "reposition"]
+    assert len(tried) + len(moved) == len(children) and len(moved) == 1
+    assert all(not f["children"] for f in tried)
+    assert moved[0]["children"] and all(
+        f["status"] in ("max_iterations", "unreachable") for f in moved[0]["children"]
+    )
     assert all(f["status"] in ("max_iterations", "unreachable") for f in tried)
     labels = {f["candidate"] for f in tried}
     assert {"p1", "p2", "p3"} <= labels and any("." in label for label in labels)

@@ -88,7 +88,11 @@ class ChairRefiner:
             return direct
         moved = self._repositions.refine(cid, robot, budget)
         if isinstance(moved, RefineFailure):
-            return RefineFailure.of_all(Stage.CHAIR, [direct, moved])
+            # the chair's alternatives side by side: its grasps, then the repositions
+            flat = direct.stage == Stage.CHAIR and direct.status == FailureStatus.ALL_FAILED
+            return RefineFailure.of_all(
+                Stage.CHAIR, [*(direct.children if flat else [direct]), moved]
+            )
         SymbolicState().run(moved.symbolic())  # raises on an inconsistent sequence
         return moved
 

@@ -24,6 +24,7 @@ from tamp_chairs.motion.bodies import grown
 from tamp_chairs.planning import Budget
 from tamp_chairs.posture import Candidate, GraspMode, grasp_candidates, stow_candidates
 from tamp_chairs.sequencer.failures import FailureStatus, RefineFailure, Stage
+from tamp_chairs.sequencer.reach import nominal, reached
 from tamp_chairs.sequencer.steps import Approach, Park, Refinement
 from tamp_chairs.sequencer.stow import fallback_at
 
@@ -69,17 +70,9 @@ class ParkSearch:
         if not grasps.ranked:
             return RefineFailure.of_selection(Stage.GRASP_SELECTION, grasps)
         failures: list[RefineFailure] = []
-        for cand, _cost in grasps.ranked:
-            if budget.expired() or m.out_of_time:
-                break
-            grasp = m.grasps.grasp(cand.mode, cand.variant)
-            if not grasp.reachable:
-                failures.append(RefineFailure.of_qp(Stage.GRASP, grasp.joints, cand.label))
-                continue
-            approach = m.paths.plan(robot, cand.pose)
-            if not approach:
-                failures.append(RefineFailure.of_motion(Stage.APPROACH, approach, cand.label))
-                continue
+        for cand, grasp, approach in reached(
+            m, grasps.ranked, robot, budget, failures, nominal(m), Stage.GRASP
+        ):
             with m.room.lifted(cid) as lift:
                 held = m.bodies.held(cid, grasp)
                 for spot in spots[: self.max_spots]:

@@ -19,6 +19,7 @@ from tamp_chairs.motion import Lift, MotionLayer
 from tamp_chairs.planning import Budget
 from tamp_chairs.posture import Candidate, GraspMode
 from tamp_chairs.sequencer.failures import FailureStatus, RefineFailure, Stage
+from tamp_chairs.sequencer.reach import nominal, reached
 from tamp_chairs.sequencer.reposition import RepositionSearch
 from tamp_chairs.sequencer.steps import Approach, Refinement, Regrasp, Step, Transport
 from tamp_chairs.sequencer.stow import StowSearch, fallback_at, qp_figures
@@ -102,17 +103,9 @@ class ChairRefiner:
         if not grasps.ranked:
             return RefineFailure.of_selection(Stage.GRASP_SELECTION, grasps)
         failures: list[RefineFailure] = []
-        for cand, _cost in grasps.ranked:
-            if budget.expired() or m.out_of_time:
-                return _exhausted(Stage.CHAIR, failures)
-            reach = m.grasps.grasp(cand.mode, cand.variant)
-            if not reach.reachable:
-                failures.append(RefineFailure.of_qp(Stage.GRASP, reach.joints, cand.label))
-                continue
-            approach = m.paths.plan(robot, cand.pose)
-            if not approach:
-                failures.append(RefineFailure.of_motion(Stage.APPROACH, approach, cand.label))
-                continue
+        for cand, _, approach in reached(
+            m, grasps.ranked, robot, budget, failures, nominal(m), Stage.GRASP
+        ):
             with m.room.lifted(cid) as lift:
                 rest = self._carry_any(lift, cand)
             if isinstance(rest, RefineFailure):
@@ -125,6 +118,8 @@ class ChairRefiner:
             ref = Refinement(cid, (first, *steps), cand, stow)
             SymbolicState().run(ref.symbolic())  # raises on an inconsistent sequence
             return ref
+        if len(failures) < len(grasps.ranked):  # each candidate tried left one failure
+            return _exhausted(Stage.CHAIR, failures)
         return RefineFailure.of_all(Stage.CHAIR, failures)
 
     def _carry_any(self, lift: Lift, grasp: Candidate) -> _Carry | RefineFailure:

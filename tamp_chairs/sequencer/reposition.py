@@ -24,6 +24,7 @@ from tamp_chairs.planning import Budget
 from tamp_chairs.posture import Candidate, grasp_candidates
 from tamp_chairs.posture.reposition import RepositionStance
 from tamp_chairs.sequencer.failures import FailureStatus, RefineFailure, Stage
+from tamp_chairs.sequencer.reach import reached
 from tamp_chairs.sequencer.steps import Refinement, Reposition
 from tamp_chairs.sequencer.stow import fallback_at, qp_figures
 
@@ -57,18 +58,14 @@ class RepositionSearch:
             return RefineFailure.of_selection(Stage.REPOSITION, sel)
         stances = m.posture.stances
         failures: list[RefineFailure] = []
-        for cand, _cost in sel.ranked:
-            if budget.expired() or m.out_of_time:
-                break
+
+        def grasp_of(c: Candidate) -> Grasp:
+            return m.grasps.reposition_grasp(stances[c.variant])
+
+        for cand, grasp, approach in reached(
+            m, sel.ranked, robot, budget, failures, grasp_of, Stage.REPOSITION
+        ):
             stance = stances[cand.variant]
-            grasp = m.grasps.reposition_grasp(stance)
-            if not grasp.reachable:
-                failures.append(RefineFailure.of_qp(Stage.REPOSITION, grasp.joints, cand.label))
-                continue
-            approach = m.paths.plan(robot, cand.pose)
-            if not approach:
-                failures.append(RefineFailure.of_motion(Stage.APPROACH, approach, cand.label))
-                continue
             with m.room.lifted(cid) as lift:
                 out = self._move(lift, stance, grasp, cand, budget)
             if isinstance(out, RefineFailure):

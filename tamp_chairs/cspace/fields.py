@@ -23,7 +23,17 @@ from scipy.sparse.csgraph import dijkstra
 from tamp_chairs.cspace.map import CSpaceMap
 from tamp_chairs.ranges import Checked, at_least, nonnegative, positive, within
 
-__all__ = ["MOVES", "SearchOptions", "cost_to_go", "penalty_list", "penalty_of", "search_bytes"]
+__all__ = [
+    "MOVES",
+    "SearchOptions",
+    "block_of",
+    "cost_to_go",
+    "penalty_list",
+    "penalty_of",
+    "pooled_cost_to_go",
+    "search_bytes",
+    "unpooled",
+]
 
 _ALL = slice(None)
 _Win = tuple[int, int, int, int]
@@ -258,16 +268,44 @@ def cost_to_go(
     with ``field_pool`` 1 it is a lower bound of the lattice cost, pooled it is within a block's
     diagonal of one (and much cheaper: the searches weigh their heuristic anyway)."""
     o = options or SearchOptions()
+    return unpooled(cmap, pooled_cost_to_go(cmap, goal, o), o)
+
+
+def pooled_cost_to_go(
+    cmap: CSpaceMap, goal: tuple[int, int], options: SearchOptions
+) -> NDArray[np.float64]:
+    """:func:`cost_to_go` per block of ``field_pool`` x ``field_pool`` cells (the value of
+    each of its cells), ``(ceil(ny / f), ceil(nx / f))``."""
+    o = options
     graph = cmap.derived(
         f"graph{o}", lambda: _graph(cmap, o), lambda g, windows: _graph_update(cmap, o, g, windows)
     )
     lat, f = cmap.lattice, o.field_pool
     nx = -(-lat.nx // f)
     dist = dijkstra(graph, directed=True, indices=(goal[0] // f) * nx + goal[1] // f)
-    field = np.asarray(dist, np.float64).reshape(-1, nx)
+    return np.asarray(dist, np.float64).reshape(-1, nx)
+
+
+def unpooled(
+    cmap: CSpaceMap, field: NDArray[np.float64], options: SearchOptions
+) -> NDArray[np.float64]:
+    """A pooled field (:func:`pooled_cost_to_go`) per cell, ``(ny, nx)``."""
+    lat, f = cmap.lattice, options.field_pool
     if f > 1:
         field = np.repeat(np.repeat(field, f, axis=0), f, axis=1)
     return np.ascontiguousarray(field[: lat.ny, : lat.nx])
+
+
+def block_of(cmap: CSpaceMap, options: SearchOptions) -> list[int]:
+    """Per cell (flat, ``iy * nx + ix``), the flat index of its block in a pooled field (what
+    the A* reads: a list is read faster than an array)."""
+    lat, f = cmap.lattice, options.field_pool
+
+    def build() -> list[int]:
+        rows = np.arange(lat.ny)[:, None] // f * -(-lat.nx // f)
+        return (rows + np.arange(lat.nx)[None, :] // f).ravel().tolist()
+
+    return cmap.derived(f"blocks{f}", build, lambda blocks, _windows: blocks)
 
 
 def penalty_list(cmap: CSpaceMap, options: SearchOptions) -> list[float]:

@@ -25,7 +25,7 @@ from tamp_chairs.geometry import Body, Part, World
 __all__ = ["BodyKernels", "correlate_sum", "kernels_for", "obstacle_heights", "overlaps"]
 
 FloatArray = NDArray[np.float32]
-_CHUNK = 24  # heading bins per FFT batch (bounds the memory of a full build)
+_CHUNK_CELLS = 24 * 256 * 256  # transform cells per FFT batch (bounds a full build's memory)
 _WORKERS = 2  # threads of one FFT
 _CACHED_FFT = 160 * 160  # FFT sizes (cells) whose kernel spectra are kept: local updates
 _MAX_GROUPS = 3  # height groups of a body (see _merged)
@@ -219,7 +219,8 @@ def correlate_sum(
     kspecs = kernels.spectra(which, shape, keep=shape[0] * shape[1] <= _CACHED_FFT)
     # a mirrored bin's term is conj(K) * S = conj(K * conj(S)): one conjugate of the sum
     conj_r = {g: np.conj(spectra_r[g]) for g in used} if kspecs.half is not None else {}
-    for k0, k1, mirrored in kspecs.chunks(n, _CHUNK):
+    chunk = max(1, _CHUNK_CELLS // (shape[0] * shape[1]))  # a small change: all bins at once
+    for k0, k1, mirrored in kspecs.chunks(n, chunk):
         a0, a1 = (k0 - (kspecs.half or 0), k1 - (kspecs.half or 0)) if mirrored else (k0, k1)
         total = np.multiply(
             kspecs.first[used[0]][a0:a1], (conj_r if mirrored else spectra_r)[used[0]]
@@ -233,7 +234,7 @@ def correlate_sum(
             total *= kspecs.phase
         res = sfft.irfft2(total, s=shape, workers=_WORKERS, overwrite_x=True)
         out[k0:k1] = res[:, offset : offset + out_rows, offset : offset + out_cols]
-    return np.rint(out)
+    return np.rint(out, out=out)
 
 
 def obstacle_heights(world: World) -> tuple[tuple[float, float], ...]:

@@ -27,10 +27,13 @@ from numpy.typing import NDArray
 from tamp_chairs.cspace.fields import (
     MOVES,
     SearchOptions,
+    block_of,
     cost_to_go,
     penalty_list,
     penalty_of,
+    pooled_cost_to_go,
     search_bytes,
+    unpooled,
 )
 from tamp_chairs.cspace.map import CSpaceMap
 from tamp_chairs.cspace.proofs import lattice_components
@@ -88,13 +91,15 @@ class LatticeSearch:
         planner's budget does."""
         lat = self.cmap.lattice
         nx, nyx, n_k = lat.nx, lat.ny * lat.nx, lat.headings
-        h = cost_to_go(self.cmap, goal[1:], self.options).ravel()
+        # the field per block of cells, read through each cell's block (a smaller list)
+        pooled = pooled_cost_to_go(self.cmap, goal[1:], self.options)
+        block = block_of(self.cmap, self.options)
         s0 = (start[0] * lat.ny + start[1]) * nx + start[2]
         goal_s = (goal[0] * lat.ny + goal[1]) * nx + goal[2]
-        if not math.isfinite(h[s0 % nyx]):
+        if not math.isfinite(pooled.flat[block[s0 % nyx]]):
             return _Found(None, 0)
         eps = self.options.heuristic_weight
-        hl = (h * eps).tolist()
+        hb = (pooled.ravel() * eps).tolist()
         free, pen, turn = self._free, self._pen, self._turn
         # every path turns at least the bins between its heading and the goal's: that adds to
         # the cost-to-go of the cell (translation and turns are separate moves)
@@ -104,7 +109,7 @@ class LatticeSearch:
         moves = [(dy * nx + dx, cell * math.hypot(dx, dy)) for dy, dx in MOVES]
         best: dict[int, float] = {s0: 0.0}
         parent: dict[int, int] = {}
-        heap: list[tuple[float, float, int]] = [(hl[s0 % nyx] + turns[start[0]], 0.0, s0)]
+        heap: list[tuple[float, float, int]] = [(hb[block[s0 % nyx]] + turns[start[0]], 0.0, s0)]
         closed: set[int] = set()
         expansions, cap = 0, self.options.max_expansions
         push, pop = heapq.heappush, heapq.heappop
@@ -124,7 +129,8 @@ class LatticeSearch:
                 if expansions == _LONG_SEARCH:
                     if not self._joined(start, goal):
                         break  # the goal lies in another component of the lattice: no path
-                    states, too_large = self._window(start, goal, h)
+                    to_goal = unpooled(self.cmap, pooled, self.options).ravel()
+                    states, too_large = self._window(start, goal, to_goal)
                     if states is not None:
                         return _Found(states, expansions)
                     if too_large:  # any path here is far longer than the field's: a finer
@@ -134,6 +140,7 @@ class LatticeSearch:
             k = s // nyx
             pc = pen[c]
             tk = turns[k]
+            hc = hb[block[c]]
             for dc, length in moves:
                 t = s + dc
                 if not free[t]:
@@ -143,7 +150,7 @@ class LatticeSearch:
                 if ng < best.get(t, math.inf):
                     best[t] = ng
                     parent[t] = s
-                    push(heap, (ng + hl[c2] + tk, -ng, t))
+                    push(heap, (ng + hb[block[c2]] + tk, -ng, t))
             for dk in (1, -1):
                 t = ((k + dk) % n_k) * nyx + c
                 if not free[t]:
@@ -152,7 +159,7 @@ class LatticeSearch:
                 if ng < best.get(t, math.inf):
                     best[t] = ng
                     parent[t] = s
-                    push(heap, (ng + hl[c] + turns[(k + dk) % n_k], -ng, t))
+                    push(heap, (ng + hc + turns[(k + dk) % n_k], -ng, t))
         return _Found(None, expansions)
 
     def _window(

@@ -10,6 +10,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from tamp_chairs.cspace.fields import search_bytes
 from tamp_chairs.cspace.map import CSpaceMap
 from tamp_chairs.geometry import Pose2
 
@@ -33,6 +34,8 @@ def polyline_free(cmap: CSpaceMap, poses: list[Pose2]) -> bool:
             1, math.ceil(a.distance(b) / (lat.cell / 3)), math.ceil(abs(dyaw) / (lat.dtheta / 3))
         )
         rows.append((a.x, a.y, a.yaw, b.x - a.x, b.y - a.y, dyaw, n))
+    if len(rows) == 1 and rows[0][6] <= _LOOP_SAMPLES:
+        return _short_segment_free(cmap, *rows[0])
     if len(rows) == 1:  # (the common case, without the batching's overhead)
         x, y, yaw, dx, dy, dyaw, n = rows[0]
         s = np.arange(n + 1.0) * (1.0 / n)  # = np.linspace(0, 1, n + 1)
@@ -51,6 +54,33 @@ def polyline_free(cmap: CSpaceMap, poses: list[Pose2]) -> bool:
         return False
     k = np.rint((yaw + s * dyaw) / lat.dtheta).astype(np.intp) % lat.headings
     return bool(cmap.free[k, iy, ix].all())
+
+
+#: A segment of at most this many samples is checked sample by sample (with numpy's overhead
+#: per call, the arrays only pay for longer ones).
+_LOOP_SAMPLES = 64
+
+
+def _short_segment_free(
+    cmap: CSpaceMap, x: float, y: float, yaw: float, dx: float, dy: float, dyaw: float, n: int
+) -> bool:
+    """:func:`polyline_free` of one segment from ``(x, y, yaw)`` by ``(dx, dy, dyaw)`` in ``n``
+    steps, sample by sample on the map's byte copy (the same samples, the same answer)."""
+    lat = cmap.lattice
+    free = search_bytes(cmap)
+    x0, y0, cell, dth = lat.x0, lat.y0, lat.cell, lat.dtheta
+    nx, ny, n_k = lat.nx, lat.ny, lat.headings
+    inv = 1.0 / n
+    for i in range(n + 1):
+        s = 1.0 if i == n else i * inv
+        ix = math.floor((x + s * dx - x0) / cell)
+        iy = math.floor((y + s * dy - y0) / cell)
+        if ix < 0 or iy < 0 or ix >= nx or iy >= ny:
+            return False
+        k = round((yaw + s * dyaw) / dth) % n_k
+        if not free[(k * ny + iy) * nx + ix]:
+            return False
+    return True
 
 
 def shortcut(
@@ -77,15 +107,16 @@ def shortcut(
         if exact is None or not (i == 0 or j == last):
             return False
         # off the map near the path's end only: coal for that stretch, the map for the rest
+        # (the map first: it is the cheaper check, and most candidates fail there)
         length = a.distance(b)
         if length <= near:
             return exact(a, b)
         if i == 0 and j == last:
             m0, m1 = a.interpolate(b, near / length), a.interpolate(b, 1 - near / length)
-            return exact(a, m0) and exact(m1, b) and segment_free(cmap, m0, m1)
+            return segment_free(cmap, m0, m1) and exact(a, m0) and exact(m1, b)
         if i == 0:
             m = a.interpolate(b, near / length)
-            return exact(a, m) and segment_free(cmap, m, b)
+            return segment_free(cmap, m, b) and exact(a, m)
         m = a.interpolate(b, 1 - near / length)
         return segment_free(cmap, a, m) and exact(m, b)
 
@@ -168,10 +199,9 @@ def _corner(
         xy = (1 - t)[:, None] ** 2 * p + (2 * (1 - t) * t)[:, None] * c + (t**2)[:, None] * q
         poses = [p_pose.interpolate(q_pose, float(s)) for s in t]
         poses = [Pose2(float(x), float(y), pz.yaw) for (x, y), pz in zip(xy, poses, strict=True)]
-        # the first step may leave the map at the path's start (then coal decides)
-        entry = segment_free(cmap, a, poses[0]) or (
-            exact is not None and first and exact(a, poses[0])
-        )
-        if entry and polyline_free(cmap, poses):
+        # the first step may leave the map at the path's start (then coal decides, last)
+        if polyline_free(cmap, poses) and (
+            segment_free(cmap, a, poses[0]) or (exact is not None and first and exact(a, poses[0]))
+        ):
             return poses
     return None

@@ -91,6 +91,9 @@ class CSpaceMap:
         self._count = correlate_sum(self._touch, self.kernels, "touch")
         self.free = self._count < 0.5
         self._sure: FloatArray | None = None
+        # changes of the cover rasters not yet correlated into ``_sure`` (it is read seldom:
+        # by the proofs, so its updates wait until then)
+        self._sure_pending: list[tuple[tuple[slice, ...], tuple[slice, ...], list[Any]]] = []
         self._derived: dict[str, tuple[int, object]] = {}
         self.updates = 0
         self.update_s = 0.0
@@ -171,7 +174,7 @@ class CSpaceMap:
         states = (slice(None), slice(c0, c1), slice(d0, d1))
         self._count[states] += correlate_sum(d_touch, self.kernels, "touch", full=True)[part]
         if self._sure is not None:
-            self._sure[states] += correlate_sum(d_cover, self.kernels, "core", full=True)[part]
+            self._sure_pending.append((states, part, d_cover))
         self.free[states] = self._count[states] < 0.5
         self.updates += 1
         self.update_states += lat.headings * (c1 - c0) * (d1 - d0)
@@ -220,11 +223,15 @@ class CSpaceMap:
 
     def surely_covered(self) -> FloatArray:
         """Per state ``(headings, ny, nx)``, how many obstacle cells the body surely meets
-        there (0: possibly free), brought up to date; built on first use, then kept up to date
-        by the local updates like the conservative map."""
+        there (0: possibly free), brought up to date; built on first use, then updated locally
+        like the conservative map (the changes wait until it is read again)."""
         self.sync()
-        if self._sure is None:
+        if self._sure is None or len(self._sure_pending) > _PENDING_REBUILD:
             self._sure = correlate_sum(self._cover, self.kernels, "core")
+        else:
+            for states, part, d_cover in self._sure_pending:
+                self._sure[states] += correlate_sum(d_cover, self.kernels, "core", full=True)[part]
+        self._sure_pending.clear()
         return self._sure
 
     def solid_cells(self) -> NDArray[np.bool_]:
@@ -236,6 +243,11 @@ class CSpaceMap:
     def footprints(self) -> dict[str, tuple[int, int, int, int, NDArray[np.bool_]]]:
         """Per obstacle, the cells it touches: ``(iy0, iy1, ix0, ix1, mask)``."""
         return dict(self._footprints)
+
+
+#: More changes than this waiting for ``surely_covered``: it is built again instead (the same
+#: counts: every change is a whole number).
+_PENDING_REBUILD = 24
 
 
 def _part_cells(

@@ -124,5 +124,7 @@ def ring_labels(
     if len(pairs):
         graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n + 1, n + 1))
         _, roots = connected_components(graph, directed=False)
-        labels = np.where(labels > 0, roots[labels] + 1, 0)
+        lut = np.asarray(roots + 1, np.int32)
+        lut[0] = 0  # (label 0, the occupied states, joins nothing)
+        labels = lut[labels]  # one gather instead of a mask, a gather and a select
     return np.asarray(labels, np.int32)

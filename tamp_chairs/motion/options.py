@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from tamp_chairs.ranges import Checked, positive, within
+from tamp_chairs.ranges import Checked, at_least, positive, within
 
 __all__ = ["MotionOptions"]
 
@@ -55,6 +55,10 @@ class MotionOptions(Checked):
         reposition_step: the chair is pulled or pushed in steps of this much [m], until its
             grasp stances are free ...
         reposition_max: ... or it has moved this far [m].
+        reposition_tries: at most this many refinements of one chair after a pull or side
+            push, over all its stances and distances (each is a whole refinement, transports
+            and stows: in a crowded room they fail for long, and the next distance seldom
+            changes why).
         base_speed: the base's speed in the plan's timing [m/s]; ``base_speed_held`` while it
             holds a chair.
         turn_rate: the base's turn rate in the plan's timing [rad/s].
@@ -78,6 +82,7 @@ class MotionOptions(Checked):
     reposition: bool = True
     reposition_step: float = positive(0.10)
     reposition_max: float = positive(1.50)
+    reposition_tries: int = at_least(1, 4)
     base_speed: float = positive(0.30)
     base_speed_held: float = positive(0.20)
     turn_rate: float = positive(0.6)

@@ -6,7 +6,8 @@ side-push candidates (:mod:`tamp_chairs.posture.reposition`) are ranked like any
 each, the whole-body QP checks the reach, the base plans its approach, and the chair is moved
 ``reposition_step`` at a time along the stance's direction (the straight move checked with the
 robot and the chair as one body) until it clears the obstacles by the held chair's margin and
-one of its grasp stances is free; there the hand lets go
+one of its grasp stances is free; there the hand lets go (at most ``reposition_tries`` such
+refinements per chair)
 and the chair is refined as usual.  A refinement that fails there moves it on, up to
 ``reposition_max``; every alternative that fails leaves a
 :class:`~tamp_chairs.sequencer.failures.RefineFailure`.
@@ -48,6 +49,7 @@ class RepositionSearch:
     def __init__(self, motion: MotionLayer, refine: Refine) -> None:
         self.motion = motion
         self._refine = refine
+        self._left = 0  # the refinements the chair being searched has left
 
     def refine(self, cid: str, robot: Pose2, budget: Budget) -> Refinement | RefineFailure:
         """A refinement of ``cid`` from base pose ``robot`` that starts with a pull or a side
@@ -62,9 +64,12 @@ class RepositionSearch:
         def grasp_of(c: Candidate) -> Grasp:
             return m.grasps.reposition_grasp(stances[c.variant])
 
+        self._left = m.options.reposition_tries  # refinements left for this chair
         for cand, grasp, approach in reached(
             m, sel.ranked, robot, budget, failures, grasp_of, Stage.REPOSITION
         ):
+            if self._left <= 0:
+                break
             stance = stances[cand.variant]
             with m.room.lifted(cid) as lift:
                 out = self._move(lift, stance, grasp, cand, budget)
@@ -91,7 +96,8 @@ class RepositionSearch:
         self, lift: Lift, stance: RepositionStance, grasp: Grasp, cand: Candidate, budget: Budget
     ) -> tuple[Reposition, Refinement] | RefineFailure:
         """Move the lifted chair along ``stance``'s direction until a refinement from there
-        works; the chair is set down where that refinement leaves it."""
+        works (at most as many as the chair has left); the chair is set down where that
+        refinement leaves it."""
         m, cid = self.motion, lift.chair
         o = m.options
         start = lift.start
@@ -102,7 +108,7 @@ class RepositionSearch:
         n = max(1, math.floor(o.reposition_max / o.reposition_step + 1e-9))
         tried = 0
         for k in range(1, n + 1):
-            if tried >= _TRIES_PER_STANCE or m.out_of_time or budget.expired():
+            if tried >= _TRIES_PER_STANCE or not self._left or m.out_of_time or budget.expired():
                 break
             distance = k * o.reposition_step
             chair = stance.chair_after(start, distance)
@@ -113,6 +119,7 @@ class RepositionSearch:
             if not (self._clear(chair) and self._a_stance_is_free(chair)):
                 continue
             tried += 1
+            self._left -= 1
             with lift.let_go(chair):
                 rest = self._refine(cid, move.path[-1], budget)
                 final = m.room.pose(cid)

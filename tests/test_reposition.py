@@ -155,3 +155,33 @@ def test_a_side_pushed_chair_rolls_sideways_without_tipping() -> None:
     assert abs(abs(sideways.y) - distance) < 0.08, v
     assert abs(sideways.x) < 0.05 and abs(sideways.yaw) < 0.15, v
     assert not v.tipped and v.max_tilt_rad < 0.2 and not v.collisions, v
+
+
+def test_a_chair_gets_at_most_reposition_tries_refinements_after_pulls_and_pushes() -> None:
+    """Every refinement after a pull or side push fails: the search stops after
+    ``reposition_tries`` of them over all the stances (each is a whole refinement), and says
+    why it failed."""
+    from tamp_chairs.domain import load_domain
+    from tamp_chairs.motion import MotionLayer, MotionOptions
+    from tamp_chairs.planning import Budget, LatticePlanner
+    from tamp_chairs.posture import PaperScorer
+    from tamp_chairs.sequencer.failures import FailureStatus, RefineFailure, Stage
+    from tamp_chairs.sequencer.reposition import RepositionSearch
+    from tamp_chairs.wholebody import CasadiQP
+
+    d = load_domain(ROOMS / "pull_from_wall.yaml")
+    qp = CasadiQP(robot=d.robot.model())
+    for tries in (1, 2):
+        options = MotionOptions(reposition_tries=tries)
+        m = MotionLayer(d, d.robot.body(), LatticePlanner(), PaperScorer(), options, qp)
+        calls: list[Pose2] = []
+
+        def refuse(
+            cid: str, base: Pose2, budget: Budget, calls: list[Pose2] = calls
+        ) -> RefineFailure:
+            calls.append(base)
+            return RefineFailure(Stage.TRANSPORT, FailureStatus.NOT_ALLOWED, detail="refused")
+
+        out = RepositionSearch(m, refuse).refine("c0", d.robot.start, Budget())
+        assert isinstance(out, RefineFailure) and out.stage == Stage.REPOSITION
+        assert len(calls) == tries

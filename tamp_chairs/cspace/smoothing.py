@@ -12,7 +12,7 @@ import numpy as np
 
 from tamp_chairs.cspace.fields import search_bytes
 from tamp_chairs.cspace.map import CSpaceMap
-from tamp_chairs.geometry import Pose2
+from tamp_chairs.geometry import Pose2, wrap_angle
 
 __all__ = ["polyline_free", "round_corners", "segment_free", "shortcut"]
 
@@ -26,14 +26,21 @@ def segment_free(cmap: CSpaceMap, a: Pose2, b: Pose2) -> bool:
 def polyline_free(cmap: CSpaceMap, poses: list[Pose2]) -> bool:
     """Whether the straight motions between successive ``poses`` all stay in free states of
     ``cmap`` (each sampled as :func:`segment_free` samples it, all in one pass)."""
+    return _points_free(cmap, [(p.x, p.y, p.yaw) for p in poses])
+
+
+def _points_free(cmap: CSpaceMap, points: list[tuple[float, float, float]]) -> bool:
+    """:func:`polyline_free` of the poses ``(x, y, yaw)`` ([m], [m], [rad])."""
     lat = cmap.lattice
     rows: list[tuple[float, float, float, float, float, float, int]] = []
-    for a, b in itertools.pairwise(poses):
-        dyaw = math.remainder(b.yaw - a.yaw, 2 * math.pi)  # the short way
+    for (ax, ay, ayaw), (bx, by, byaw) in itertools.pairwise(points):
+        dyaw = math.remainder(byaw - ayaw, 2 * math.pi)  # the short way
         n = max(
-            1, math.ceil(a.distance(b) / (lat.cell / 3)), math.ceil(abs(dyaw) / (lat.dtheta / 3))
+            1,
+            math.ceil(math.hypot(ax - bx, ay - by) / (lat.cell / 3)),
+            math.ceil(abs(dyaw) / (lat.dtheta / 3)),
         )
-        rows.append((a.x, a.y, a.yaw, b.x - a.x, b.y - a.y, dyaw, n))
+        rows.append((ax, ay, ayaw, bx - ax, by - ay, dyaw, n))
     if len(rows) == 1 and rows[0][6] <= _LOOP_SAMPLES:
         return _short_segment_free(cmap, *rows[0])
     if len(rows) == 1:  # (the common case, without the batching's overhead)
@@ -197,11 +204,17 @@ def _corner(
         q_pose = v.interpolate(b, db / lb)
         p, q, c = p_pose.position, q_pose.position, v.position
         xy = (1 - t)[:, None] ** 2 * p + (2 * (1 - t) * t)[:, None] * c + (t**2)[:, None] * q
-        poses = [p_pose.interpolate(q_pose, float(s)) for s in t]
-        poses = [Pose2(float(x), float(y), pz.yaw) for (x, y), pz in zip(xy, poses, strict=True)]
-        # the first step may leave the map at the path's start (then coal decides, last)
-        if polyline_free(cmap, poses) and (
-            segment_free(cmap, a, poses[0]) or (exact is not None and first and exact(a, poses[0]))
+        # the heading interpolated from p to q (as Pose2.interpolate does), checked on the map
+        # before any pose is made: most curves that fail, fail there
+        py, turn_pq = p_pose.yaw, wrap_angle(q_pose.yaw - p_pose.yaw)
+        yaws = [wrap_angle(py + s * turn_pq) for s in t.tolist()]
+        xs, ys = xy[:, 0].tolist(), xy[:, 1].tolist()
+        if not _points_free(cmap, list(zip(xs, ys, map(wrap_angle, yaws), strict=True))):
+            continue
+        poses = [Pose2(x, y, yaw) for x, y, yaw in zip(xs, ys, yaws, strict=True)]
+        # the first step may leave the map at the path's start (then coal decides)
+        if segment_free(cmap, a, poses[0]) or (
+            exact is not None and first and exact(a, poses[0])
         ):
             return poses
     return None

@@ -213,8 +213,6 @@ def _corner(
             continue
         poses = [Pose2(x, y, yaw) for x, y, yaw in zip(xs, ys, yaws, strict=True)]
         # the first step may leave the map at the path's start (then coal decides)
-        if segment_free(cmap, a, poses[0]) or (
-            exact is not None and first and exact(a, poses[0])
-        ):
+        if segment_free(cmap, a, poses[0]) or (exact is not None and first and exact(a, poses[0])):
             return poses
     return None

@@ -14,8 +14,8 @@ from typing import Any
 import numpy as np
 import pytest
 
-from tamp_chairs.cspace import CSpaceMap, Lattice, map_for
-from tamp_chairs.cspace.proofs import components
+from tamp_chairs.cspace import CSpaceMap, Lattice, map_for, proofs
+from tamp_chairs.cspace.proofs import LATTICE_MOVES, components, lattice_components, split
 from tamp_chairs.cspace.search import LatticeSearch, SearchOptions, cost_to_go
 from tamp_chairs.domain import build_world, load_domain
 from tamp_chairs.geometry import Body, Box2, Part, Pose2, World
@@ -126,6 +126,31 @@ def test_a_local_update_equals_a_rebuild_and_touches_only_a_window(school_world:
     school_world.add(chair, chair_body, pose)
 
 
+def test_labels_are_built_again_only_for_an_arrangement_not_seen_just_before() -> None:
+    """A chair lifted and set down where it stood brings back the labels built for the room
+    as it was (the refinement of a chair lifts it once per alternative); a chair set down
+    elsewhere gets labels of its own, equal to a map's built afresh."""
+    world = build_world(load_domain(DOMAINS / "school.yaml", seed=0))
+    cmap = map_for(world, ROBOT)
+    built = []
+
+    def labels() -> np.ndarray:
+        return cmap.derived("test-labels", lambda: built.append(1) or components(cmap).copy())
+
+    _, chair_body, pose = next(b for b in world.collision.bodies() if b[0] == "c0")
+    first = labels()
+    world.remove("c0")
+    lifted = labels()
+    world.add("c0", chair_body, pose)
+    assert labels() is first and cmap.fresh("test-labels") is first
+    world.remove("c0")
+    assert labels() is lifted and len(built) == 2
+    world.add("c0", chair_body, Pose2(pose.x + 0.4, pose.y, pose.yaw))
+    moved = labels()
+    assert len(built) == 3
+    assert np.array_equal(moved, components(CSpaceMap(world, ROBOT, cmap.lattice)))
+
+
 def test_what_the_search_derives_is_updated_locally_to_what_a_rebuild_gives(
     school_world: World,
 ) -> None:
@@ -223,6 +248,42 @@ def test_the_window_search_finds_the_cheapest_lattice_path_as_a_star_does(
         assert cost(states) == pytest.approx(cost(found.states), rel=1e-9)
         compared += 1
     assert compared >= 3
+
+
+@pytest.mark.parametrize("lattice_moves", [False, True], ids=["possibly-free", "lattice"])
+def test_a_split_decided_on_a_window_is_the_whole_maps(
+    lattice_moves: bool, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Two states are joined, or apart with the closed side's cells, exactly as the labels of
+    the whole map say, though the answers come from windows round them: in a room cut in two
+    by a wall, with a pen in one half (windows of any size, and the whole map's labels not
+    kept, so that every answer is a window's)."""
+    monkeypatch.setattr(proofs, "_WHOLE", 1.0)
+    world = walled_world((9, 5), {"D": (0.2, 5.0, 3.0, 2.5)}, pen=(5.5, 1.5, 7.2, 3.4))
+    cmap = map_for(world, ROBOT)
+    labels = lattice_components(cmap) if lattice_moves else components(cmap)
+    sure = cmap.surely_covered()
+
+    def states(w: tuple[slice, ...]) -> np.ndarray:
+        return cmap.free[w] if lattice_moves else sure[w] < 0.5
+
+    rng = np.random.default_rng(3)
+    parts = [np.argwhere(labels == n) for n in np.unique(labels[labels > 0])]
+    assert len(parts) == 3
+    seen = set()
+    for _ in range(40):
+        pair = rng.choice(3, 2)
+        a, b = (tuple(int(v) for v in parts[i][rng.integers(len(parts[i]))]) for i in pair)
+        structure = LATTICE_MOVES if lattice_moves else None
+        got = split(cmap, a, b, states, structure, f"test-{len(seen)}-{a}-{b}")
+        seen.add(frozenset((int(labels[a]), int(labels[b]))))
+        if labels[a] == labels[b]:
+            assert got is None
+            continue
+        assert got is not None
+        side, cells = got
+        assert np.array_equal(cells, (labels == labels[a if side == "a" else b]).any(axis=0))
+    assert len({p for p in seen if len(p) == 2}) == 3  # each pair of the three parts
 
 
 def test_the_cost_to_go_is_the_travel_distance_and_inf_where_walled_off() -> None:
@@ -365,6 +426,7 @@ def test_the_default_planner_gives_the_same_plan_in_two_fresh_processes(tmp_path
 _OMPL_RUN = """
 import json, sys
 from tamp_chairs.cspace import map_for
+from tamp_chairs.cspace.fields import pose_oracle
 from tamp_chairs.domain import build_world, load_domain
 from tamp_chairs.geometry import Body, Pose2
 from tamp_chairs.planning import Budget, MotionProblem, OmplOptions, OmplPlanner
@@ -372,7 +434,7 @@ world = build_world(load_domain(sys.argv[1], seed=0))
 robot = Body.box("robot", 0.72, 0.45, 1.5)
 planner = OmplPlanner(OmplOptions(max_iterations=3000, seed=3))
 if sys.argv[2] == "map":
-    planner.known_free = map_for(world, robot, 0.05, 72).pose_free
+    planner.known = pose_oracle(map_for(world, robot, 0.05, 72))
 checks = world.collision.checks
 res = planner.solve(MotionProblem(world, robot, Pose2(0.8, 0.8, 0), Pose2(9.2, 7.2, 1.5)), Budget())
 print(json.dumps({"status": res.status.name, "path": [p.as_list() for p in res.path],
@@ -381,8 +443,8 @@ print(json.dumps({"status": res.status.name, "path": [p.as_list() for p in res.p
 
 
 def test_the_map_spares_the_ompl_fallback_coal_queries_and_changes_no_answer() -> None:
-    """A pose the conservative map calls free is valid without coal: OMPL gets the same
-    answers, so the same path (each run in a fresh process: OMPL seeds once per process)."""
+    """A pose the map proves free, or in collision, is decided without coal: OMPL gets the
+    same answers, so the same path (each run in a fresh process: OMPL seeds once per process)."""
     import subprocess
     import sys
 

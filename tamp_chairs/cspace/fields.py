@@ -12,6 +12,7 @@ move costs (turns left out).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,6 +32,7 @@ __all__ = [
     "penalty_list",
     "penalty_of",
     "pooled_cost_to_go",
+    "pose_oracle",
     "search_bytes",
     "unpooled",
 ]
@@ -326,3 +328,26 @@ def search_bytes(cmap: CSpaceMap) -> bytearray:
         lambda: bytearray(cmap.free.tobytes()),
         lambda mirror, windows: _mirrored(cmap, mirror, windows),
     )
+
+
+def pose_oracle(cmap: CSpaceMap) -> Callable[[float, float, float], bool | None]:
+    """What the map proves of a pose ``(x, y, yaw)`` [m, m, rad], for as long as the world
+    stays as it is now: ``True`` when its state is free (the body meets no obstacle there),
+    ``False`` when the body surely meets an obstacle there (:meth:`CSpaceMap.surely_covered`),
+    ``None`` when the map cannot say (then only an exact check can).  Poses off the lattice
+    give ``None``."""
+    free = search_bytes(cmap)
+    blocked = (cmap.surely_covered() > 0.5).tobytes()
+    lat = cmap.lattice
+    x0, y0, cell, n_k, dtheta = lat.x0, lat.y0, lat.cell, lat.headings, lat.dtheta
+    nx, ny = lat.nx, lat.ny
+    floor = math.floor
+
+    def known(x: float, y: float, yaw: float) -> bool | None:
+        iy, ix = floor((y - y0) / cell), floor((x - x0) / cell)
+        if not (0 <= iy < ny and 0 <= ix < nx):
+            return None
+        s = ((round(yaw / dtheta) % n_k) * ny + iy) * nx + ix
+        return True if free[s] else False if blocked[s] else None
+
+    return known

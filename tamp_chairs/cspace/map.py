@@ -95,6 +95,11 @@ class CSpaceMap:
         # by the proofs, so its updates wait until then)
         self._sure_pending: list[tuple[tuple[slice, ...], tuple[slice, ...], list[Any]]] = []
         self._derived: dict[str, tuple[int, object]] = {}
+        # per key, what was built for the obstacles as they were before (a chair lifted and
+        # set down where it stood brings the room back as it was)
+        self._earlier: dict[str, tuple[frozenset[Any], object]] = {}
+        self._built_for: dict[str, frozenset[Any]] = {}
+        self._arranged: tuple[int, frozenset[Any]] = (-1, frozenset())
         self.updates = 0
         self.update_s = 0.0
         self.update_states = 0
@@ -190,7 +195,9 @@ class CSpaceMap:
         """``build()``, kept until the map changes (for what the searches derive from it);
         then, with ``update``, brought up to date by ``update(value, windows)`` from the
         windows of cells ``(iy0, iy1, ix0, ix1)`` whose states changed since (it may change
-        ``value`` in place), else built again."""
+        ``value`` in place), else built again.  Without ``update`` (the value is never
+        changed), the value of the obstacles' previous arrangement is kept as well, and used
+        again when the obstacles are back where they were then."""
         self.sync()
         hit = self._derived.get(key)
         if hit is not None and hit[0] == self.revision:
@@ -198,10 +205,36 @@ class CSpaceMap:
         windows = None if hit is None or update is None else self.changed_since(hit[0])
         if hit is not None and update is not None and windows is not None:
             value = update(cast(T, hit[1]), windows)
+        elif update is None:
+            now = self._arrangement()
+            before = self._earlier.get(key)
+            value = cast(T, before[1]) if before is not None and before[0] == now else build()
+            if hit is not None:
+                self._earlier[key] = (self._built_for[key], hit[1])
+            self._built_for[key] = now
         else:
             value = build()
         self._derived[key] = (self.revision, value)
         return value
+
+    def _arrangement(self) -> frozenset[Any]:
+        """The obstacles as the map holds them now: names, boxes and poses."""
+        if self._arranged[0] != self.revision:
+            now = frozenset((n, b.parts, p) for n, (b, p) in self._placed.items())
+            self._arranged = (self.revision, now)
+        return self._arranged[1]
+
+    def fresh(self, key: str) -> Any:
+        """What :meth:`derived` keeps under ``key`` if it is up to date (or was made for the
+        obstacles as they are now), else ``None`` (builds nothing)."""
+        self.sync()
+        hit = self._derived.get(key)
+        if hit is not None and hit[0] == self.revision:
+            return hit[1]
+        before = self._earlier.get(key)
+        if before is None or before[0] != self._arrangement():
+            return None
+        return self.derived(key, lambda: before[1])  # (it is taken from what was kept)
 
     def changed_since(self, revision: int) -> list[_Window] | None:
         """The windows of cells ``(iy0, iy1, ix0, ix1)`` whose states changed since world
@@ -214,12 +247,6 @@ class CSpaceMap:
     def is_free(self, k: int, iy: int, ix: int) -> bool:
         """Whether state ``(k, iy, ix)`` is on the lattice and free (conservative)."""
         return self.lattice.inside(iy, ix) and bool(self.free[k % self.lattice.headings, iy, ix])
-
-    def pose_free(self, pose: Pose2) -> bool:
-        """Whether the map proves the body free at ``pose`` (its state is free: then every
-        pose of that cell and heading bin is); ``False`` says nothing."""
-        self.sync()
-        return self.is_free(*self.lattice.state_of(pose))
 
     def surely_covered(self) -> FloatArray:
         """Per state ``(headings, ny, nx)``, how many obstacle cells the body surely meets

@@ -9,6 +9,7 @@ collision-free motion, so a goal outside the start's component is proven unreach
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 import scipy.ndimage as ndi
@@ -20,7 +21,25 @@ from tamp_chairs.cspace.kernels import overlaps
 from tamp_chairs.cspace.map import CSpaceMap
 from tamp_chairs.geometry import Pose2
 
-__all__ = ["components", "enclosing", "lattice_components", "ring_labels", "separation"]
+__all__ = [
+    "LATTICE_LABELS",
+    "LATTICE_MOVES",
+    "components",
+    "enclosing",
+    "lattice_components",
+    "lattice_joined",
+    "ring_labels",
+    "separation",
+    "split",
+]
+
+_State = tuple[int, int, int]
+#: The first window of :func:`split` reaches this far [m] round the two states' cells; each
+#: next one reaches ``_GROWTH`` times farther.
+_WINDOW_M = 1.0
+_GROWTH = 3
+#: A window of more than this part of the map's cells: the whole map is labelled instead.
+_WHOLE = 0.3
 
 
 def components(cmap: CSpaceMap) -> NDArray[np.int32]:
@@ -33,14 +52,79 @@ def components(cmap: CSpaceMap) -> NDArray[np.int32]:
     return cmap.derived("components", lambda: ring_labels(cmap.surely_covered() < 0.5))
 
 
+#: The key of the whole map's labels by the lattice's moves (:meth:`CSpaceMap.derived`).
+LATTICE_LABELS = "lattice-labels"
+#: The neighbours of a state by the lattice's moves (:func:`ring_labels`' ``structure``).
+LATTICE_MOVES = np.zeros((3, 3, 3), bool)
+LATTICE_MOVES[1] = True
+LATTICE_MOVES[0, 1, 1] = LATTICE_MOVES[2, 1, 1] = True
+
+
 def lattice_components(cmap: CSpaceMap) -> NDArray[np.int32]:
     """Labels of the free states by the lattice's own moves (the 8 neighbouring cells at
     one heading, the neighbouring heading bins in one cell): a search between states of
     different labels cannot succeed on this map."""
-    structure = np.zeros((3, 3, 3), bool)
-    structure[1] = True
-    structure[0, 1, 1] = structure[2, 1, 1] = True
-    return cmap.derived("lattice-labels", lambda: ring_labels(cmap.free, structure))
+    return cmap.derived(LATTICE_LABELS, lambda: ring_labels(cmap.free, LATTICE_MOVES))
+
+
+def lattice_joined(cmap: CSpaceMap, a: _State, b: _State) -> bool:
+    """Whether the free states ``a`` and ``b`` lie in one component of the lattice's moves
+    (:func:`lattice_components`), decided on the smallest window round them that can."""
+    return split(cmap, a, b, lambda w: cmap.free[w], LATTICE_MOVES, LATTICE_LABELS) is None
+
+
+def split(
+    cmap: CSpaceMap,
+    a: _State,
+    b: _State,
+    states: Callable[[tuple[slice, ...]], NDArray[np.bool_]],
+    structure: NDArray[np.bool_] | None,
+    key: str,
+) -> tuple[str, NDArray[np.bool_]] | None:
+    """Whether states ``a`` and ``b`` lie in different components of the states that
+    ``states(window)`` gives (booleans over a window of the map, every heading) with the
+    neighbours ``structure`` (:func:`ring_labels`): then the side that is closed off (``"a"``
+    or ``"b"``; the smaller when both are) and its cells ``(ny, nx)``; ``None`` when they
+    are joined, or when either is not one of those states.
+
+    Labelled on a window of cells round the two first (``_WINDOW_M``, then ``_GROWTH`` times
+    farther each time), the whole map last (its labels kept under ``key`` until the map
+    changes, and used at once while they are): two states joined in a window are joined,
+    and a component that reaches no inner edge of its window is all there is of it, so the
+    answer is the whole map's."""
+    lat = cmap.lattice
+    ny, nx = lat.ny, lat.nx
+    (y_lo, y_hi), (x_lo, x_hi) = sorted((a[1], b[1])), sorted((a[2], b[2]))
+    reach = math.ceil(_WINDOW_M / lat.cell)
+    while True:
+        y0, y1 = max(0, y_lo - reach), min(ny, y_hi + reach + 1)
+        x0, x1 = max(0, x_lo - reach), min(nx, x_hi + reach + 1)
+        # the whole map's labels when they are at hand, or when the window would be a good
+        # part of the map anyway (they are kept for the next question)
+        whole = cmap.fresh(key) is not None or (y1 - y0) * (x1 - x0) > _WHOLE * ny * nx
+        if whole:
+            y0, y1, x0, x1 = 0, ny, 0, nx
+            labels = cmap.derived(key, lambda: ring_labels(states((slice(None),) * 3), structure))
+        else:
+            labels = ring_labels(states((slice(None), slice(y0, y1), slice(x0, x1))), structure)
+        la, lb = (int(labels[s[0], s[1] - y0, s[2] - x0]) for s in (a, b))
+        if not la or not lb or la == lb:
+            return None
+        # labels that reach an inner edge of the window may go on outside it
+        edges = [labels[:, 0] if y0 else None, labels[:, -1] if y1 < ny else None]
+        edges += [labels[:, :, 0] if x0 else None, labels[:, :, -1] if x1 < nx else None]
+        open_ = np.unique(np.concatenate([e.ravel() for e in edges if e is not None] or [[]]))
+        closed = [(side, n) for side, n in (("a", la), ("b", lb)) if whole or n not in open_]
+        if closed:
+            sides = []
+            for side, n in closed:
+                cells = np.zeros((ny, nx), bool)
+                cells[y0:y1, x0:x1] = (labels == n).any(axis=0)
+                sides.append((side, cells))
+            if len(sides) == 2 and sides[0][1].sum() >= sides[1][1].sum():
+                return sides[1]  # the smaller side ("b" when they are as large)
+            return sides[0]
+        reach *= _GROWTH
 
 
 def separation(cmap: CSpaceMap, a: Pose2, b: Pose2) -> tuple[str, NDArray[np.bool_]] | None:
@@ -56,21 +140,17 @@ def separation(cmap: CSpaceMap, a: Pose2, b: Pose2) -> tuple[str, NDArray[np.boo
     cells = [lat.cell_of(p.x, p.y) for p in (a, b)]
     if not all(lat.inside(*c) for c in cells):
         return None
-    for labels in (cmap.derived("disc-labels", lambda: _disc_labels(cmap)), None):
-        if labels is None:
-            states = components(cmap)
-            ka, kb = lat.heading_of(a.yaw), lat.heading_of(b.yaw)
-            la, lb = int(states[(ka, *cells[0])]), int(states[(kb, *cells[1])])
-            if la and lb and la != lb:
-                sides = [(states == la).any(axis=0), (states == lb).any(axis=0)]
-                break
-            return None
-        la, lb = int(labels[cells[0]]), int(labels[cells[1]])
-        if la and lb and la != lb:
-            sides = [labels == la, labels == lb]
-            break
-    small = 0 if sides[0].sum() < sides[1].sum() else 1
-    return "ab"[small], np.asarray(sides[small], bool)
+    labels = cmap.derived("disc-labels", lambda: _disc_labels(cmap))
+    la, lb = int(labels[cells[0]]), int(labels[cells[1]])
+    if la and lb and la != lb:
+        sides = [labels == la, labels == lb]
+        small = 0 if sides[0].sum() < sides[1].sum() else 1
+        return "ab"[small], np.asarray(sides[small], bool)
+    ka, kb = lat.heading_of(a.yaw), lat.heading_of(b.yaw)
+    sure = cmap.surely_covered()
+    return split(
+        cmap, (ka, *cells[0]), (kb, *cells[1]), lambda w: sure[w] < 0.5, None, "components"
+    )
 
 
 def _disc_labels(cmap: CSpaceMap) -> NDArray[np.int32]:

@@ -36,7 +36,7 @@ from tamp_chairs.cspace.fields import (
     unpooled,
 )
 from tamp_chairs.cspace.map import CSpaceMap
-from tamp_chairs.cspace.proofs import lattice_components
+from tamp_chairs.cspace.proofs import LATTICE_LABELS, lattice_joined
 from tamp_chairs.cspace.window import MAX_WINDOW_STATES, region_states, window_path
 from tamp_chairs.geometry import Pose2
 
@@ -98,6 +98,9 @@ class LatticeSearch:
         goal_s = (goal[0] * lat.ny + goal[1]) * nx + goal[2]
         if not math.isfinite(pooled.flat[block[s0 % nyx]]):
             return _Found(None, 0)
+        labels = self.cmap.fresh(LATTICE_LABELS)  # (when a search before made them)
+        if labels is not None and labels[start] != labels[goal]:
+            return _Found(None, 0)  # what this search would find out after a long flood
         eps = self.options.heuristic_weight
         hb = (pooled.ravel() * eps).tolist()
         free, pen, turn = self._free, self._pen, self._turn
@@ -187,9 +190,8 @@ class LatticeSearch:
 
     def _joined(self, start: tuple[int, int, int], goal: tuple[int, int, int]) -> bool:
         """Whether states ``start`` and ``goal`` lie in one component of the lattice (asked
-        only of a search that runs long: the labels take a pass over the whole map)."""
-        labels = lattice_components(self.cmap)
-        return bool(labels[start] == labels[goal])
+        only of a search that runs long)."""
+        return lattice_joined(self.cmap, start, goal)
 
     def poses(self, states: tuple[int, ...]) -> list[Pose2]:
         """The centre poses of ``states``."""

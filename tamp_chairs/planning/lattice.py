@@ -14,7 +14,8 @@ shortcuts; an unreachable goal is proven on the map and answered at once.
    the obstacles that close off the smaller component (``stats.extra["enclosing"]``).  Else
    the conservative map was too coarse for a narrow passage: steps 1-4 again on a map of
    ``fine_cell``, and if that cannot decide either, OMPL (``fallback``) plans with exact coal
-   checks (a pose the finer map proves free needs none: the same answers, 6x fewer queries).
+   checks (a pose the finer map proves free, or surely in collision, needs none: the same
+   answers, with fewer queries).
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from tamp_chairs.cspace import DEFAULT_CELL, DEFAULT_HEADINGS, CSpaceMap, map_for
+from tamp_chairs.cspace.fields import pose_oracle
 from tamp_chairs.cspace.proofs import enclosing, separation
 from tamp_chairs.cspace.search import LatticeSearch, SearchOptions
 from tamp_chairs.cspace.smoothing import round_corners, shortcut
@@ -132,7 +134,7 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         if o.fallback == "none" or budget.expired():
             return run.end(Status.INFEASIBLE, [problem.start], why)
         fallback = OmplPlanner(o.ompl)
-        fallback.known_free = cmap.pose_free  # the finest map: free there is free for coal
+        fallback.known = pose_oracle(cmap)  # the finest map's proofs: coal's answers
         glob = fallback.solve(problem, budget)
         run.stats.fallbacks += 1
         run.stats.collision_checks += glob.stats.collision_checks

@@ -126,24 +126,34 @@ class OmplPlanner(BasePlanner[OmplOptions]):
 
     name = "ompl"
 
-    #: A proof of freedom for the problem's moving body, if the caller has one (the lattice
-    #: planner's conservative map, for its fallback): a pose it calls free is valid without a
-    #: coal query.  It must never call a colliding pose free; then the answers, and so the
-    #: plans, are those of coal alone, only faster.
-    known_free: Callable[[Pose2], bool] | None = None
+    #: What the caller can prove of a pose ``(x, y, yaw)`` [m, m, rad] of the problem's
+    #: moving body, if it can (the lattice planner's map, for its fallback): ``True`` free of
+    #: obstacles, ``False`` in collision, ``None`` not known (coal decides).  It must never be
+    #: wrong; then the answers, and so the plans, are those of coal alone, only faster.
+    known: Callable[[float, float, float], bool | None] | None = None
 
     def validity(self, problem: MotionProblem) -> Callable[[Pose2], bool]:
         """A pose is valid when the moving body is inside the room bounds and free of
         collisions (the endpoints' test and OMPL's state validity checker)."""
-        world, coll, body = problem.world, problem.world.collision, problem.moving_body()
-        known = self.known_free
+        check = self._checker(problem)
+        return lambda p: check(p.x, p.y, p.yaw)
 
-        def valid_pose(p: Pose2) -> bool:
+    def _checker(self, problem: MotionProblem) -> Callable[[float, float, float], bool]:
+        """:meth:`validity` of a pose ``(x, y, yaw)`` [m, m, rad]: what ``known`` proves,
+        else the bounds and coal (a pose is made only then)."""
+        world, coll, body = problem.world, problem.world.collision, problem.moving_body()
+        known = self.known
+
+        def valid(x: float, y: float, yaw: float) -> bool:
+            proven = None if known is None else known(x, y, yaw)
+            if proven is False:
+                return False
+            p = Pose2(x, y, yaw)
             if not world.bounds_contain(body, p):
                 return False
-            return (known is not None and known(p)) or not coll.in_collision(body, p)
+            return proven or not coll.in_collision(body, p)
 
-        return valid_pose
+        return valid
 
     def search(self, problem: MotionProblem, budget: Budget, run: PlannerRun) -> MotionResult:
         """Plan with OMPL within ``max_iterations``, or ``min(time_s, budget)`` as a safety cap;
@@ -154,7 +164,7 @@ class OmplPlanner(BasePlanner[OmplOptions]):
         stats = run.stats
         body = problem.moving_body()
         world = problem.world
-        valid_pose = self.validity(problem)
+        valid = self._checker(problem)
 
         space = ob.SE2StateSpace()
         bounds = ob.RealVectorBounds(2)
@@ -166,7 +176,7 @@ class OmplPlanner(BasePlanner[OmplOptions]):
         space.setBounds(bounds)
         space.setSubspaceWeight(1, max(body.radius, 1e-3))
         setup = og.SimpleSetup(space)
-        setup.setStateValidityChecker(lambda s: valid_pose(Pose2(s.getX(), s.getY(), s.getYaw())))
+        setup.setStateValidityChecker(lambda s: valid(s.getX(), s.getY(), s.getYaw()))
         si = setup.getSpaceInformation()
         si.setStateValidityCheckingResolution(
             min(0.5, o.resolution / max(space.getMaximumExtent(), 1e-9))

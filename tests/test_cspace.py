@@ -126,6 +126,19 @@ def test_a_local_update_equals_a_rebuild_and_touches_only_a_window(school_world:
     school_world.add(chair, chair_body, pose)
 
 
+def test_surely_covered_counts_of_a_window_are_the_whole_maps() -> None:
+    """Counted over a window alone (the whole map's counts not built), or read from the
+    whole map's: the same counts."""
+    world = build_world(load_domain(DOMAINS / "school.yaml", seed=0))
+    cmap = CSpaceMap(world, _carrying(), Lattice.over(world.bounds, 0.05, 72))
+    rows, cols = slice(30, 95), slice(12, 140)
+    window = cmap.surely_covered_in(rows, cols).copy()
+    assert cmap.kept_surely_covered() is None  # counted for the window only
+    assert window.any() and not window.all()
+    assert np.array_equal(window, cmap.surely_covered()[:, rows, cols])
+    assert np.array_equal(cmap.surely_covered_in(rows, cols), window)
+
+
 def test_labels_are_built_again_only_for_an_arrangement_not_seen_just_before() -> None:
     """A chair lifted and set down where it stood brings back the labels built for the room
     as it was (the refinement of a chair lifts it once per alternative); a chair set down

@@ -261,6 +261,23 @@ class CSpaceMap:
         self._sure_pending.clear()
         return self._sure
 
+    def surely_covered_in(self, rows: slice, cols: slice) -> FloatArray:
+        """:meth:`surely_covered` over the cells ``rows`` x ``cols`` (every heading): read
+        from the whole map's counts when they are kept, else correlated over that window alone
+        (the same counts; the whole map's are not built for it)."""
+        self.sync()
+        (y0, y1, _), (x0, x1, _) = rows.indices(self.lattice.ny), cols.indices(self.lattice.nx)
+        if self._sure is not None or (y1 - y0, x1 - x0) == (self.lattice.ny, self.lattice.nx):
+            return self.surely_covered()[:, y0:y1, x0:x1]
+        r2 = 2 * self.kernels.radius
+        window = [c[y0 : y1 + r2, x0 : x1 + r2] for c in self._cover]
+        return correlate_sum(window, self.kernels, "core")
+
+    def kept_surely_covered(self) -> FloatArray | None:
+        """:meth:`surely_covered` if the map keeps it already (it builds nothing), else
+        ``None``."""
+        return None if self._sure is None else self.surely_covered()
+
     def solid_cells(self) -> NDArray[np.bool_]:
         """The cells inside some obstacle (of any height), over the rasters: the lattice
         padded by ``kernels.radius`` cells on every side, where outside the room counts as

@@ -147,10 +147,11 @@ def separation(cmap: CSpaceMap, a: Pose2, b: Pose2) -> tuple[str, NDArray[np.boo
         small = 0 if sides[0].sum() < sides[1].sum() else 1
         return "ab"[small], np.asarray(sides[small], bool)
     ka, kb = lat.heading_of(a.yaw), lat.heading_of(b.yaw)
-    sure = cmap.surely_covered()
-    return split(
-        cmap, (ka, *cells[0]), (kb, *cells[1]), lambda w: sure[w] < 0.5, None, "components"
-    )
+
+    def possibly_free(w: tuple[slice, ...]) -> NDArray[np.bool_]:
+        return np.asarray(cmap.surely_covered_in(w[1], w[2]) < 0.5)
+
+    return split(cmap, (ka, *cells[0]), (kb, *cells[1]), possibly_free, None, "components")
 
 
 def _disc_labels(cmap: CSpaceMap) -> NDArray[np.int32]:

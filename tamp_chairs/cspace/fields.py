@@ -334,8 +334,8 @@ def pose_oracle(cmap: CSpaceMap) -> Callable[[float, float, float], bool | None]
     """What the map proves of a pose ``(x, y, yaw)`` [m, m, rad], for as long as the world
     stays as it is now: ``True`` when its state is free (the body meets no obstacle there),
     ``False`` when the body surely meets an obstacle there (:meth:`CSpaceMap.surely_covered`,
-    if the map keeps it), ``None`` when the map cannot say (then only an exact check can).  Poses off the lattice
-    give ``None``."""
+    if the map keeps it), ``None`` when the map cannot say (then only an exact check can).
+    Poses off the lattice give ``None``."""
     free = search_bytes(cmap)
     sure = cmap.kept_surely_covered()  # (kept when a proof needed the whole map's)
     blocked = bytes(len(free)) if sure is None else (sure > 0.5).tobytes()

@@ -4,6 +4,7 @@ and for the 2D obstacle elements of the local planner."""
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -81,14 +82,25 @@ class World:
 
     def bounds_contain(self, body: Body, pose: Pose2) -> bool:
         """Whether the outline of ``body`` at ``pose`` lies within ``bounds``."""
+        return self.bounds_test(body)(pose.x, pose.y, pose.yaw)
+
+    def bounds_test(self, body: Body) -> Callable[[float, float, float], bool]:
+        """:meth:`bounds_contain` of ``body`` for a pose ``(x, y, yaw)`` [m, m, rad] (the same
+        answers, without a pose: for a sampler's many checks)."""
         # the outline's centre and half-extents along x and y, without building a Box2
         o = body.outline
-        c, s = math.cos(pose.yaw), math.sin(pose.yaw)
-        px, py, pyaw = o.pose.x, o.pose.y, o.pose.yaw
-        cx = pose.x + c * px - s * py
-        cy = pose.y + s * px + c * py
-        ca, sa = abs(math.cos(pose.yaw + pyaw)), abs(math.sin(pose.yaw + pyaw))
-        hx = 0.5 * (o.length * ca + o.width * sa)
-        hy = 0.5 * (o.length * sa + o.width * ca)
+        px, py, pyaw, length, width = o.pose.x, o.pose.y, o.pose.yaw, o.length, o.width
         x0, y0, x1, y1 = self.bounds
-        return bool(cx - hx >= x0 and cx + hx <= x1 and cy - hy >= y0 and cy + hy <= y1)
+        cos, sin = math.cos, math.sin
+
+        def inside(x: float, y: float, yaw: float) -> bool:
+            yaw = (yaw + math.pi) % (2.0 * math.pi) - math.pi  # as a Pose2 keeps it
+            c, s = cos(yaw), sin(yaw)
+            cx = x + c * px - s * py
+            cy = y + s * px + c * py
+            ca, sa = abs(cos(yaw + pyaw)), abs(sin(yaw + pyaw))
+            hx = 0.5 * (length * ca + width * sa)
+            hy = 0.5 * (length * sa + width * ca)
+            return bool(cx - hx >= x0 and cx + hx <= x1 and cy - hy >= y0 and cy + hy <= y1)
+
+        return inside

@@ -141,17 +141,14 @@ class OmplPlanner(BasePlanner[OmplOptions]):
     def _checker(self, problem: MotionProblem) -> Callable[[float, float, float], bool]:
         """:meth:`validity` of a pose ``(x, y, yaw)`` [m, m, rad]: what ``known`` proves,
         else the bounds and coal (a pose is made only then)."""
-        world, coll, body = problem.world, problem.world.collision, problem.moving_body()
-        known = self.known
+        coll, body = problem.world.collision, problem.moving_body()
+        known, inside = self.known, problem.world.bounds_test(body)
 
         def valid(x: float, y: float, yaw: float) -> bool:
             proven = None if known is None else known(x, y, yaw)
-            if proven is False:
+            if proven is False or not inside(x, y, yaw):
                 return False
-            p = Pose2(x, y, yaw)
-            if not world.bounds_contain(body, p):
-                return False
-            return proven or not coll.in_collision(body, p)
+            return proven or not coll.in_collision(body, Pose2(x, y, yaw))
 
         return valid
 

@@ -47,8 +47,9 @@ __all__ = [
     "free_cell_near",
 ]
 
-#: After this many expansions (a multiple of 1024) a search checks once that the goal can be
-#: reached on the lattice at all, instead of exhausting the start's component to find out.
+#: After this many expansions (a multiple of 1024) a search searches the region round its start
+#: and goal in compiled code, and then checks once that the goal can be reached on the lattice
+#: at all, instead of exhausting the start's component to find out.
 _LONG_SEARCH = 20 * 1024
 
 
@@ -130,14 +131,14 @@ class LatticeSearch:
                 if stop is not None and stop(expansions):
                     return _Found(None, expansions, timed_out=True)
                 if expansions == _LONG_SEARCH:
-                    if not self._joined(start, goal):
-                        break  # the goal lies in another component of the lattice: no path
                     to_goal = unpooled(self.cmap, pooled, self.options).ravel()
                     states, too_large = self._window(start, goal, to_goal)
                     if states is not None:
                         return _Found(states, expansions)
                     if too_large:  # any path here is far longer than the field's: a finer
                         break  # map may have a short one, where this A* would flood for long
+                    if not self._joined(start, goal):
+                        break  # the goal lies in another component of the lattice: no path
             g = -neg_g
             c = s % nyx
             k = s // nyx

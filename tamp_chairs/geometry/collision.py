@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 
 import coal
@@ -83,7 +83,9 @@ class _Query:
         self._trans = np.zeros((len(parts), 3))
         self._trans[:, 2] = [p.z_center for p in parts]
 
-    def place(self, pose: Pose2) -> list[coal.CollisionObject]:
+    def place(self, pose: Pose2) -> Iterator[coal.CollisionObject]:
+        """The parts' objects at ``pose``, each placed as it is taken (a query that stops at
+        the first part that collides places no more)."""
         c, s = math.cos(pose.yaw), math.sin(pose.yaw)
         self._trans[:, 0] = pose.x + c * self._x - s * self._y
         self._trans[:, 1] = pose.y + s * self._x + c * self._y
@@ -98,7 +100,7 @@ class _Query:
             obj.setRotation(r)
             obj.setTranslation(t)
             obj.computeAABB()
-        return self.objects
+            yield obj
 
 
 class CollisionWorld:

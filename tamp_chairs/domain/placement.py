@@ -5,8 +5,8 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping, Sequence
 
-import networkx as nx
 import numpy as np
+from scipy.optimize import linear_sum_assignment
 
 from tamp_chairs.domain.model import Chair, ChairSpec, Slot
 from tamp_chairs.geometry import Body, Box2, CollisionWorld, Pose2
@@ -67,17 +67,13 @@ def place_chairs_randomly(
 def auto_assignment(chairs: Sequence[Chair], slots: Mapping[str, Slot]) -> dict[str, str]:
     """The chair -> slot matching of minimum total distance [m] between chair start and slot.
 
-    Solved exactly as a maximum-weight matching of maximum cardinality (networkx), with weights
-    ``big - distance``.  Every chair gets a slot when there are at least as many slots.
+    Solved exactly as a rectangular linear assignment (scipy's ``linear_sum_assignment``).
+    Every chair gets a slot when there are at least as many slots; with fewer slots, the
+    chairs matched are those of the least total distance.
     """
-    graph = nx.Graph()
-    dists = {(c.id, s.id): c.pose.distance(s.pose) for c in chairs for s in slots.values()}
-    big = 1.0 + max(dists.values(), default=0.0)
-    for (cid, sid), d in dists.items():
-        graph.add_edge(("c", cid), ("s", sid), weight=big - d)
-    matching = nx.max_weight_matching(graph, maxcardinality=True)
-    out: dict[str, str] = {}
-    for a, b in matching:
-        chair, slot = (a, b) if a[0] == "c" else (b, a)
-        out[chair[1]] = slot[1]
-    return {c.id: out[c.id] for c in chairs if c.id in out}
+    if not chairs or not slots:
+        return {}
+    sids = list(slots)
+    cost = np.array([[c.pose.distance(slots[s].pose) for s in sids] for c in chairs])
+    rows, cols = linear_sum_assignment(cost)
+    return {chairs[i].id: sids[j] for i, j in sorted(zip(rows, cols, strict=True))}

@@ -145,10 +145,14 @@ def test_labels_are_built_again_only_for_an_arrangement_not_seen_just_before() -
     elsewhere gets labels of its own, equal to a map's built afresh."""
     world = build_world(load_domain(DOMAINS / "school.yaml", seed=0))
     cmap = map_for(world, ROBOT)
-    built = []
+    built: list[int] = []
+
+    def build() -> np.ndarray:
+        built.append(1)
+        return components(cmap).copy()
 
     def labels() -> np.ndarray:
-        return cmap.derived("test-labels", lambda: built.append(1) or components(cmap).copy())
+        return cmap.derived("test-labels", build)
 
     _, chair_body, pose = next(b for b in world.collision.bodies() if b[0] == "c0")
     first = labels()
@@ -283,10 +287,10 @@ def test_a_split_decided_on_a_window_is_the_whole_maps(
     rng = np.random.default_rng(3)
     parts = [np.argwhere(labels == n) for n in np.unique(labels[labels > 0])]
     assert len(parts) == 3
-    seen = set()
+    seen: set[frozenset[int]] = set()
     for _ in range(40):
-        pair = rng.choice(3, 2)
-        a, b = (tuple(int(v) for v in parts[i][rng.integers(len(parts[i]))]) for i in pair)
+        i, j = (parts[int(n)][rng.integers(len(parts[int(n)]))] for n in rng.choice(3, 2))
+        a, b = (int(i[0]), int(i[1]), int(i[2])), (int(j[0]), int(j[1]), int(j[2]))
         structure = LATTICE_MOVES if lattice_moves else None
         got = split(cmap, a, b, states, structure, f"test-{len(seen)}-{a}-{b}")
         seen.add(frozenset((int(labels[a]), int(labels[b]))))

@@ -113,7 +113,8 @@ def split(
         # labels that reach an inner edge of the window may go on outside it
         edges = [labels[:, 0] if y0 else None, labels[:, -1] if y1 < ny else None]
         edges += [labels[:, :, 0] if x0 else None, labels[:, :, -1] if x1 < nx else None]
-        open_ = np.unique(np.concatenate([e.ravel() for e in edges if e is not None] or [[]]))
+        inner = [e.ravel() for e in edges if e is not None]
+        open_ = np.unique(np.concatenate(inner)) if inner else np.zeros(0, np.int32)
         closed = [(side, n) for side, n in (("a", la), ("b", lb)) if whole or n not in open_]
         if closed:
             sides = []

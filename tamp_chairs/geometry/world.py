@@ -86,7 +86,8 @@ class World:
 
     def bounds_test(self, body: Body) -> Callable[[float, float, float], bool]:
         """:meth:`bounds_contain` of ``body`` for a pose ``(x, y, yaw)`` [m, m, rad] (the same
-        answers, without a pose: for a sampler's many checks)."""
+        answers for a yaw wrapped as :class:`Pose2` wraps it, without a pose: for a sampler's
+        many checks)."""
         # the outline's centre and half-extents along x and y, without building a Box2
         o = body.outline
         px, py, pyaw, length, width = o.pose.x, o.pose.y, o.pose.yaw, o.length, o.width
@@ -94,7 +95,6 @@ class World:
         cos, sin = math.cos, math.sin
 
         def inside(x: float, y: float, yaw: float) -> bool:
-            yaw = (yaw + math.pi) % (2.0 * math.pi) - math.pi  # as a Pose2 keeps it
             c, s = cos(yaw), sin(yaw)
             cx = x + c * px - s * py
             cy = y + s * px + c * py

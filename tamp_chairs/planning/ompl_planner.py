@@ -9,6 +9,7 @@ resolution then follows from ``resolution`` [m] and cannot step over thin obstac
 from __future__ import annotations
 
 import logging
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -136,19 +137,25 @@ class OmplPlanner(BasePlanner[OmplOptions]):
         """A pose is valid when the moving body is inside the room bounds and free of
         collisions (the endpoints' test and OMPL's state validity checker)."""
         check = self._checker(problem)
-        return lambda p: check(p.x, p.y, p.yaw)
+        return lambda p: check(p.x, p.y, p.yaw, p)
 
-    def _checker(self, problem: MotionProblem) -> Callable[[float, float, float], bool]:
-        """:meth:`validity` of a pose ``(x, y, yaw)`` [m, m, rad]: what ``known`` proves,
-        else the bounds and coal (a pose is made only then)."""
+    def _checker(
+        self, problem: MotionProblem
+    ) -> Callable[[float, float, float, Pose2 | None], bool]:
+        """:meth:`validity` of a pose ``(x, y, yaw)`` [m, m, rad], or of ``pose`` itself when
+        it is given: what ``known`` proves, else the bounds and coal (for OMPL's states a pose
+        is made only then)."""
         coll, body = problem.world.collision, problem.moving_body()
         known, inside = self.known, problem.world.bounds_test(body)
 
-        def valid(x: float, y: float, yaw: float) -> bool:
+        def valid(x: float, y: float, yaw: float, pose: Pose2 | None) -> bool:
             proven = None if known is None else known(x, y, yaw)
-            if proven is False or not inside(x, y, yaw):
+            if proven is False:
                 return False
-            return proven or not coll.in_collision(body, Pose2(x, y, yaw))
+            wrapped = (yaw + math.pi) % (2.0 * math.pi) - math.pi if pose is None else pose.yaw
+            if not inside(x, y, wrapped):  # (the yaw as a Pose2 keeps it)
+                return False
+            return proven or not coll.in_collision(body, pose or Pose2(x, y, yaw))
 
         return valid
 
@@ -173,7 +180,7 @@ class OmplPlanner(BasePlanner[OmplOptions]):
         space.setBounds(bounds)
         space.setSubspaceWeight(1, max(body.radius, 1e-3))
         setup = og.SimpleSetup(space)
-        setup.setStateValidityChecker(lambda s: valid(s.getX(), s.getY(), s.getYaw()))
+        setup.setStateValidityChecker(lambda s: valid(s.getX(), s.getY(), s.getYaw(), None))
         si = setup.getSpaceInformation()
         si.setStateValidityCheckingResolution(
             min(0.5, o.resolution / max(space.getMaximumExtent(), 1e-9))

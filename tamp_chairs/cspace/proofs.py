@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import scipy.ndimage as ndi
@@ -42,7 +43,7 @@ _GROWTH = 3
 _WHOLE = 0.3
 
 
-def components(cmap: CSpaceMap) -> NDArray[np.int32]:
+def components(cmap: CSpaceMap) -> NDArray[np.integer[Any]]:
     """Labels of the possibly free states, ``(headings, ny, nx)``: states with different
     labels (or label 0, surely occupied) cannot be joined by a collision-free motion.
 
@@ -60,7 +61,7 @@ LATTICE_MOVES[1] = True
 LATTICE_MOVES[0, 1, 1] = LATTICE_MOVES[2, 1, 1] = True
 
 
-def lattice_components(cmap: CSpaceMap) -> NDArray[np.int32]:
+def lattice_components(cmap: CSpaceMap) -> NDArray[np.integer[Any]]:
     """Labels of the free states by the lattice's own moves (the 8 neighbouring cells at
     one heading, the neighbouring heading bins in one cell): a search between states of
     different labels cannot succeed on this map."""
@@ -195,18 +196,23 @@ def enclosing(cmap: CSpaceMap, region: NDArray[np.bool_]) -> tuple[str, ...]:
 
 def ring_labels(
     states: NDArray[np.bool_], structure: NDArray[np.bool_] | None = None
-) -> NDArray[np.int32]:
+) -> NDArray[np.integer[Any]]:
     """Connected-component labels of ``states`` ``(headings, ny, nx)`` with the neighbours of
     ``structure`` (:func:`scipy.ndimage.label`'s; default: the 6 that share a face), the last
-    heading bin joined to the first; 0 where ``states`` is false."""
+    heading bin joined to the first; 0 where ``states`` is false.  The labels are of the
+    smallest unsigned type that holds them (a map's labels are kept, and a 2.5 cm map of a
+    large room has tens of millions of states)."""
     labels, n = ndi.label(states, structure=structure)
+    dtype = np.uint8 if n < 255 else np.uint16 if n < 65535 else np.int32
     # the last heading bin neighbours the first: join the labels that meet there
     both = states[0] & states[-1]
     pairs = np.stack([labels[0][both], labels[-1][both]], axis=1)
-    if len(pairs):
-        graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n + 1, n + 1))
-        _, roots = connected_components(graph, directed=False)
-        lut = np.asarray(roots + 1, np.int32)
-        lut[0] = 0  # (label 0, the occupied states, joins nothing)
-        labels = lut[labels]  # one gather instead of a mask, a gather and a select
-    return np.asarray(labels, np.int32)
+    if not len(pairs):
+        small: NDArray[np.integer[Any]] = labels.astype(dtype)
+        return small
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n + 1, n + 1))
+    _, roots = connected_components(graph, directed=False)
+    lut = np.asarray(roots + 1, dtype)
+    lut[0] = 0  # (label 0, the occupied states, joins nothing)
+    out: NDArray[np.integer[Any]] = lut[labels]  # one gather instead of a mask and a select
+    return out

@@ -338,7 +338,7 @@ def pose_oracle(cmap: CSpaceMap) -> Callable[[float, float, float], bool | None]
     Poses off the lattice give ``None``."""
     free = search_bytes(cmap)
     sure = cmap.kept_surely_covered()  # (kept when a proof needed the whole map's)
-    blocked = bytes(len(free)) if sure is None else (sure > 0.5).tobytes()
+    blocked = b"" if sure is None else (sure > 0.5).tobytes()
     lat = cmap.lattice
     x0, y0, cell, n_k, dtheta = lat.x0, lat.y0, lat.cell, lat.headings, lat.dtheta
     nx, ny = lat.nx, lat.ny
@@ -349,6 +349,6 @@ def pose_oracle(cmap: CSpaceMap) -> Callable[[float, float, float], bool | None]
         if not (0 <= iy < ny and 0 <= ix < nx):
             return None
         s = ((round(yaw / dtheta) % n_k) * ny + iy) * nx + ix
-        return True if free[s] else False if blocked[s] else None
+        return True if free[s] else False if blocked and blocked[s] else None
 
     return known

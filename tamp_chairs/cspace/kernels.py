@@ -96,7 +96,7 @@ class BodyKernels:
             meets = frozenset(i for i, z in enumerate(heights) if overlaps(z, (p.z_min, p.z_max)))
             if meets:
                 parts.setdefault(meets, []).append(p)
-        reach = max(float(np.max(np.linalg.norm(p.box.corners(), axis=1))) for p in body.parts)
+        reach = body.reach
         sweep = 2 * reach * math.sin(dth / 4)  # how far a point moves in half a bin of turn
         self.radius = math.ceil((reach + sweep + 2 * h) / lattice.cell) + 1
         r = self.radius

@@ -138,6 +138,12 @@ class Body:
         """Largest distance from the body origin to a point of its outline [m]."""
         return _outline_radius(self.outline)
 
+    @property
+    def reach(self) -> float:
+        """Largest distance from the body origin to a corner of its boxes [m] (two bodies
+        whose origins lie farther apart than their reaches cannot touch)."""
+        return max(float(np.max(np.linalg.norm(p.box.corners(), axis=1))) for p in self.parts)
+
 
 @functools.lru_cache(maxsize=256)
 def _outline_radius(outline: Box2) -> float:

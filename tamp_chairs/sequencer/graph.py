@@ -18,7 +18,6 @@ import math
 from dataclasses import dataclass
 
 import networkx as nx
-import numpy as np
 
 from tamp_chairs.geometry import Body, CollisionWorld, Pose2
 from tamp_chairs.motion import MotionLayer
@@ -49,11 +48,6 @@ class GraphOptions(GreedyOptions):
         super().__post_init__()
         if not self.corridor_step > 0:
             raise ValueError(f"corridor_step must be positive, got {self.corridor_step}")
-
-
-def _parts_radius(body: Body) -> float:
-    """The largest distance [m] from the origin of ``body`` to a corner of its boxes."""
-    return max(float(np.linalg.norm(p.box.corners(), axis=1).max()) for p in body.parts)
 
 
 def dependency_graph(
@@ -105,8 +99,7 @@ def dependency_graph(
                 edge(a, b, "corridor", f"{a} stands in the corridor of {b} to its slot")
     # a stowed chair that would block another slot's stow postures: fill that slot first;
     # the seats of one table are one resource, filled in one order (see _seat_order)
-    chair_r = _parts_radius(bodies.chair)
-    reach = {mode: _parts_radius(body) + chair_r + 1e-6 for mode, body in carried.items()}
+    reach = {mode: body.reach + bodies.chair.reach + 1e-6 for mode, body in carried.items()}
     blocked: dict[tuple[str, str], list[str]] = {}  # in front of the slot
     pushed: dict[tuple[str, str], list[str]] = {}  # there or on the push into it
     for a in chairs:

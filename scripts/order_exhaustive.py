@@ -11,7 +11,8 @@ the empty travel), ``within_5pct`` (rooms within 5 %), ``rooms``, and the neares
 ``nearest_ratio_median``.  With ``--slot-candidates N`` (N >= 2) it also chooses the slots
 with the order (the sequencer's assign stage) and reports the first routing solve's robot time
 with those slots over that with the auto assignment (``joint_ratio_*``, ``joint_moved``: chairs
-given another slot).
+given another slot).  ``floor_ratio_median`` bounds what any order can give: the robot time
+with no empty travel at all (only the carries and the handling) over the nearest-first order's.
 
     python scripts/order_exhaustive.py --seeds 0 1 2 3 4 --slot-candidates 3
 """
@@ -76,6 +77,7 @@ def main() -> None:
     ap.add_argument("--slot-candidates", type=int, default=1)
     args = ap.parse_args()
     ratios, travel_ratios, nearest, joint, moved = [], [], [], [], 0
+    floors: list[float] = []
     fixed_total = 0.0
     for layout in args.layouts:
         for seed in args.seeds:
@@ -91,6 +93,7 @@ def main() -> None:
             ratios.append(ratio)
             travel_ratios.append(travel)
             nearest.append(near / best)
+            floors.append(fixed / near)
             fixed_total += fixed
             if args.slot_candidates > 1:
                 seq = RoutingSequencer({"slot_candidates": args.slot_candidates})
@@ -117,6 +120,8 @@ def main() -> None:
                 "travel_ratio_median": round(statistics.median(travel_ratios), 4),
                 "within_5pct": sum(r <= 1.05 for r in ratios),
                 "nearest_ratio_median": round(statistics.median(nearest), 4),
+                "floor_ratio_median": round(statistics.median(floors), 4),
+                "floor_ratio_min": round(min(floors), 4),
                 **(
                     {
                         "joint_ratio_min": round(min(joint), 4),

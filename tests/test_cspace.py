@@ -298,8 +298,14 @@ def test_a_split_decided_on_a_window_is_the_whole_maps(
             assert got is None
             continue
         assert got is not None
-        side, cells = got
-        assert np.array_equal(cells, (labels == labels[a if side == "a" else b]).any(axis=0))
+        side, cells, region = got
+        closed = labels == labels[a if side == "a" else b]
+        assert np.array_equal(cells, closed.any(axis=0))
+        # the region's states are the closed side's, every one of them
+        held = np.zeros_like(closed)
+        held[:, region.rows, region.cols] = region.states
+        assert np.array_equal(held, closed)
+        assert region.holds(a) != region.holds(b)
     assert len({p for p in seen if len(p) == 2}) == 3  # each pair of the three parts
 
 
@@ -457,6 +463,64 @@ res = planner.solve(MotionProblem(world, robot, Pose2(0.8, 0.8, 0), Pose2(9.2, 7
 print(json.dumps({"status": res.status.name, "path": [p.as_list() for p in res.path],
                   "coal": world.collision.checks - checks}))
 """
+
+
+def _pocket_world(gap: float) -> World:
+    """The closed square of :func:`_ring_world` with a door of ``gap`` [m] in its south wall."""
+    side = (3.0 - gap) / 2
+    return walled_world(
+        (8, 8),
+        {
+            "S1": (side, 0.2, 2.5 + side / 2, 2.6),
+            "S2": (side, 0.2, 5.5 - side / 2, 2.6),
+            "N": (3.0, 0.2, 4.0, 5.4),
+            "W": (0.2, 3.0, 2.6, 4.0),
+            "E": (0.2, 3.0, 5.4, 4.0),
+        },
+    )
+
+
+@pytest.mark.parametrize("once", [True, False], ids=["once", "each-time"])
+def test_ompl_is_asked_once_per_closed_off_pocket_that_the_maps_cannot_prove(
+    once: bool, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A door a centimetre narrower than the robot: no map proves the pocket closed (its
+    possibly free states leak through the door), OMPL finds no way in, and a second goal in
+    the same pocket is answered without asking OMPL again (``fallback_once``); asked each time
+    without it."""
+    from tamp_chairs.cspace.proofs import closed_regions
+    from tamp_chairs.planning.lattice import LatticeOptions
+    from tamp_chairs.planning.ompl_planner import OmplPlanner
+
+    calls: list[Pose2] = []
+    original = OmplPlanner.solve
+
+    def counted(self: OmplPlanner, problem: MotionProblem, budget: Budget) -> Any:
+        calls.append(problem.goal)
+        return original(self, problem, budget)
+
+    monkeypatch.setattr(OmplPlanner, "solve", counted)
+    world = _pocket_world(gap=ROBOT.outline.width - 0.01)
+    planner = LatticePlanner(LatticeOptions(fallback_once=once))
+    start = Pose2(1.5, 1.5, 0.0)
+    first, second = (
+        planner.solve(MotionProblem(world, ROBOT, start, goal), Budget())
+        for goal in (Pose2(4.0, 4.0, 1.0), Pose2(3.6, 4.6, -0.5))
+    )
+    assert first.status is not Status.EXACT and first.status is not Status.UNREACHABLE
+    assert "OMPL" in first.message and first.stats.fallbacks == 1
+    assert second.status is not Status.EXACT and second.status is not Status.UNREACHABLE
+    if once:
+        assert len(calls) == 1
+        assert second.stats.fallbacks == 0 and second.status is Status.INFEASIBLE
+        assert "closed-off region before" in second.message
+        cmap = map_for(world, ROBOT, 0.025)
+        (pocket,) = closed_regions(cmap)
+        lat = cmap.lattice
+        assert pocket.holds(lat.state_of(Pose2(4.0, 4.0, 1.0)))
+        assert not pocket.holds(lat.state_of(start))
+    else:
+        assert len(calls) == 2 and second.stats.fallbacks == 1
 
 
 def test_the_map_spares_the_ompl_fallback_coal_queries_and_changes_no_answer() -> None:

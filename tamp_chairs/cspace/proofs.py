@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -25,11 +26,15 @@ from tamp_chairs.geometry import Pose2
 __all__ = [
     "LATTICE_LABELS",
     "LATTICE_MOVES",
+    "Region",
+    "closed_off",
+    "closed_regions",
     "components",
     "enclosing",
     "lattice_components",
     "lattice_joined",
     "ring_labels",
+    "separating_region",
     "separation",
     "split",
 ]
@@ -61,6 +66,47 @@ LATTICE_MOVES[1] = True
 LATTICE_MOVES[0, 1, 1] = LATTICE_MOVES[2, 1, 1] = True
 
 
+@dataclass
+class Region:
+    """A component of a map's free states (by the lattice's moves) that is closed off: no
+    lattice path leaves it.
+
+    Attributes:
+        rows, cols: the window of cells that holds it.
+        states: its states in that window, ``(headings, rows, cols)``.
+        fallback_failed: a fallback planner (exact checks) was asked for a motion between
+            the region and the outside, and found none (set by the planner).
+    """
+
+    rows: slice
+    cols: slice
+    states: NDArray[np.bool_]
+    fallback_failed: bool = False
+
+    def holds(self, s: _State) -> bool:
+        """Whether state ``s`` ``(heading, iy, ix)`` lies in the region."""
+        iy, ix = s[1] - self.rows.start, s[2] - self.cols.start
+        h, w = self.states.shape[1:]
+        return 0 <= iy < h and 0 <= ix < w and bool(self.states[s[0], iy, ix])
+
+
+def closed_regions(cmap: CSpaceMap) -> list[Region]:
+    """The closed-off regions of ``cmap``'s free states that :func:`closed_off` has found
+    for the obstacles as they are now (kept with the map's arrangement; a list the searches
+    add to)."""
+    found: list[Region] = cmap.derived("closed-regions", list)
+    return found
+
+
+def separating_region(cmap: CSpaceMap, a: _State, b: _State) -> Region | None:
+    """A closed-off region found before that holds one of states ``a`` and ``b`` and not
+    the other (then no lattice path of this map joins them), else ``None``."""
+    for region in closed_regions(cmap):
+        if region.holds(a) != region.holds(b):
+            return region
+    return None
+
+
 def lattice_components(cmap: CSpaceMap) -> NDArray[np.integer[Any]]:
     """Labels of the free states by the lattice's own moves (the 8 neighbouring cells at
     one heading, the neighbouring heading bins in one cell): a search between states of
@@ -71,7 +117,21 @@ def lattice_components(cmap: CSpaceMap) -> NDArray[np.integer[Any]]:
 def lattice_joined(cmap: CSpaceMap, a: _State, b: _State) -> bool:
     """Whether the free states ``a`` and ``b`` lie in one component of the lattice's moves
     (:func:`lattice_components`), decided on the smallest window round them that can."""
-    return split(cmap, a, b, lambda w: cmap.free[w], LATTICE_MOVES, LATTICE_LABELS) is None
+    return closed_off(cmap, a, b) is None
+
+
+def closed_off(cmap: CSpaceMap, a: _State, b: _State) -> Region | None:
+    """The closed-off region of the free states (by the lattice's moves) that holds one of
+    the free states ``a`` and ``b`` and not the other, if there is one (kept in
+    :func:`closed_regions`, and found there first); ``None`` when they are joined."""
+    known = separating_region(cmap, a, b)
+    if known is not None:
+        return known
+    found = split(cmap, a, b, lambda w: cmap.free[w], LATTICE_MOVES, LATTICE_LABELS)
+    if found is None:
+        return None
+    closed_regions(cmap).append(found[2])
+    return found[2]
 
 
 def split(
@@ -81,12 +141,12 @@ def split(
     states: Callable[[tuple[slice, ...]], NDArray[np.bool_]],
     structure: NDArray[np.bool_] | None,
     key: str,
-) -> tuple[str, NDArray[np.bool_]] | None:
+) -> tuple[str, NDArray[np.bool_], Region] | None:
     """Whether states ``a`` and ``b`` lie in different components of the states that
     ``states(window)`` gives (booleans over a window of the map, every heading) with the
     neighbours ``structure`` (:func:`ring_labels`): then the side that is closed off (``"a"``
-    or ``"b"``; the smaller when both are) and its cells ``(ny, nx)``; ``None`` when they
-    are joined, or when either is not one of those states.
+    or ``"b"``; the smaller when both are), its cells ``(ny, nx)`` and its states; ``None``
+    when they are joined, or when either is not one of those states.
 
     Labelled on a window of cells round the two first (``_WINDOW_M``, then ``_GROWTH`` times
     farther each time), the whole map last (its labels kept under ``key`` until the map
@@ -122,10 +182,14 @@ def split(
             for side, n in closed:
                 cells = np.zeros((ny, nx), bool)
                 cells[y0:y1, x0:x1] = (labels == n).any(axis=0)
-                sides.append((side, cells))
+                sides.append((side, cells, n))
             if len(sides) == 2 and sides[0][1].sum() >= sides[1][1].sum():
-                return sides[1]  # the smaller side ("b" when they are as large)
-            return sides[0]
+                sides = sides[1:]  # the smaller side ("b" when they are as large)
+            side, cells, n = sides[0]
+            rows, cols = np.nonzero(cells)
+            r0, r1, c0, c1 = rows.min(), rows.max() + 1, cols.min(), cols.max() + 1
+            box = labels[:, r0 - y0 : r1 - y0, c0 - x0 : c1 - x0] == n
+            return side, cells, Region(slice(int(r0), int(r1)), slice(int(c0), int(c1)), box)
         reach *= _GROWTH
 
 
@@ -153,7 +217,8 @@ def separation(cmap: CSpaceMap, a: Pose2, b: Pose2) -> tuple[str, NDArray[np.boo
     def possibly_free(w: tuple[slice, ...]) -> NDArray[np.bool_]:
         return np.asarray(cmap.surely_covered_in(w[1], w[2]) < 0.5)
 
-    return split(cmap, (ka, *cells[0]), (kb, *cells[1]), possibly_free, None, "components")
+    found = split(cmap, (ka, *cells[0]), (kb, *cells[1]), possibly_free, None, "components")
+    return None if found is None else found[:2]
 
 
 def _disc_labels(cmap: CSpaceMap) -> NDArray[np.int32]:

@@ -15,7 +15,9 @@ shortcuts; an unreachable goal is proven on the map and answered at once.
    the conservative map was too coarse for a narrow passage: steps 1-4 again on a map of
    ``fine_cell``, and if that cannot decide either, OMPL (``fallback``) plans with exact coal
    checks (a pose the finer map proves free, or surely in collision, needs none: the same
-   answers, with fewer queries).
+   answers, with fewer queries).  Where the finer map's free states split into a closed-off
+   region round one end and the rest, OMPL is asked once per region (``fallback_once``):
+   the sequencer's alternatives for one chair often start or end in the same pocket.
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ import numpy as np
 
 from tamp_chairs.cspace import DEFAULT_CELL, DEFAULT_HEADINGS, CSpaceMap, map_for
 from tamp_chairs.cspace.fields import pose_oracle
-from tamp_chairs.cspace.proofs import enclosing, separation
+from tamp_chairs.cspace.proofs import closed_off, enclosing, separation
 from tamp_chairs.cspace.search import LatticeSearch, SearchOptions
 from tamp_chairs.cspace.smoothing import round_corners, shortcut
 from tamp_chairs.geometry import Body, Pose2
@@ -71,6 +73,11 @@ class LatticeOptions(Checked):
             ``INFEASIBLE`` there.
         ompl: the options of that OMPL fallback (fewer iterations than OMPL alone: it only
             gets the queries that two maps could not answer, which are seldom solvable).
+        fallback_once: where the finer map shows that one end lies in a closed-off region of
+            its free states (no lattice path leaves it), and OMPL already found no motion
+            between that region and the outside for an earlier query (the obstacles as they
+            are now), answer ``INFEASIBLE`` without asking OMPL again; ``False``: ask it each
+            time.
     """
 
     cell: float = within(0.0, 0.05, DEFAULT_CELL, lo_open=True)
@@ -81,6 +88,7 @@ class LatticeOptions(Checked):
     corner_radius: float = within(0.0, 1.0, 0.30)
     fallback: str = one_of(_FALLBACKS, "ompl")
     ompl: OmplOptions = field(default_factory=lambda: OmplOptions(max_iterations=1500))
+    fallback_once: bool = True
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -133,6 +141,12 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
             why = f"no free lattice state joins {where} at {cell * 100:.1f} cm"
         if o.fallback == "none" or budget.expired():
             return run.end(Status.INFEASIBLE, [problem.start], why)
+        region = None
+        if o.fallback_once and start is not None and goal is not None:
+            region = closed_off(cmap, start, goal)  # the pocket round one end, if any
+        if region is not None and region.fallback_failed:
+            why += "; OMPL found no motion out of this closed-off region before"
+            return run.end(Status.INFEASIBLE, [problem.start], why)
         fallback = OmplPlanner(o.ompl)
         fallback.known = pose_oracle(cmap)  # the finest map's proofs: coal's answers
         glob = fallback.solve(problem, budget)
@@ -140,6 +154,8 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         run.stats.collision_checks += glob.stats.collision_checks
         run.stats.extra["fallback_at"] = problem.start.as_list()
         if not glob:
+            if region is not None:
+                region.fallback_failed = True
             return run.end(glob.status, [problem.start], f"{why}; OMPL: {glob.message}")
         return run.end(Status.EXACT, list(glob.path))
 

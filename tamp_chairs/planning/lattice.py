@@ -154,7 +154,7 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         run.stats.collision_checks += glob.stats.collision_checks
         run.stats.extra["fallback_at"] = problem.start.as_list()
         if not glob:
-            if region is not None:
+            if region is not None and not budget.expired():  # (it ran its iterations out)
                 region.fallback_failed = True
             return run.end(glob.status, [problem.start], f"{why}; OMPL: {glob.message}")
         return run.end(Status.EXACT, list(glob.path))

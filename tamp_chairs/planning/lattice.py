@@ -15,9 +15,10 @@ shortcuts; an unreachable goal is proven on the map and answered at once.
    the conservative map was too coarse for a narrow passage: steps 1-4 again on a map of
    ``fine_cell``, and if that cannot decide either, OMPL (``fallback``) plans with exact coal
    checks (a pose the finer map proves free, or surely in collision, needs none: the same
-   answers, with fewer queries).  Where the finer map's free states split into a closed-off
-   region round one end and the rest, OMPL is asked once per region (``fallback_once``):
-   the sequencer's alternatives for one chair often start or end in the same pocket.
+   answers, with fewer queries).  A closed-off region of the finer map's free states that a
+   search found is kept with the room's arrangement, and a later search between it and the
+   outside ends at once; with ``fallback_once``, OMPL is also asked only once per region
+   (the sequencer's alternatives for one chair often start or end in the same pocket).
 """
 
 from __future__ import annotations
@@ -76,8 +77,9 @@ class LatticeOptions(Checked):
         fallback_once: where the finer map shows that one end lies in a closed-off region of
             its free states (no lattice path leaves it), and OMPL already found no motion
             between that region and the outside for an earlier query (the obstacles as they
-            are now), answer ``INFEASIBLE`` without asking OMPL again; ``False``: ask it each
-            time.
+            are now), answer ``INFEASIBLE`` without asking OMPL again.  Off by default: OMPL
+            from another start in the region may succeed, so plans can change (faster in
+            some large rooms, a longer plan in others; see the README's Scaling section).
     """
 
     cell: float = within(0.0, 0.05, DEFAULT_CELL, lo_open=True)
@@ -88,7 +90,7 @@ class LatticeOptions(Checked):
     corner_radius: float = within(0.0, 1.0, 0.30)
     fallback: str = one_of(_FALLBACKS, "ompl")
     ompl: OmplOptions = field(default_factory=lambda: OmplOptions(max_iterations=1500))
-    fallback_once: bool = True
+    fallback_once: bool = False
 
     def __post_init__(self) -> None:
         super().__post_init__()

@@ -298,14 +298,14 @@ def test_a_split_decided_on_a_window_is_the_whole_maps(
             assert got is None
             continue
         assert got is not None
-        side, cells, region = got
+        side, cells, pocket = got
         closed = labels == labels[a if side == "a" else b]
         assert np.array_equal(cells, closed.any(axis=0))
-        # the region's states are the closed side's, every one of them
+        # the pocket's states are the closed side's, every one of them
         held = np.zeros_like(closed)
-        held[:, region.rows, region.cols] = region.states
+        held[:, pocket.rows, pocket.cols] = pocket.states
         assert np.array_equal(held, closed)
-        assert region.holds(a) != region.holds(b)
+        assert pocket.holds(a) != pocket.holds(b)
     assert len({p for p in seen if len(p) == 2}) == 3  # each pair of the three parts
 
 
@@ -488,7 +488,7 @@ def test_ompl_is_asked_once_per_closed_off_pocket_that_the_maps_cannot_prove(
     possibly free states leak through the door), OMPL finds no way in, and a second goal in
     the same pocket is answered without asking OMPL again (``fallback_once``); asked each time
     without it."""
-    from tamp_chairs.cspace.proofs import closed_regions
+    from tamp_chairs.cspace.proofs import pockets
     from tamp_chairs.planning.lattice import LatticeOptions
     from tamp_chairs.planning.ompl_planner import OmplPlanner
 
@@ -515,7 +515,7 @@ def test_ompl_is_asked_once_per_closed_off_pocket_that_the_maps_cannot_prove(
         assert second.stats.fallbacks == 0 and second.status is Status.INFEASIBLE
         assert "closed-off region before" in second.message
         cmap = map_for(world, ROBOT, 0.025)
-        (pocket,) = closed_regions(cmap)
+        (pocket,) = pockets(cmap)
         lat = cmap.lattice
         assert pocket.holds(lat.state_of(Pose2(4.0, 4.0, 1.0)))
         assert not pocket.holds(lat.state_of(start))

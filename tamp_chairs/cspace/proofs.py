@@ -26,15 +26,15 @@ from tamp_chairs.geometry import Pose2
 __all__ = [
     "LATTICE_LABELS",
     "LATTICE_MOVES",
-    "Region",
+    "Pocket",
     "closed_off",
-    "closed_regions",
     "components",
     "enclosing",
     "lattice_components",
     "lattice_joined",
+    "pockets",
     "ring_labels",
-    "separating_region",
+    "separating_pocket",
     "separation",
     "split",
 ]
@@ -67,15 +67,15 @@ LATTICE_MOVES[0, 1, 1] = LATTICE_MOVES[2, 1, 1] = True
 
 
 @dataclass
-class Region:
-    """A component of a map's free states (by the lattice's moves) that is closed off: no
-    lattice path leaves it.
+class Pocket:
+    """A pocket: a component of a map's free states (by the lattice's moves) that is closed
+    off, so that no lattice path leaves it.
 
     Attributes:
         rows, cols: the window of cells that holds it.
         states: its states in that window, ``(headings, rows, cols)``.
         fallback_failed: a fallback planner (exact checks) was asked for a motion between
-            the region and the outside, and found none (set by the planner).
+            the pocket and the outside, and found none (set by the planner).
     """
 
     rows: slice
@@ -84,26 +84,26 @@ class Region:
     fallback_failed: bool = False
 
     def holds(self, s: _State) -> bool:
-        """Whether state ``s`` ``(heading, iy, ix)`` lies in the region."""
+        """Whether state ``s`` ``(heading, iy, ix)`` lies in the pocket."""
         iy, ix = s[1] - self.rows.start, s[2] - self.cols.start
         h, w = self.states.shape[1:]
         return 0 <= iy < h and 0 <= ix < w and bool(self.states[s[0], iy, ix])
 
 
-def closed_regions(cmap: CSpaceMap) -> list[Region]:
-    """The closed-off regions of ``cmap``'s free states that :func:`closed_off` has found
+def pockets(cmap: CSpaceMap) -> list[Pocket]:
+    """The pockets of ``cmap``'s free states that :func:`closed_off` has found
     for the obstacles as they are now (kept with the map's arrangement; a list the searches
     add to)."""
-    found: list[Region] = cmap.derived("closed-regions", list)
+    found: list[Pocket] = cmap.derived("pockets", list)
     return found
 
 
-def separating_region(cmap: CSpaceMap, a: _State, b: _State) -> Region | None:
-    """A closed-off region found before that holds one of states ``a`` and ``b`` and not
-    the other (then no lattice path of this map joins them), else ``None``."""
-    for region in closed_regions(cmap):
-        if region.holds(a) != region.holds(b):
-            return region
+def separating_pocket(cmap: CSpaceMap, a: _State, b: _State) -> Pocket | None:
+    """A pocket found before that holds one of states ``a`` and ``b`` and not the other
+    (then no lattice path of this map joins them), else ``None``."""
+    for pocket in pockets(cmap):
+        if pocket.holds(a) != pocket.holds(b):
+            return pocket
     return None
 
 
@@ -120,17 +120,17 @@ def lattice_joined(cmap: CSpaceMap, a: _State, b: _State) -> bool:
     return closed_off(cmap, a, b) is None
 
 
-def closed_off(cmap: CSpaceMap, a: _State, b: _State) -> Region | None:
-    """The closed-off region of the free states (by the lattice's moves) that holds one of
-    the free states ``a`` and ``b`` and not the other, if there is one (kept in
-    :func:`closed_regions`, and found there first); ``None`` when they are joined."""
-    known = separating_region(cmap, a, b)
+def closed_off(cmap: CSpaceMap, a: _State, b: _State) -> Pocket | None:
+    """The pocket of the free states (by the lattice's moves) that holds one of the free
+    states ``a`` and ``b`` and not the other, if there is one (kept in
+    :func:`pockets`, and found there first); ``None`` when they are joined."""
+    known = separating_pocket(cmap, a, b)
     if known is not None:
         return known
     found = split(cmap, a, b, lambda w: cmap.free[w], LATTICE_MOVES, LATTICE_LABELS)
     if found is None:
         return None
-    closed_regions(cmap).append(found[2])
+    pockets(cmap).append(found[2])
     return found[2]
 
 
@@ -141,7 +141,7 @@ def split(
     states: Callable[[tuple[slice, ...]], NDArray[np.bool_]],
     structure: NDArray[np.bool_] | None,
     key: str,
-) -> tuple[str, NDArray[np.bool_], Region] | None:
+) -> tuple[str, NDArray[np.bool_], Pocket] | None:
     """Whether states ``a`` and ``b`` lie in different components of the states that
     ``states(window)`` gives (booleans over a window of the map, every heading) with the
     neighbours ``structure`` (:func:`ring_labels`): then the side that is closed off (``"a"``
@@ -189,7 +189,7 @@ def split(
             rows, cols = np.nonzero(cells)
             r0, r1, c0, c1 = rows.min(), rows.max() + 1, cols.min(), cols.max() + 1
             box = labels[:, r0 - y0 : r1 - y0, c0 - x0 : c1 - x0] == n
-            return side, cells, Region(slice(int(r0), int(r1)), slice(int(c0), int(c1)), box)
+            return side, cells, Pocket(slice(int(r0), int(r1)), slice(int(c0), int(c1)), box)
         reach *= _GROWTH
 
 

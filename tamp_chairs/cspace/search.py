@@ -36,7 +36,7 @@ from tamp_chairs.cspace.fields import (
     unpooled,
 )
 from tamp_chairs.cspace.map import CSpaceMap
-from tamp_chairs.cspace.proofs import LATTICE_LABELS, lattice_joined, separating_region
+from tamp_chairs.cspace.proofs import LATTICE_LABELS, lattice_joined, separating_pocket
 from tamp_chairs.cspace.window import MAX_WINDOW_STATES, region_states, window_path
 from tamp_chairs.geometry import Pose2
 
@@ -102,7 +102,7 @@ class LatticeSearch:
         labels = self.cmap.fresh(LATTICE_LABELS)  # (when a search before made them)
         if labels is not None and labels[start] != labels[goal]:
             return _Found(None, 0)  # what this search would find out after a long flood
-        if separating_region(self.cmap, start, goal) is not None:
+        if separating_pocket(self.cmap, start, goal) is not None:
             return _Found(None, 0)  # (a closed-off region that an earlier search found)
         eps = self.options.heuristic_weight
         hb = (pooled.ravel() * eps).tolist()

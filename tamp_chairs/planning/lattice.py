@@ -15,10 +15,11 @@ shortcuts; an unreachable goal is proven on the map and answered at once.
    the conservative map was too coarse for a narrow passage: steps 1-4 again on a map of
    ``fine_cell``, and if that cannot decide either, OMPL (``fallback``) plans with exact coal
    checks (a pose the finer map proves free, or surely in collision, needs none: the same
-   answers, with fewer queries).  A closed-off region of the finer map's free states that a
-   search found is kept with the room's arrangement, and a later search between it and the
-   outside ends at once; with ``fallback_once``, OMPL is also asked only once per region
-   (the sequencer's alternatives for one chair often start or end in the same pocket).
+   answers, with fewer queries).  A pocket of the finer map's free states that a search found
+   closed off (:class:`~tamp_chairs.cspace.proofs.Pocket`) is kept with the room's
+   arrangement, and a later search between it and the outside ends at once; with
+   ``fallback_once``, OMPL is also asked only once per pocket (the sequencer's alternatives
+   for one chair often start or end in the same pocket).
 """
 
 from __future__ import annotations
@@ -74,11 +75,11 @@ class LatticeOptions(Checked):
             ``INFEASIBLE`` there.
         ompl: the options of that OMPL fallback (fewer iterations than OMPL alone: it only
             gets the queries that two maps could not answer, which are seldom solvable).
-        fallback_once: where the finer map shows that one end lies in a closed-off region of
+        fallback_once: where the finer map shows that one end lies in a closed-off pocket of
             its free states (no lattice path leaves it), and OMPL already found no motion
-            between that region and the outside for an earlier query (the obstacles as they
+            between that pocket and the outside for an earlier query (the obstacles as they
             are now), answer ``INFEASIBLE`` without asking OMPL again.  Off by default: OMPL
-            from another start in the region may succeed, so plans can change (faster in
+            from another start in the pocket may succeed, so plans can change (faster in
             some large rooms, a longer plan in others; see the README's Scaling section).
     """
 
@@ -143,10 +144,10 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
             why = f"no free lattice state joins {where} at {cell * 100:.1f} cm"
         if o.fallback == "none" or budget.expired():
             return run.end(Status.INFEASIBLE, [problem.start], why)
-        region = None
+        pocket = None
         if o.fallback_once and start is not None and goal is not None:
-            region = closed_off(cmap, start, goal)  # the pocket round one end, if any
-        if region is not None and region.fallback_failed:
+            pocket = closed_off(cmap, start, goal)  # the pocket round one end, if any
+        if pocket is not None and pocket.fallback_failed:
             why += "; OMPL found no motion out of this closed-off region before"
             return run.end(Status.INFEASIBLE, [problem.start], why)
         fallback = OmplPlanner(o.ompl)
@@ -156,8 +157,8 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         run.stats.collision_checks += glob.stats.collision_checks
         run.stats.extra["fallback_at"] = problem.start.as_list()
         if not glob:
-            if region is not None and not budget.expired():  # (it ran its iterations out)
-                region.fallback_failed = True
+            if pocket is not None and not budget.expired():  # (it ran its iterations out)
+                pocket.fallback_failed = True
             return run.end(glob.status, [problem.start], f"{why}; OMPL: {glob.message}")
         return run.end(Status.EXACT, list(glob.path))
 

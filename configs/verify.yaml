@@ -2,6 +2,7 @@
 # the defaults.  Load with tamp_chairs.verify.load_verify_options(path).
 physics_hz: 120.0            # [Hz]
 solver_iterations: 4         # PhysX position iterations
+side_push_solver_iterations: 32  # of the robot and the chair it pushes sideways
 settle_s: 1.0                # simulated after the plan ends, before judging [s]
 # chair: five-star base, five casters (swivel + wheel joints), swivelling seat, backrest
 chair_base_mass: 4.0         # [kg]

@@ -9,11 +9,12 @@ or, with ``--root``, the code of another checkout (a worktree of the commit befo
 domain is named by its path relative to the checkout, as plan.json records it, so that two
 checkouts of one plan give the same digest.
 Each room is solved in a fresh process (OMPL seeds its RNG once per process, so solves in one
-process would depend on their order).  Each line: layout, seed, sha256 of plan.json (its first
-16 hex digits), the number of OMPL fallbacks, the chairs arranged of all, how many planner calls
-a safety cap in seconds stopped (``caps``, from the planners' warnings) and the planning time
-[s].  The planners' limits are counted in iterations, so a plan changes without a code change
-only where ``caps`` is not 0 (a very slow or overloaded machine).
+process would depend on their order). Each line: layout, seed, sha256 of plan.json (its first 16
+hex digits), the number of OMPL fallbacks, the chairs arranged of all, how many planner calls a
+safety cap in seconds stopped (``caps``, from the planners' warnings), the planning time [s] and
+how many ``pull``, ``side_push`` and ``park`` actions the plan has. The planners' limits are
+counted in iterations, so a plan changes without a code change only where ``caps`` is not 0 (a
+very slow or overloaded machine).
 """
 
 from __future__ import annotations
@@ -61,13 +62,18 @@ def main() -> None:
                     continue
                 digest = hashlib.sha256((Path(tmp) / "plan.json").read_bytes()).hexdigest()[:16]
                 report = json.loads((Path(tmp) / "report.json").read_text())
+                actions = json.loads((Path(tmp) / "plan.json").read_text())["actions"]
+            moves = " ".join(
+                f"{kind}={sum(a['type'] == kind for a in actions)}"
+                for kind in ("pull", "side_push", "park")
+            )
             fallbacks = sum(c["fallbacks"] for c in report["chairs"])
             arranged = f"{report['chairs_arranged']}/{report['chairs_total']}"
             caps = proc.stderr.count("stopped by a cap in seconds")
             plan_s = report["timings"]["plan"]
             print(
                 f"{layout} {seed} {digest} fallbacks={fallbacks} arranged={arranged} caps={caps} "
-                f"plan_s={plan_s:.1f}",
+                f"plan_s={plan_s:.1f} {moves}",
                 flush=True,
             )
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from tamp_chairs.geometry import Pose2
@@ -115,6 +116,7 @@ def test_a_side_pushed_chair_rolls_sideways_without_tipping() -> None:
     from tamp_chairs.sequencer.stow import qp_figures
     from tamp_chairs.sequencer.writer import PlanWriter
     from tamp_chairs.verify import verify_plan
+    from tamp_chairs.verify.timeline import Timeline, grasp_events
     from tamp_chairs.wholebody import CasadiQP
 
     d = load_domain(ROOMS / "side_push_open.yaml")
@@ -148,12 +150,15 @@ def test_a_side_pushed_chair_rolls_sideways_without_tipping() -> None:
     builder = m.builder(plan, d.robot.start)
     PlanWriter(m, 1.0).write_reposition(step, "c0", builder)
     assert [a.type for a in plan.actions] == ["approach", "grasp", "side_push", "release"]
+    timeline = Timeline(plan, [], np.zeros(0))
+    assert [e.sideways for e in grasp_events(plan, timeline) if e.kind == "attach"] == [True]
     v = verify_plan(d, plan).chairs["c0"]
     x, y, yaw = v.final_pose
     sideways = Pose2(x, y, yaw).relative_to(start)
-    # it moved along its own y (sideways), by about the pushed distance, not forward
-    assert abs(abs(sideways.y) - distance) < 0.08, v
-    assert abs(sideways.x) < 0.05 and abs(sideways.yaw) < 0.15, v
+    # it moved along its own y (sideways), by the pushed distance, neither forward nor turned
+    # (the hold converged: ``side_push_solver_iterations``)
+    assert abs(abs(sideways.y) - distance) < 0.02, v
+    assert abs(sideways.x) < 0.02 and abs(sideways.yaw) < math.radians(3.0), v
     assert not v.tipped and v.max_tilt_rad < 0.2 and not v.collisions, v
 
 

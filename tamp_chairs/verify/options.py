@@ -18,6 +18,12 @@ class VerifyOptions:
 
     Simulation:
         physics_hz: physics rate [Hz]. solver_iterations: PhysX position iterations per step.
+        side_push_solver_iterations: the robot's and the chair's while the robot holds a
+        chair that it pushes sideways (``side_push``, from the grasp to the release).  A
+        one-hand drive loaded across the arm converges only with more: at 4, the shoulder
+        lags its target by degrees (no drive of that stiffness would) and a chair pushed
+        0.1 m turns 5-6 degrees and runs 4-5 cm forward; from 32 on, the motion no longer
+        changes (within 1.5 degrees and 3 mm).
         settle_s: simulated time after the plan's end before the final state is judged [s].
     Chair (an articulation: five-star base, five casters with swivel and wheel joints, a
     swivelling seat with its backrest):
@@ -51,6 +57,7 @@ class VerifyOptions:
 
     physics_hz: float = 120.0
     solver_iterations: int = 4
+    side_push_solver_iterations: int = 32
     settle_s: float = 1.0
     chair_base_mass: float = 4.0
     seat_mass: float = 3.0
@@ -90,7 +97,7 @@ class VerifyOptions:
     contact_every: int = 3
 
     def __post_init__(self) -> None:
-        ints = {"solver_iterations", "contact_every"}
+        ints = {"solver_iterations", "side_push_solver_iterations", "contact_every"}
         for f in fields(self):
             value = getattr(self, f.name)
             if f.name == "grasp_links":

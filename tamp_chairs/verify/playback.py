@@ -35,6 +35,7 @@ from tamp_chairs.verify.keep_clear import KeepClearWatch
 from tamp_chairs.verify.options import VerifyOptions
 from tamp_chairs.verify.result import Verification
 from tamp_chairs.verify.scene import BASE_JOINTS, SimScene, build_scene
+from tamp_chairs.verify.sim_chair import ChairHandle
 from tamp_chairs.verify.timeline import GraspEvent, Timeline, chair_spans, grasp_events
 
 __all__ = ["Playback", "run_verification"]
@@ -230,10 +231,20 @@ class Playback:
             # the hands of the mode active where the hold starts (both where no action says)
             self.grasps.attach(ev.chair, ev.mode)
             self.modes[ev.chair] = ev.mode
+            if ev.sideways:
+                self._solver_iterations(chair, self.opt.side_push_solver_iterations)
         elif ev.kind == "detach":
             if contacts.held == ev.chair:
                 contacts.held = None
             self.grasps.detach(ev.chair)
+            self._solver_iterations(chair, self.opt.solver_iterations)
+
+    def _solver_iterations(self, chair: ChairHandle, n: int) -> None:
+        """PhysX position iterations of the robot and ``chair`` (their island takes the most
+        of its bodies)."""
+        for art in (self.sim.robot, chair.articulation):
+            if art.get_solver_position_iterations() != n:
+                art.set_solver_position_iterations(n)
 
     def _track(self, t: float) -> None:
         """Every chair's tilt, the held chair's distance to its planned pose, and entries into

@@ -24,12 +24,14 @@ _ORDER = {"ignore": 0, "detach": 1, "attach": 2, "restore": 3}
 @dataclass
 class GraspEvent:
     """A change of the grasp at ``time`` [s]: ``kind`` in (ignore, attach, detach, restore)
-    for chair ``chair``; ``mode`` is the grasp mode of an attach (``None``: both hands)."""
+    for chair ``chair``; ``mode`` is the grasp mode of an attach (``None``: both hands);
+    ``sideways``: the hold that an attach starts pushes the chair sideways (a ``side_push``)."""
 
     time: float
     kind: str
     chair: str
     mode: str | None
+    sideways: bool = False
 
 
 class Timeline:
@@ -143,13 +145,16 @@ def grasp_events(plan: Plan, timeline: Timeline) -> list[GraspEvent]:
         out.append(GraspEvent(e, "restore", cid, None))
     held = timeline.held
     modes = active_modes(plan)
+    pushes = [(a.chair, a.start, a.end) for a in plan.actions if a.type == "side_push"]
     for k in range(len(held)):
         prev = held[k - 1] if k > 0 else None
         if held[k] != prev:
             if prev is not None:
                 out.append(GraspEvent(float(t[k]), "detach", prev, None))
             if held[k] is not None:
-                out.append(GraspEvent(float(t[k]), "attach", str(held[k]), modes[k]))
+                end = next((j for j in range(k, len(held)) if held[j] != held[k]), len(held))
+                sideways = any(c == held[k] and s < end and e > k for c, s, e in pushes)
+                out.append(GraspEvent(float(t[k]), "attach", str(held[k]), modes[k], sideways))
     out.sort(key=lambda e: (e.time, _ORDER[e.kind]))
     return out
 

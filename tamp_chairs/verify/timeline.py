@@ -145,16 +145,22 @@ def grasp_events(plan: Plan, timeline: Timeline) -> list[GraspEvent]:
         out.append(GraspEvent(e, "restore", cid, None))
     held = timeline.held
     modes = active_modes(plan)
-    pushes = [(a.chair, a.start, a.end) for a in plan.actions if a.type == "side_push"]
+    pushes: dict[str, list[tuple[int, int]]] = {}
+    for a in plan.actions:
+        if a.type == "side_push":
+            pushes.setdefault(a.chair, []).append((a.start, a.end))
     for k in range(len(held)):
         prev = held[k - 1] if k > 0 else None
         if held[k] != prev:
             if prev is not None:
                 out.append(GraspEvent(float(t[k]), "detach", prev, None))
-            if held[k] is not None:
-                end = next((j for j in range(k, len(held)) if held[j] != held[k]), len(held))
-                sideways = any(c == held[k] and s < end and e > k for c, s, e in pushes)
-                out.append(GraspEvent(float(t[k]), "attach", str(held[k]), modes[k], sideways))
+            chair = held[k]
+            if chair is not None:
+                sideways = False
+                if chair in pushes:  # the hold's end, only for a chair that is pushed sideways
+                    end = next((j for j in range(k, len(held)) if held[j] != chair), len(held))
+                    sideways = any(s < end and e > k for s, e in pushes[chair])
+                out.append(GraspEvent(float(t[k]), "attach", str(chair), modes[k], sideways))
     out.sort(key=lambda e: (e.time, _ORDER[e.kind]))
     return out
 

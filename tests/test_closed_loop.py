@@ -14,7 +14,12 @@ from tamp_chairs.geometry import Pose2
 from tamp_chairs.plan import load_plan_and_domain
 from tamp_chairs.verify import VerifyOptions
 from tamp_chairs.verify.disturbances import DisturbanceOptions, draw, load_disturbances
-from tamp_chairs.verify.tracking import ChairFollower, ExecuteOptions, corrected_base
+from tamp_chairs.verify.tracking import (
+    ChairFollower,
+    ExecuteOptions,
+    cleared_correction,
+    corrected_base,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -76,6 +81,31 @@ def test_the_correction_turns_the_base_about_the_chair() -> None:
         follower.update(Pose2(0.0, 0.0, 0.0), Pose2(0.5, 0.0, 0.0))
     assert math.isclose(math.hypot(*follower.correction[:2]), ExecuteOptions().max_correction_m)
     assert follower.deviated
+
+
+def test_the_correction_keeps_the_base_clear_of_a_wall() -> None:
+    """A turn about the chair in front moves the base toward a wall at y = 1 m: the correction
+    is cut to what leaves the base ``clearance_m`` from it; away from the wall, or where the
+    plan's own base is nearer than that, it is kept or cut to keep the plan's clearance."""
+
+    def clearance(pose: Pose2) -> float:  # a base 0.45 m wide, heading along x
+        return 1.0 - (pose.y + 0.225)
+
+    base, chair = Pose2(0.0, 0.7, 0.0), Pose2(0.6, 0.7, 0.0)
+    toward = (0.0, 0.0, -0.1)  # the base swings about 6 cm toward the wall
+    assert clearance(corrected_base(base, chair, *toward)) < 0.02
+    cut = cleared_correction(toward, base, chair, clearance, 0.02)
+    assert cut == pytest.approx((0.0, 0.0, -0.075))
+    assert clearance(corrected_base(base, chair, *cut)) >= 0.02
+    away = (0.0, -0.03, 0.1)
+    assert cleared_correction(away, base, chair, clearance, 0.02) == away
+    tight = Pose2(0.0, 0.765, 0.0)  # the plan itself 1 cm from the wall: no nearer
+    assert cleared_correction(toward, tight, chair, clearance, 0.02) == (0.0, 0.0, 0.0)
+    assert cleared_correction((0.0, -0.01, 0.0), tight, chair, clearance, 0.02) == (
+        0.0,
+        -0.01,
+        0.0,
+    )
 
 
 @pytest.mark.physics

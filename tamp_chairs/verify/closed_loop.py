@@ -32,6 +32,7 @@ from typing import Protocol
 import numpy as np
 
 from tamp_chairs.domain import Domain
+from tamp_chairs.domain.world import build_world
 from tamp_chairs.geometry import Pose2
 from tamp_chairs.plan import Plan
 from tamp_chairs.robot import AeroRobot
@@ -39,7 +40,12 @@ from tamp_chairs.verify.disturbances import DisturbanceDraw, Push
 from tamp_chairs.verify.playback import MONITOR_DT, FloatArray, Playback
 from tamp_chairs.verify.result import ChairExecution, Verification
 from tamp_chairs.verify.timeline import Inserted, Timeline, chair_spans, grasp_events
-from tamp_chairs.verify.tracking import ChairFollower, ExecuteOptions, corrected_base
+from tamp_chairs.verify.tracking import (
+    ChairFollower,
+    ExecuteOptions,
+    cleared_correction,
+    corrected_base,
+)
 
 __all__ = ["Execution", "ReplanRequest", "Replanner", "retargeted"]
 
@@ -199,6 +205,12 @@ class Execution(Playback):
         self.replan_s = 0.0
         self._put_backs = 0
         self._arm_names = list(self.sim.arm_joints)
+        # what the base keeps clear of: the room without its chairs
+        static = build_world(domain).collision
+        for c in domain.chairs:
+            static.remove(c.id)
+        envelope = robot.envelope_body()
+        self._clearance = lambda pose: static.clearance(envelope, pose)
 
     def before_step(self, t: float) -> None:
         """Apply the pushes that act at ``t`` [s]."""
@@ -236,6 +248,13 @@ class Execution(Playback):
         if o is None:
             return
         self.follower.update(ref, chair)
+        self.follower.correction = cleared_correction(
+            self.follower.correction,
+            self._planned_base(k, a),
+            chair,
+            self._clearance,
+            o.clearance_m,
+        )
         contact = o.replan_on_contact and self.contacts.opened > self._opened
         self._opened = self.contacts.opened
         in_move = any(m[2] == held and m[0] <= t < m[1] for m in self._moves)
@@ -257,14 +276,18 @@ class Execution(Playback):
         options' grip tolerances (at sample ``k`` + fraction ``a``)."""
         o = self.closed
         assert o is not None
-        tl = self.tl
-        row = tl.base[k] if k + 1 >= len(tl.t) else tl.base[k] + a * (tl.base[k + 1] - tl.base[k])
-        planned = ref.relative_to(Pose2(*row))
+        planned = ref.relative_to(self._planned_base(k, a))
         actual = chair.relative_to(self.base_pose())
         return bool(
             actual.distance(planned) > o.grip_position_m
             or actual.yaw_error(planned) > o.grip_yaw_rad
         )
+
+    def _planned_base(self, k: int, a: float) -> Pose2:
+        """The timeline's base pose at sample ``k`` + fraction ``a``."""
+        tl = self.tl
+        row = tl.base[k] if k + 1 >= len(tl.t) else tl.base[k] + a * (tl.base[k + 1] - tl.base[k])
+        return Pose2(*row)
 
     def _decay(self) -> None:
         """No chair followed: the correction fades out (over about half a second)."""

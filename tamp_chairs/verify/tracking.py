@@ -11,12 +11,13 @@ only a lasting one past the tolerances asks for a replan.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from tamp_chairs.geometry import Pose2, wrap_angle
 from tamp_chairs.ranges import Checked, at_least, nonnegative, positive, within
 
-__all__ = ["ChairFollower", "ExecuteOptions", "corrected_base"]
+__all__ = ["ChairFollower", "ExecuteOptions", "cleared_correction", "corrected_base"]
 
 
 @dataclass(frozen=True)
@@ -29,6 +30,10 @@ class ExecuteOptions(Checked):
             reference [m, rad] (the reference is the checked path; the feedback stays near it).
         max_rate_m_s, max_rate_rad_s: the fastest the correction may change [m/s, rad/s] (a
             base that jerks tips the chair it holds).
+        clearance_m: the correction keeps the base at least this far from the walls, tables,
+            obstacles and keep-clear regions, or no nearer than the plan's own base where that
+            is nearer [m] (the plan keeps its clearance; a turn about the chair moves the base
+            farther than the chair).
         filter_s: time constant of the low-pass of the chair's error [s].
         grip_position_m, grip_yaw_rad: when the hands first grip a chair (and again after a
             push made them slip), a chair off the planned grip by more than either, in the
@@ -52,6 +57,7 @@ class ExecuteOptions(Checked):
     max_correction_rad: float = nonnegative(math.radians(6.0))
     max_rate_m_s: float = positive(0.08)
     max_rate_rad_s: float = positive(0.15)
+    clearance_m: float = nonnegative(0.02)
     filter_s: float = positive(0.5)
     grip_position_m: float = positive(0.03)
     grip_yaw_rad: float = positive(math.radians(7.0))
@@ -69,6 +75,27 @@ def corrected_base(base: Pose2, chair: Pose2, dx: float, dy: float, dyaw: float)
     c, s = math.cos(dyaw), math.sin(dyaw)
     rx, ry = base.x - chair.x, base.y - chair.y
     return Pose2(chair.x + c * rx - s * ry + dx, chair.y + s * rx + c * ry + dy, base.yaw + dyaw)
+
+
+def cleared_correction(
+    correction: tuple[float, float, float],
+    base: Pose2,
+    chair: Pose2,
+    clearance: Callable[[Pose2], float],
+    floor: float,
+) -> tuple[float, float, float]:
+    """``correction`` (dx [m], dy [m], dyaw [rad], :func:`corrected_base` of ``base`` about
+    ``chair``) scaled down by quarters until the corrected base is at least ``floor`` [m]
+    from the obstacles, or no nearer than ``base`` itself where ``base`` is nearer
+    (``clearance``: a pose's distance to them [m]); no correction where none is."""
+    if correction == (0.0, 0.0, 0.0):
+        return correction
+    need = min(floor, clearance(base))
+    for scale in (1.0, 0.75, 0.5, 0.25):
+        scaled = (correction[0] * scale, correction[1] * scale, correction[2] * scale)
+        if clearance(corrected_base(base, chair, *scaled)) >= need:
+            return scaled
+    return (0.0, 0.0, 0.0)
 
 
 class ChairFollower:

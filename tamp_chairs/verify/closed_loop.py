@@ -37,7 +37,7 @@ from tamp_chairs.geometry import Pose2
 from tamp_chairs.plan import Plan
 from tamp_chairs.robot import AeroRobot
 from tamp_chairs.verify.disturbances import DisturbanceDraw, Push
-from tamp_chairs.verify.playback import MONITOR_DT, FloatArray, Playback
+from tamp_chairs.verify.playback import MONITOR_DT, Base, FloatArray, Playback
 from tamp_chairs.verify.result import ChairExecution, Verification
 from tamp_chairs.verify.timeline import Inserted, Timeline, chair_spans, grasp_events
 from tamp_chairs.verify.tracking import (
@@ -211,19 +211,20 @@ class Execution(Playback):
             static.remove(c.id)
         envelope = robot.envelope_body()
         self._clearance = lambda pose: static.clearance(envelope, pose)
+        self._reach = envelope.reach
 
     def before_step(self, t: float) -> None:
         """Apply the pushes that act at ``t`` [s]."""
         self.pushes.step(t)
 
     # -- the outer loop --------------------------------------------------------------------------
-    def base_target(self, t: float, base: FloatArray) -> FloatArray:
+    def base_target(self, t: float, base: Base) -> Base:
         """The timeline's base, shifted by the feedback's correction about the held chair."""
         cx, cy, cyaw = self.follower.correction
         if self.closed is None or self._chair_now is None or (cx, cy, cyaw) == (0, 0, 0):
             return base
         pose = corrected_base(Pose2(*base), self._chair_now, cx, cy, cyaw)
-        return np.array([pose.x, pose.y, base[2] + cyaw])
+        return (pose.x, pose.y, base[2] + cyaw)
 
     def monitor(self, t: float) -> None:
         """Compare the held chair with its reference; correct, and replan where the grip is
@@ -254,6 +255,7 @@ class Execution(Playback):
             chair,
             self._clearance,
             o.clearance_m,
+            self._reach,
         )
         contact = o.replan_on_contact and self.contacts.opened > self._opened
         self._opened = self.contacts.opened
@@ -375,8 +377,7 @@ class Execution(Playback):
         if plan is None or not plan.actions or len(plan.trajectory) < 2:
             return False
         tl = Timeline(plan, self._arm_names, self.reset_arm)
-        tl.t = tl.t + t
-        tl.end = float(tl.t[-1])
+        tl.offset(t)
         self.tl = self.driver.tl = tl
         self.pending = grasp_events(plan, tl)
         spans = chair_spans(plan, tl)

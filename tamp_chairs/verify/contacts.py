@@ -26,17 +26,20 @@ if TYPE_CHECKING:
 __all__ = ["ChairTrack", "ContactMonitor"]
 
 Owner = tuple[str, str]  # (body, part)
+_UNSEEN: Any = object()  # a pair of components not looked up yet
 
 
 @dataclass
 class ChairTrack:
     """What the playback gathers about one chair: the largest tilt [rad], the largest tracking
-    error against the plan while held [m, rad], and the collisions blamed on it."""
+    error against the plan while held [m, rad], the collisions blamed on it, and whether
+    PhysX had it asleep at the last check."""
 
     max_tilt: float = 0.0
     tracking_m: float = 0.0
     tracking_rad: float = 0.0
     collisions: list[Collision] = field(default_factory=list)
+    asleep: bool = False
 
 
 @dataclass
@@ -98,13 +101,22 @@ class ContactMonitor:
         self._open: dict[tuple[str, str], _Episode] = {}
         self.opened = 0
         self._owner_ids = sim.owners_by_id()
+        # (id, id) of two kept-alive components -> their owners (None: not a collision pair)
+        self._pairs: dict[tuple[int, int], tuple[Owner, Owner] | None] = {}
 
     def check(self, t: float, first: bool) -> None:
         """Read the scene's contacts at time ``t`` [s]; ``first``: the start poses' contacts."""
         o = self.opt
         seen: set[tuple[str, str]] = set()
+        pairs = self._pairs
         for c in self.sim.scene.get_contacts():
-            pair = self._owners(c)
+            b0, b1 = c.bodies
+            ids = (id(b0), id(b1))
+            pair = pairs.get(ids, _UNSEEN)
+            if pair is _UNSEEN:
+                pair = self._owners(b0, b1)
+                if ids[0] in self._owner_ids and ids[1] in self._owner_ids:
+                    pairs[ids] = pair  # ids of kept-alive wrappers are never reused
             if pair is None or self._expected(*pair):
                 continue
             w0, w1 = pair
@@ -142,10 +154,9 @@ class ContactMonitor:
             self._close(ep)
         self._open.clear()
 
-    def _owners(self, contact: Any) -> tuple[Owner, Owner] | None:
-        """The (body, part) of both sides of ``contact``; ``None`` where a side is unknown,
-        both are one body, or one is the floor."""
-        b0, b1 = contact.bodies
+    def _owners(self, b0: Any, b1: Any) -> tuple[Owner, Owner] | None:
+        """The (body, part) of the two components of a contact; ``None`` where a side is
+        unknown, both are one body, or one is the floor."""
         w0, w1 = self._owner_ids.get(id(b0)), self._owner_ids.get(id(b1))
         if w0 is None:
             w0 = self.sim.owners.get(b0.entity.name)

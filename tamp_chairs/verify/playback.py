@@ -18,7 +18,7 @@ from __future__ import annotations
 import logging
 import math
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -43,19 +43,56 @@ __all__ = ["Playback", "run_verification"]
 log = logging.getLogger(__name__)
 
 FloatArray = NDArray[np.float64]
+Base = tuple[float, float, float]  # a base pose commanded to the drives: x [m], y [m], yaw [rad]
 _X_TO_Z = sapien.Pose([0, 0, 0], [math.sqrt(0.5), 0.0, -math.sqrt(0.5), 0.0])
 MONITOR_DT = 0.05  # tilt and tracking checks [s]
 
 
+class _Segment:
+    """What the driver needs of one timeline segment, as Python floats: the base at its start
+    and its change over it (``None``: the timeline is over), the base velocity [m/s, rad/s],
+    the arm at its start, the arm joints that move along it and their change."""
+
+    __slots__ = ("arm", "base", "change", "dq", "fixed", "moving", "velocity")
+
+    def __init__(self, tl: Timeline, k: int) -> None:
+        last = k + 1 >= len(tl.t)
+        b0 = tl.base[-1] if last else tl.base[k]
+        self.base: list[float] = b0.tolist()
+        self.change: list[float] | None = None
+        self.velocity: list[float] = [0.0, 0.0, 0.0]
+        self.arm: list[float] = (tl.joints[-1] if last else tl.joints[k]).tolist()
+        self.dq: list[float] = []
+        self.moving: list[int] = []
+        if not last:
+            db = tl.base[k + 1] - b0
+            span = float(tl.t[k + 1] - tl.t[k])
+            self.change = db.tolist()
+            if span > 0:
+                self.velocity = (db / span).tolist()
+            if tl.moving_joints[k]:
+                dq = tl.joints[k + 1] - tl.joints[k]
+                self.moving = np.flatnonzero(dq).tolist()
+                self.dq = dq.tolist()
+        moving = set(self.moving)
+        self.fixed = [i for i in range(len(self.arm)) if i not in moving]
+
+
 class _RobotDriver:
     """The robot's drives following the timeline: the planar base joints (position and
-    velocity targets) and the arm joints (position targets, set only where they change)."""
+    velocity targets) and the arm joints (position targets, set only where they change).
+
+    What holds along a timeline segment (the base velocity target, the arm joints that do not
+    move) is sent to PhysX once per segment; the base's position target at every step.
+    """
 
     def __init__(self, sim: SimScene, timeline: Timeline) -> None:
         self.sim, self.tl = sim, timeline
         self.arm_names = list(sim.arm_joints)
         self._arm_joints = [sim.arm_joints[n] for n in self.arm_names]
-        self._last_arm: FloatArray | None = None
+        self._last_arm: list[float] | None = None
+        self._segment: tuple[Timeline, int, int] | None = None  # (timeline, revision, k)
+        self._seg: _Segment | None = None
 
     def place(self) -> None:
         """Put the robot at the timeline's start, at rest, with its drives there."""
@@ -70,40 +107,48 @@ class _RobotDriver:
         robot.set_qvel(np.zeros(len(names), dtype=np.float32))
         for j, v in zip(self.sim.base_joints, self.tl.base[0], strict=True):
             j.set_drive_target(float(v))
-        self._set_arm(self.tl.joints[0])
+        self._set_arm_joints(range(len(self._arm_joints)), self.tl.joints[0].tolist())
 
-    def drive(
-        self, t: float, target: Callable[[float, FloatArray], FloatArray] | None = None
-    ) -> None:
+    def drive(self, t: float, target: Callable[[float, Base], Base] | None = None) -> None:
         """Set the drive targets to the timeline at ``t`` [s] (interpolated); ``target``
-        turns the timeline's base pose into the commanded one (a feedback)."""
+        turns the timeline's base pose (x [m], y [m], yaw [rad]) into the commanded one (a
+        feedback)."""
         tl = self.tl
         k, a = tl.segment(t)
-        if k + 1 < len(tl.t):
-            b0, b1 = tl.base[k], tl.base[k + 1]
-            base = b0 + a * (b1 - b0)
-            span = tl.t[k + 1] - tl.t[k]
-            vel = (b1 - b0) / span if span > 0 else np.zeros(3)
-            if tl.moving_joints[k]:
-                q0, q1 = tl.joints[k], tl.joints[k + 1]
-                self._set_arm(q0 + a * (q1 - q0))
-            elif self._last_arm is not None and not np.array_equal(self._last_arm, tl.joints[k]):
-                self._set_arm(tl.joints[k])
+        key = (tl, tl.revision, k)
+        seg = self._seg
+        if key != self._segment or seg is None:  # a new segment: what holds all along it
+            seg = self._seg = _Segment(tl, k)
+            self._segment = key
+            for j, v in zip(self.sim.base_joints, seg.velocity, strict=True):
+                j.set_drive_velocity_target(v)
+            self._set_arm_joints(seg.fixed, [seg.arm[i] for i in seg.fixed])
+        if seg.moving:
+            q0, dq = seg.arm, seg.dq
+            self._set_arm_joints(seg.moving, [q0[i] + a * dq[i] for i in seg.moving])
+        b, d = seg.base, seg.change
+        if d is None:
+            base: Base = (b[0], b[1], b[2])
         else:
-            base, vel = tl.base[-1], np.zeros(3)
-            self._set_arm(tl.joints[-1])
+            base = (b[0] + a * d[0], b[1] + a * d[1], b[2] + a * d[2])
         if target is not None:
             base = target(t, base)
-        for j, p, v in zip(self.sim.base_joints, base, vel, strict=True):
-            j.set_drive_target(float(p))
-            j.set_drive_velocity_target(float(v))
+        # sent at every step, even unchanged: a drive target wakes the robot (PhysX's
+        # autowake), and a robot left to sleep would step differently
+        for j, p in zip(self.sim.base_joints, base, strict=True):
+            j.set_drive_target(p)
 
-    def _set_arm(self, q: FloatArray) -> None:
+    def _set_arm_joints(self, which: Sequence[int], q: Sequence[float]) -> None:
+        """The targets of arm joints ``which`` to ``q`` (one value each) where they differ
+        from the last ones sent by over 1e-7."""
         last = self._last_arm
-        for i, j in enumerate(self._arm_joints):
-            if last is None or abs(q[i] - last[i]) > 1e-7:
-                j.set_drive_target(float(q[i]))
-        self._last_arm = q.copy()
+        if last is None:
+            last = self._last_arm = [math.nan] * len(self._arm_joints)
+        joints = self._arm_joints
+        for i, v in zip(which, q, strict=True):
+            if not abs(v - last[i]) <= 1e-7:
+                joints[i].set_drive_target(v)
+            last[i] = v
 
 
 class _Grasps:
@@ -201,7 +246,7 @@ class Playback:
     def before_step(self, t: float) -> None:
         """Called before the physics step that ends at ``t`` [s] (nothing here)."""
 
-    def base_target(self, t: float, base: FloatArray) -> FloatArray:
+    def base_target(self, t: float, base: Base) -> Base:
         """The base pose commanded at ``t`` [s], given the timeline's ``base`` (x, y, yaw):
         the timeline's, here (open loop)."""
         return base
@@ -251,7 +296,12 @@ class Playback:
         the keep-clear regions."""
         for cid, chair in self.sim.chairs.items():
             tr = self.tracks[cid]
-            tr.max_tilt = max(tr.max_tilt, chair.tilt())
+            asleep = chair.base.sleeping
+            # asleep now and at the last check: it has not moved since (PhysX keeps a woken
+            # body awake for 0.4 s at least, longer than a check's period)
+            if not (asleep and tr.asleep):
+                tr.max_tilt = max(tr.max_tilt, chair.tilt())
+            tr.asleep = asleep
         if self.keep_clear.regions:
             base = self.base_pose()
             chairs = {cid: c.pose() for cid, c in self.sim.chairs.items()}

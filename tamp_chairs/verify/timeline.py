@@ -70,18 +70,36 @@ class Timeline:
         self.held_pose = list(tr.held_pose)
         self.end = float(self.t[-1])
         self._k = 0
+        self.revision = 0  # changed by every splice or offset (what callers cache is stale)
+
+    @property
+    def t(self) -> FloatArray:
+        """The sample times [s]."""
+        return self._t
+
+    @t.setter
+    def t(self, value: FloatArray) -> None:
+        self._t = np.asarray(value, dtype=float)
+        self._times = self._t.tolist()  # the same times as Python floats, for segment()
 
     def segment(self, t: float) -> tuple[int, float]:
         """The sample ``k`` with ``t[k] <= t < t[k+1]`` and the fraction along it (monotone
         calls only)."""
-        k, n = self._k, len(self.t)
-        while k + 1 < n and self.t[k + 1] <= t:
+        times = self._times
+        k, n = self._k, len(times)
+        while k + 1 < n and times[k + 1] <= t:
             k += 1
         self._k = k
         if k + 1 >= n:
             return n - 1, 0.0
-        span = self.t[k + 1] - self.t[k]
-        return k, 0.0 if span <= 0 else (t - self.t[k]) / span
+        span = times[k + 1] - times[k]
+        return k, 0.0 if span <= 0 else (t - times[k]) / span
+
+    def offset(self, seconds: float) -> None:
+        """Every sample ``seconds`` [s] later."""
+        self.t = self.t + seconds
+        self.end = float(self.t[-1])
+        self.revision += 1
 
     def chair_pose(self, k: int, a: float) -> Pose2 | None:
         """The plan's held-chair pose at sample ``k`` + fraction ``a`` (``None``: not held)."""
@@ -121,6 +139,7 @@ class Timeline:
         self.held_pose = [*self.held_pose[: k + 1], *inserted.held_pose, *self.held_pose[resume:]]
         self.end = float(self.t[-1])
         self._k = k
+        self.revision += 1
         return delay
 
 

@@ -19,6 +19,8 @@ from tamp_chairs.ranges import Checked, at_least, nonnegative, positive, within
 
 __all__ = ["ChairFollower", "ExecuteOptions", "cleared_correction", "corrected_base"]
 
+_SURE_M = 1e-3  # the distance queries' error is far below this [m]
+
 
 @dataclass(frozen=True)
 class ExecuteOptions(Checked):
@@ -83,16 +85,29 @@ def cleared_correction(
     chair: Pose2,
     clearance: Callable[[Pose2], float],
     floor: float,
+    reach: float = math.inf,
 ) -> tuple[float, float, float]:
     """``correction`` (dx [m], dy [m], dyaw [rad], :func:`corrected_base` of ``base`` about
     ``chair``) scaled down by quarters until the corrected base is at least ``floor`` [m]
     from the obstacles, or no nearer than ``base`` itself where ``base`` is nearer
-    (``clearance``: a pose's distance to them [m]); no correction where none is."""
+    (``clearance``: a pose's distance to them [m]); no correction where none is.
+
+    ``reach``: the largest distance of a point of the body whose clearance is measured from
+    the base's origin [m]; with it, a correction too small to bring any point nearer than
+    ``floor`` needs no second distance query."""
     if correction == (0.0, 0.0, 0.0):
         return correction
-    need = min(floor, clearance(base))
+    here = clearance(base)
+    need = min(floor, here)
+    dx, dy, dyaw = correction
+    # no point moves farther than the shift plus the turn times its distance to the chair
+    moved = math.hypot(dx, dy) + abs(dyaw) * (
+        math.hypot(base.x - chair.x, base.y - chair.y) + reach
+    )
+    if here - moved >= need + _SURE_M:
+        return correction
     for scale in (1.0, 0.75, 0.5, 0.25):
-        scaled = (correction[0] * scale, correction[1] * scale, correction[2] * scale)
+        scaled = (dx * scale, dy * scale, dyaw * scale)
         if clearance(corrected_base(base, chair, *scaled)) >= need:
             return scaled
     return (0.0, 0.0, 0.0)

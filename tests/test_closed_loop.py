@@ -242,3 +242,69 @@ def test_disturbances_without_execution_are_refused(tmp_path: Path, tiny_domain:
     none = ROOT / "configs" / "disturbances" / "none.yaml"
     r = _cli("solve", str(tiny_domain), "--disturbances", str(none), "--out", str(tmp_path / "o"))
     assert r.returncode == 2 and "--execute" in r.stderr
+
+
+class _Joint:
+    """A stand-in for a PhysX joint: the last targets it was sent."""
+
+    def __init__(self) -> None:
+        self.target = math.nan
+        self.velocity = math.nan
+
+    def set_drive_target(self, v: float) -> None:
+        self.target = v
+
+    def set_drive_velocity_target(self, v: float) -> None:
+        self.velocity = v
+
+
+@pytest.mark.physics
+def test_the_drives_follow_the_timeline_through_a_splice(tiny_plan: Path) -> None:
+    """The driver sends what holds along a segment once, yet every joint's target is the
+    timeline's interpolation at every step, also after a replan spliced new samples in."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from tamp_chairs.verify.playback import _RobotDriver
+    from tamp_chairs.verify.timeline import Inserted, Timeline
+
+    _, plan = load_plan_and_domain(tiny_plan)
+    names = list(plan.trajectory.joint_names or [])
+    tl = Timeline(plan, names, np.zeros(len(names)))
+    assert tl.moving_joints.any() and not tl.moving_joints.all()
+    base = [_Joint() for _ in range(3)]
+    arm = {n: _Joint() for n in names}
+    driver = _RobotDriver(SimpleNamespace(base_joints=base, arm_joints=arm), tl)  # type: ignore[arg-type]
+
+    def expect(t: float) -> None:
+        k, a = tl.segment(t)
+        last = k + 1 >= len(tl.t)
+        b = tl.base[k] if last else tl.base[k] + a * (tl.base[k + 1] - tl.base[k])
+        q = tl.joints[k] if last else tl.joints[k] + a * (tl.joints[k + 1] - tl.joints[k])
+        assert [j.target for j in base] == pytest.approx(b, abs=1e-12)
+        # (a joint creeping by under 1e-7 rad a step keeps its target until it speeds up)
+        assert [arm[n].target for n in names] == pytest.approx(q, abs=1e-5)
+        if not last:
+            slope = (tl.base[k + 1] - tl.base[k]) / (tl.t[k + 1] - tl.t[k])
+            assert [j.velocity for j in base] == pytest.approx(slope, abs=1e-9)
+
+    dt = 1 / 120
+    steps = int(tl.end / dt) + 60
+    held = [j for j, c in enumerate(tl.held) if c is not None]
+    k_splice = held[len(held) // 2]
+    for i in range(steps):
+        t = (i + 1) * dt
+        mid = (tl.t[k_splice] + tl.t[k_splice + 1]) / 2
+        if mid <= t and tl.revision == 0:  # a replan mid-segment: new samples from here on
+            k, _ = tl.segment(t)
+            resume = k + 10
+            n = 5
+            ins_t = t + 0.2 * np.arange(1, n + 1)
+            ins_base = tl.base[k] + np.outer(np.arange(1, n + 1), [0.01, -0.01, 0.02])
+            inserted = Inserted(ins_t, ins_base, [tl.held_pose[k]] * n)
+            tl.splice(k, inserted, resume, tl.base[resume:] + np.array([0.01, 0.0, 0.0]))
+            steps += int(1.0 / dt)
+        driver.drive(min(t, tl.end))
+        expect(min(t, tl.end))
+    assert tl.revision == 1

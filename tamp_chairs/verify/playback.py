@@ -139,8 +139,9 @@ class _RobotDriver:
             j.set_drive_target(p)
 
     def _set_arm_joints(self, which: Sequence[int], q: Sequence[float]) -> None:
-        """The targets of arm joints ``which`` to ``q`` (one value each) where they differ
-        from the last ones sent by over 1e-7."""
+        """The targets of arm joints ``which`` to ``q`` (one value each) where they moved by
+        over 1e-7 since the call before (a joint creeping slower than that keeps its target
+        until it speeds up)."""
         last = self._last_arm
         if last is None:
             last = self._last_arm = [math.nan] * len(self._arm_joints)

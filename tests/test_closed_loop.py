@@ -300,8 +300,10 @@ def test_the_drives_follow_the_timeline_through_a_splice(tiny_plan: Path) -> Non
             k, _ = tl.segment(t)
             resume = k + 10
             n = 5
-            ins_t = t + 0.2 * np.arange(1, n + 1)
-            ins_base = tl.base[k] + np.outer(np.arange(1, n + 1), [0.01, -0.01, 0.02])
+            ins_t = t + 0.2 * np.arange(1, n + 1, dtype=np.float64)
+            ins_base = tl.base[k] + np.outer(
+                np.arange(1, n + 1, dtype=np.float64), [0.01, -0.01, 0.02]
+            )
             inserted = Inserted(ins_t, ins_base, [tl.held_pose[k]] * n)
             tl.splice(k, inserted, resume, tl.base[resume:] + np.array([0.01, 0.0, 0.0]))
             steps += int(1.0 / dt)

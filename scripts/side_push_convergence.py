@@ -24,8 +24,7 @@ from tamp_chairs.motion import MotionLayer
 from tamp_chairs.plan import Plan
 from tamp_chairs.planning import SimilarityPlanner
 from tamp_chairs.posture import PaperScorer
-from tamp_chairs.sequencer.steps import Reposition
-from tamp_chairs.sequencer.stow import qp_figures
+from tamp_chairs.sequencer.reposition import reposition_step
 from tamp_chairs.sequencer.writer import PlanWriter
 from tamp_chairs.verify import VerifyOptions, verify_plan
 from tamp_chairs.wholebody import CasadiQP
@@ -55,18 +54,7 @@ def main() -> None:
             move = m.paths.push(m.bodies.held("c0", grasp, margin=0.0), start, end)
         if not approach or not move:
             raise SystemExit(f"{stance.label}: no approach or no straight push")
-        joints = tuple(tuple(float(v) for v in q) for q in grasp.joints.waypoints)
-        step = Reposition(
-            "side_push",
-            stance.mode,
-            approach.path,
-            move.path,
-            stance.label,
-            grasp.chair_in_base,
-            joints,
-            args.distance,
-            qp_figures(grasp.joints),
-        )
+        step = reposition_step(stance, grasp, approach.path, move.path, stance.label, args.distance)
         plan = Plan(d.name, 0, "similarity", {"c0": start.as_list()})
         PlanWriter(m, 1.0).write_reposition(step, "c0", m.builder(plan, d.robot.start))
         for n in args.iterations:

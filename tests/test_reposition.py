@@ -113,7 +113,7 @@ def test_a_side_pushed_chair_rolls_sideways_without_tipping() -> None:
     from tamp_chairs.plan import Plan
     from tamp_chairs.planning import SimilarityPlanner
     from tamp_chairs.posture import PaperScorer
-    from tamp_chairs.sequencer.stow import qp_figures
+    from tamp_chairs.sequencer.reposition import reposition_step
     from tamp_chairs.sequencer.writer import PlanWriter
     from tamp_chairs.verify import verify_plan
     from tamp_chairs.verify.timeline import Timeline, grasp_events
@@ -134,18 +134,7 @@ def test_a_side_pushed_chair_rolls_sideways_without_tipping() -> None:
     with m.room.lifted("c0"):
         move = m.paths.push(m.bodies.held("c0", grasp, margin=0.0), start, end)
     assert move
-    joints = tuple(tuple(float(v) for v in q) for q in grasp.joints.waypoints)
-    step = Reposition(
-        "side_push",
-        stance.mode,
-        approach.path,
-        move.path,
-        stance.label,
-        grasp.chair_in_base,
-        joints,
-        distance,
-        qp_figures(grasp.joints),
-    )
+    step = reposition_step(stance, grasp, approach.path, move.path, stance.label, distance)
     plan = Plan(d.name, 0, "similarity", {"c0": start.as_list()})
     builder = m.builder(plan, d.robot.start)
     PlanWriter(m, 1.0).write_reposition(step, "c0", builder)

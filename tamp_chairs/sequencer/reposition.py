@@ -16,7 +16,7 @@ and the chair is refined as usual.  A refinement that fails there moves it on, u
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 from tamp_chairs.geometry import Pose2
 from tamp_chairs.motion import Lift, MotionLayer
@@ -29,13 +29,41 @@ from tamp_chairs.sequencer.reach import reached
 from tamp_chairs.sequencer.steps import Refinement, Reposition
 from tamp_chairs.sequencer.stow import fallback_at, qp_figures
 
-__all__ = ["RepositionSearch"]
+__all__ = ["RepositionSearch", "reposition_step"]
 
 #: A chair's refinement from a base pose: the refiner's, without repositioning.
 Refine = Callable[[str, Pose2, Budget], "Refinement | RefineFailure"]
 
 #: Refinements tried per stance at successive distances before the next stance.
 _TRIES_PER_STANCE = 3
+
+
+def reposition_step(
+    stance: RepositionStance,
+    grasp: Grasp,
+    approach: Sequence[Pose2],
+    path: Sequence[Pose2],
+    candidate: str,
+    distance: float,
+) -> Reposition:
+    """The :class:`~tamp_chairs.sequencer.steps.Reposition` of ``stance`` held by ``grasp``
+    (its reach's waypoints and QP figures, where it has them): the base along ``approach``
+    to the stance, then along ``path`` [m, rad] moving the chair ``distance`` [m]."""
+    joints, qp = None, None
+    if grasp.joints is not None:
+        joints = tuple(tuple(float(v) for v in q) for q in grasp.joints.waypoints)
+        qp = qp_figures(grasp.joints)
+    return Reposition(
+        stance.kind,
+        stance.mode,
+        tuple(approach),
+        tuple(path),
+        candidate,
+        grasp.chair_in_base,
+        joints,
+        distance,
+        qp,
+    )
 
 
 class RepositionSearch:
@@ -127,22 +155,7 @@ class RepositionSearch:
                 failures.append(rest)
                 continue
             lift.set_down(final)
-            joints = None
-            if grasp.joints is not None:
-                joints = tuple(tuple(float(v) for v in q) for q in grasp.joints.waypoints)
-            qp = None if grasp.joints is None else qp_figures(grasp.joints)
-            step = Reposition(
-                stance.kind,
-                stance.mode,
-                (),
-                move.path,
-                cand.label,
-                grasp.chair_in_base,
-                joints,
-                distance,
-                qp,
-            )
-            return step, rest
+            return reposition_step(stance, grasp, (), move.path, cand.label, distance), rest
         if not failures:
             why = f"no grasp stance is free within {o.reposition_max:.2f} m"
             return RefineFailure(

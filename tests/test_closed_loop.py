@@ -106,6 +106,11 @@ def test_the_correction_keeps_the_base_clear_of_a_wall() -> None:
         -0.01,
         0.0,
     )
+    # with the body's reach known, a small correction skips the second query, same answers
+    for corr in (toward, away, (0.0, -0.01, 0.0), (0.001, 0.0, 0.001)):
+        for b in (base, tight, Pose2(0.0, 0.3, 0.0)):
+            alone = cleared_correction(corr, b, chair, clearance, 0.02)
+            assert cleared_correction(corr, b, chair, clearance, 0.02, reach=0.42) == alone
 
 
 @pytest.mark.physics

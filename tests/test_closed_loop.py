@@ -131,6 +131,30 @@ def test_without_disturbances_closed_loop_is_the_plain_check(tiny_plan: Path) ->
 
 
 @pytest.mark.physics
+def test_without_disturbances_a_chair_held_in_one_hand_ends_where_the_plan_puts_it(
+    tmp_path: Path,
+) -> None:
+    """``u_shape`` seed 15: c5, held in the left hand, lags the base in the transport's turn.
+    With the correction's gain at 0.5 it and the chair swung against each other, the seat left
+    the hand turning and ended 5-6 deg off its slot (the put-back did no better)."""
+    from tamp_chairs.domain import load_domain
+    from tamp_chairs.execute import ExecutionRequest, execute_plan
+    from tamp_chairs.solve import solve
+
+    domain = load_domain(ROOT / "domains" / "u_shape.yaml", seed=15)
+    result = solve(domain, topview=False)
+    assert result.success and result.plan is not None
+    transports = [a.mode for a in result.plan.actions if a.type == "transport" and a.chair == "c5"]
+    assert transports == ["left"]  # (the case this test is about)
+    v = execute_plan(domain, result.plan, ExecutionRequest())
+    assert v.execution is not None
+    assert v.execution["replans"] == 0 and v.execution["put_back"] == 0
+    for cid, c in v.chairs.items():
+        assert c.success, (cid, c.reason)
+        assert c.yaw_error_rad < math.radians(2.0), cid
+
+
+@pytest.mark.physics
 def test_a_large_push_on_a_held_chair_is_recovered_by_a_replan(tiny_plan: Path) -> None:
     from tamp_chairs.execute import ExecutionRequest, execute_plan
 

@@ -28,6 +28,11 @@ class ExecuteOptions(Checked):
 
     Attributes:
         gain: fraction of the held chair's error the base corrects per check (0: no feedback).
+            The correction integrates the error, and a chair held in one hand follows the
+            base with a lag: at 0.5 the two swung against each other (a cycle of about 1 s,
+            the correction often at its bound), and a chair could leave the hand turning.
+            At 0.25 the chairs track the plan as closely or more, with about half the
+            reversals of the correction (the README's closed-loop section has the figures).
         max_correction_m, max_correction_rad: the largest shift of the commanded base off its
             reference [m, rad] (the reference is the checked path; the feedback stays near it).
         max_rate_m_s, max_rate_rad_s: the fastest the correction may change [m/s, rad/s] (a
@@ -54,7 +59,7 @@ class ExecuteOptions(Checked):
             stand, and put back, at most this many times (0: never).
     """
 
-    gain: float = within(0.0, 1.0, 0.5)
+    gain: float = within(0.0, 1.0, 0.25)
     max_correction_m: float = nonnegative(0.04)
     max_correction_rad: float = nonnegative(math.radians(6.0))
     max_rate_m_s: float = positive(0.08)

@@ -64,14 +64,22 @@ class MotionReplanner:
         domain: the room (its chairs are moved to where the simulation has them).
         config: the solve config (planner, scorer, whole-body solver, motion options).
         time_s: the cap on one replan [s].
+        local_m: a replan is a local motion problem: the planner may look for it within this
+            far [m] of its start and goal first (``None``: over the whole room).
     """
 
-    def __init__(self, domain: Domain, config: SolveConfig, time_s: float = 5.0) -> None:
+    def __init__(
+        self,
+        domain: Domain,
+        config: SolveConfig,
+        time_s: float = 5.0,
+        local_m: float | None = None,
+    ) -> None:
         planner, scorer, wholebody = config.motion_plugins(domain.robot.model())
         self.layer = MotionLayer(
             domain, domain.robot.body(), planner, scorer, config.motion, wholebody
         )
-        self.time_s = time_s
+        self.time_s, self.local_m = time_s, local_m
         self._robot = domain.robot.model()
         self._domain, self._config = domain, config
 
@@ -99,7 +107,7 @@ class MotionReplanner:
         grasp = Grasp(mode, 0, r.in_base.inverse(), None, layer.grasps.arm_boxes(q))
         held = layer.bodies.held(r.chair, grasp)
         with layer.room.lifted(r.chair), layer.within(Budget(self.time_s)):
-            result = layer.paths.plan(r.start, r.goal, held)
+            result = layer.paths.plan(r.start, r.goal, held, self.local_m)
         if not result:
             log.info("replan of %s: %s %s", r.chair, result.status.value, result.message)
             return None
@@ -166,5 +174,5 @@ def execute_plan(
     robot = domain.robot.model()
     if not req.closed_loop:
         return Execution(domain, plan, robot, drawn).run()
-    replanner = MotionReplanner(domain, cfg)
+    replanner = MotionReplanner(domain, cfg, local_m=req.options.replan_window_m)
     return Execution(domain, plan, robot, drawn, req.options, replanner).run()

@@ -4,6 +4,7 @@ finds short paths and proves unreachable goals."""
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import json
 import math
@@ -124,6 +125,36 @@ def test_a_local_update_equals_a_rebuild_and_touches_only_a_window(school_world:
     assert np.array_equal(moved.free, again.free)
     assert np.array_equal(moved.surely_covered(), again.surely_covered())
     school_world.add(chair, chair_body, pose)
+
+
+def test_the_map_of_a_window_is_the_whole_maps_there(school_world: World) -> None:
+    """A map built over a window of the room holds, in its padding, the obstacles that stand
+    there: its free and surely covered states are the whole map's over the window, at the
+    room's walls and in its middle, and stay so through a local update."""
+    body = _carrying()
+    whole = map_for(school_world, body)
+    room = whole.lattice
+    windows = [(30, 95, 12, 140), (0, 40, 0, 50), (room.ny - 25, room.ny, room.nx - 60, room.nx)]
+    for iy0, iy1, ix0, ix1 in windows:
+        part = CSpaceMap(school_world, body, room.sub(iy0, iy1, ix0, ix1))
+        assert part.lattice.shape == (room.headings, iy1 - iy0, ix1 - ix0)
+        assert part.free.any() and not part.free.all()
+        assert np.array_equal(part.free, whole.free[:, iy0:iy1, ix0:ix1])
+        assert np.array_equal(part.surely_covered(), whole.surely_covered()[:, iy0:iy1, ix0:ix1])
+    part = CSpaceMap(school_world, body, room.sub(*windows[0]))
+    chair = "c0"
+    _, chair_body, pose = next(b for b in school_world.collision.bodies() if b[0] == chair)
+    try:
+        school_world.remove(chair)
+        part.sync()
+        assert part.updates >= 1
+        fresh = map_for(school_world, body)
+        iy0, iy1, ix0, ix1 = windows[0]
+        assert np.array_equal(part.free, fresh.free[:, iy0:iy1, ix0:ix1])
+    finally:
+        school_world.add(chair, chair_body, pose)
+    with pytest.raises(ValueError, match="aligned"):
+        CSpaceMap(school_world, body, Lattice(room.x0 + 0.01, room.y0, 0.05, 10, 10, 72))
 
 
 def test_surely_covered_counts_of_a_window_are_the_whole_maps() -> None:
@@ -346,6 +377,28 @@ def test_an_enclosed_goal_is_unreachable_at_once_with_the_enclosing_bodies() -> 
     assert "enclosed by E, N, S, W" in result.message
     assert result.stats.fallbacks == 0  # no OMPL call
     assert elapsed < 5.0  # (generous: proven on the map, not by timing out a sampler)
+
+
+def test_a_local_problem_is_planned_in_its_window_or_else_over_the_room() -> None:
+    """A local motion (a replan) is searched on a map of the window round its start and goal
+    first; where the way leaves the window, over the whole room, and the window's edge is no
+    proof that the goal is unreachable."""
+    world = walled_world((8, 5), {"wall": (0.2, 3.8, 4.0, 1.9)})
+    planner = LatticePlanner()
+    near = MotionProblem(world, ROBOT, Pose2(1.0, 1.0, 0.0), Pose2(2.5, 1.5, 0.3), local_m=0.8)
+    result = planner.solve(near, Budget())
+    assert result.status is Status.EXACT and result.stats.extra["local_m"] == 0.8
+    assert world.collision.path_free(ROBOT, result.path, 0.02)
+    whole = planner.solve(dataclasses.replace(near, local_m=None), Budget())
+    assert whole.status is Status.EXACT and "local_m" not in whole.stats.extra
+    # round the wall's end at y = 3.8: 2.8 m beyond the window of the straight line
+    far = MotionProblem(world, ROBOT, Pose2(1.0, 1.0, 0.0), Pose2(7.0, 1.0, 0.0), local_m=0.8)
+    result = planner.solve(far, Budget())
+    assert result.status is Status.EXACT and "local_m" not in result.stats.extra
+    assert max(p.y for p in result.path) > 3.8
+    assert world.collision.path_free(ROBOT, result.path, 0.02)
+    with pytest.raises(ValueError, match="local_m"):
+        dataclasses.replace(far, local_m=-1.0)
 
 
 def test_the_lattice_path_goes_round_a_wall_short_smooth_and_collision_free() -> None:

@@ -87,6 +87,16 @@ class Lattice:
         ys = self.y0 + (np.arange(iy0, iy1) + 0.5) * c
         return tuple(np.meshgrid(xs, ys))
 
+    def sub(self, iy0: int, iy1: int, ix0: int, ix1: int) -> Lattice:
+        """The cells of rows ``iy0:iy1`` and columns ``ix0:ix1`` (clipped to the lattice, at
+        least one of each) as a lattice of their own, aligned to this one: a map of a window of
+        the room."""
+        iy0, ix0 = min(max(0, iy0), self.ny - 1), min(max(0, ix0), self.nx - 1)
+        iy1, ix1 = max(min(self.ny, iy1), iy0 + 1), max(min(self.nx, ix1), ix0 + 1)
+        c = self.cell
+        x0, y0 = self.x0 + ix0 * c, self.y0 + iy0 * c
+        return Lattice(x0, y0, c, ix1 - ix0, iy1 - iy0, self.headings)
+
     def window(self, box: Box2, grow: float) -> tuple[int, int, int, int]:
         """Rows and columns ``(iy0, iy1, ix0, ix1)`` (clipped to the lattice) of the cells that
         the axis-aligned bounds of ``box`` grown by ``grow`` [m] meet."""

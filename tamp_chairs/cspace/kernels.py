@@ -252,8 +252,9 @@ def kernels_for(
     body: Body, lattice: Lattice, heights: tuple[tuple[float, float], ...]
 ) -> BodyKernels:
     """The kernels of ``body`` (kept for the last few bodies: the same robot in room after
-    room of an experiment)."""
-    key = (body.parts, lattice, heights)
+    room of an experiment; they depend on the lattice's cell and headings alone, so the maps
+    of a window of a room share them with the room's)."""
+    key = (body.parts, lattice.cell, lattice.headings, heights)
     kernels = _KERNELS.get(key)
     if kernels is None:
         kernels = _KERNELS[key] = BodyKernels(body, lattice, heights)

@@ -78,10 +78,16 @@ class CSpaceMap:
         r = self.kernels.radius
         shape = (lattice.ny + 2 * r, lattice.nx + 2 * r)
         groups = self.kernels.groups
+        # the rasters' cells that lie in the room: the obstacles are rasterised on them (the
+        # padding round a window of the room holds what stands there), the rest is occupied
+        self._room, self._clip, self._at = _room_cells(world, lattice, r)
+        y0, y1, x0, x1 = self._clip
+        rows = slice(y0 - self._at[0] + r, y1 - self._at[0] + r)
+        cols = slice(x0 - self._at[1] + r, x1 - self._at[1] + r)
         self._touch = [np.ones(shape, np.float32) for _ in groups]
         self._cover = [np.ones(shape, np.float32) for _ in groups]
         for raster in (*self._touch, *self._cover):
-            raster[r : r + lattice.ny, r : r + lattice.nx] = 0.0  # outside the room: occupied
+            raster[rows, cols] = 0.0  # outside the room: occupied
         self._placed: dict[str, tuple[Body, Pose2]] = {}
         self._footprints: dict[str, tuple[int, int, int, int, NDArray[np.bool_]]] = {}
         for name, obstacle, pose in world.collision.bodies():
@@ -110,21 +116,25 @@ class CSpaceMap:
         """Add (``sign`` 1) or remove (-1) obstacle ``name``'s boxes to the rasters of the
         groups whose heights they meet; the window they changed (padded rows and columns) and
         the change there of each group's touch and cover rasters."""
-        lat, r, heights = self.lattice, self.kernels.radius, self.kernels.heights
+        heights, r = self.kernels.heights, self.kernels.radius
         if sign > 0:
             self._placed[name] = (body, pose)
-        foot = list(_part_cells(lat, body, pose))
+        foot = _clipped(_part_cells(self._room, body, pose), self._clip)
         if not foot:
             return None
         merged = _merged_footprint([(*w, touch) for _, w, touch, _ in foot])
+        # from the room's cells to the lattice's and the padded rasters'
+        oy, ox = self._at
+        iy0, iy1, ix0, ix1, mask = merged
+        iy0, iy1, ix0, ix1 = iy0 - oy, iy1 - oy, ix0 - ox, ix1 - ox
         if sign > 0:
-            self._footprints[name] = merged
-        iy0, iy1, ix0, ix1, _ = merged
+            self._footprints[name] = (iy0, iy1, ix0, ix1, mask)
         groups = self.kernels.groups
         d_touch = [np.zeros((iy1 - iy0, ix1 - ix0), np.float32) for _ in groups]
         d_cover = [np.zeros_like(d) for d in d_touch]
         for part, (a0, a1, b0, b1), touch, cover in foot:
             z = heights.index((part.z_min, part.z_max))
+            a0, a1, b0, b1 = a0 - oy, a1 - oy, b0 - ox, b1 - ox
             local = (slice(a0 - iy0, a1 - iy0), slice(b0 - ix0, b1 - ix0))
             for g, group in enumerate(groups):
                 if z in group.meets:
@@ -285,13 +295,48 @@ class CSpaceMap:
         return np.asarray(np.any([c > 0.5 for c in self._cover], axis=0), bool)
 
     def footprints(self) -> dict[str, tuple[int, int, int, int, NDArray[np.bool_]]]:
-        """Per obstacle, the cells it touches: ``(iy0, iy1, ix0, ix1, mask)``."""
+        """Per obstacle, the cells it touches: ``(iy0, iy1, ix0, ix1, mask)`` (on a map of a
+        window of the room, the rows and columns of its padding lie before ``0`` and past
+        ``ny``, ``nx``)."""
         return dict(self._footprints)
 
 
 #: More changes than this waiting for ``surely_covered``: it is built again instead (the same
 #: counts: every change is a whole number).
 _PENDING_REBUILD = 24
+
+
+def _room_cells(world: World, lattice: Lattice, r: int) -> tuple[Lattice, _Window, tuple[int, int]]:
+    """The lattice over ``world.bounds`` (the room's cells, which ``lattice`` must be aligned
+    to: see :meth:`Lattice.sub`), the room's cells ``(iy0, iy1, ix0, ix1)`` that ``lattice``
+    padded by ``r`` on every side holds, and the room's row and column of the lattice's first
+    cell.  The obstacles are rasterised on the room's cells (the same cells, from the same
+    centres, for every map of the room)."""
+    room = Lattice.over(world.bounds, lattice.cell, lattice.headings)
+    fy, fx = (lattice.y0 - room.y0) / lattice.cell, (lattice.x0 - room.x0) / lattice.cell
+    oy, ox = round(fy), round(fx)
+    if abs(fy - oy) > 1e-6 or abs(fx - ox) > 1e-6:
+        raise ValueError("a map's lattice must be aligned to the room's (see Lattice.sub)")
+    y0, y1 = max(0, oy - r), min(room.ny, oy + lattice.ny + r)
+    x0, x1 = max(0, ox - r), min(room.nx, ox + lattice.nx + r)
+    return room, (y0, max(y0, y1), x0, max(x0, x1)), (oy, ox)
+
+
+def _clipped(
+    foot: tuple[tuple[Part, _Window, NDArray[np.bool_], NDArray[np.bool_]], ...], clip: _Window
+) -> list[tuple[Part, _Window, NDArray[np.bool_], NDArray[np.bool_]]]:
+    """The boxes' cells ``foot`` (:func:`_part_cells`) within the cells ``clip``."""
+    y0, y1, x0, x1 = clip
+    out = []
+    for part, (a0, a1, b0, b1), touch, cover in foot:
+        c0, c1, d0, d1 = max(a0, y0), min(a1, y1), max(b0, x0), min(b1, x1)
+        if c1 <= c0 or d1 <= d0:
+            continue
+        if (c0, c1, d0, d1) != (a0, a1, b0, b1):
+            cut = (slice(c0 - a0, c1 - a0), slice(d0 - b0, d1 - b0))
+            touch, cover = touch[cut], cover[cut]
+        out.append((part, (c0, c1, d0, d1), touch, cover))
+    return out
 
 
 def _part_cells(

@@ -99,8 +99,15 @@ class PathService(MotionService):
         return self._budget.expired()
 
     # -- planned paths ---------------------------------------------------------------------------
-    def plan(self, start: Pose2, goal: Pose2, held: HeldChair | None = None) -> PathResult:
-        """A validated path from ``start`` to ``goal`` (carrying ``held``) with the planner.
+    def plan(
+        self,
+        start: Pose2,
+        goal: Pose2,
+        held: HeldChair | None = None,
+        local_m: float | None = None,
+    ) -> PathResult:
+        """A validated path from ``start`` to ``goal`` (carrying ``held``) with the planner;
+        ``local_m``: the motion is local (:class:`~tamp_chairs.planning.MotionProblem`).
 
         Answers are kept for the same start, goal, held chair and room, so the backtracking of
         a sequencer does not plan the same motion twice."""
@@ -108,21 +115,25 @@ class PathService(MotionService):
             tuple(round(v, 9) for v in (*start.as_list(), *goal.as_list())),
             None if held is None else (held.id, *held.in_base.as_list(), held.body),
             self._room.key(),
+            local_m,
         )
         cached = self._cache.get(key)
         if cached is not None:
             return cached
-        result = self._plan(start, goal, held)
+        result = self._plan(start, goal, held, local_m)
         if not self.out_of_time:  # an answer cut short by the solve's budget is not kept
             self._cache[key] = result
         return result
 
-    def _plan(self, start: Pose2, goal: Pose2, held: HeldChair | None) -> PathResult:
+    def _plan(
+        self, start: Pose2, goal: Pose2, held: HeldChair | None, local_m: float | None
+    ) -> PathResult:
         if self.out_of_time:
             return PathResult(Status.TIMEOUT, (start,), MotionStats(), BUDGET_EXHAUSTED)
         body = self._bodies.moving(held)
         robot = self._bodies.robot
-        problem = MotionProblem(self._room.world, robot, start, goal, held, body=body)
+        world = self._room.world
+        problem = MotionProblem(world, robot, start, goal, held, body=body, local_m=local_m)
         t0 = time.perf_counter()
         result = self._planner.solve(problem, Budget(self._options.motion_time_s) & self._budget)
         self._timings.add("planning", time.perf_counter() - t0)

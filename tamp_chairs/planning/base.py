@@ -76,6 +76,10 @@ class MotionProblem:
         body: the moving body, pre-built (the robot, or the robot and ``held`` as one), so that
             the same object is queried on every call and the collision world reuses its
             shapes; ``None`` builds it from ``robot`` and ``held``.
+        local_m: the motion is local (a replan of the rest of a motion from where it really
+            is): a planner may look for it within this far [m] of the box that holds the
+            start and the goal first, and over the whole room only where none lies there
+            (``None``: over the whole room; planners may ignore it).
     """
 
     world: World
@@ -85,6 +89,11 @@ class MotionProblem:
     held: HeldChair | None = None
     goal_tolerance: tuple[float, float] = (0.005, math.radians(0.5))
     body: Body | None = None
+    local_m: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.local_m is not None and not self.local_m >= 0:
+            raise ValueError(f"local_m must be >= 0 m or None, got {self.local_m}")
 
     def moving_body(self) -> Body:
         """The body that moves: ``body`` when given, else the robot, or the robot and its held

@@ -25,11 +25,12 @@ shortcuts; an unreachable goal is proven on the map and answered at once.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from tamp_chairs.cspace import DEFAULT_CELL, DEFAULT_HEADINGS, CSpaceMap, map_for
+from tamp_chairs.cspace import DEFAULT_CELL, DEFAULT_HEADINGS, CSpaceMap, Lattice, map_for
 from tamp_chairs.cspace.fields import pose_oracle
 from tamp_chairs.cspace.proofs import closed_off, enclosing, separation
 from tamp_chairs.cspace.search import LatticeSearch, SearchOptions
@@ -116,10 +117,10 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
             return coll.path_free(body, [a, b], o.ompl.resolution)
 
         why = ""
-        for cell in self.cells():
+        for cmap, whole in self._maps(problem, body):
             if budget.expired():
                 return run.end(Status.TIMEOUT, [problem.start], "the budget ran out")
-            cmap = map_for(problem.world, body, cell, o.headings)
+            cell = cmap.lattice.cell
             start = self._join(cmap, problem, body, problem.start)
             goal = self._join(cmap, problem, body, problem.goal)
             if start is not None and goal is not None:
@@ -130,12 +131,16 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
                     return run.end(Status.TIMEOUT, [problem.start], "the budget ran out")
                 if found.states is not None:
                     run.stats.extra["cell_m"] = cell
+                    if not whole:
+                        run.stats.extra["local_m"] = problem.local_m
                     nodes = search.poses(found.states)
                     ends = [problem.start, *nodes, problem.goal]
                     path = shortcut(cmap, ends, exact, o.connect_radius)
                     if o.corner_radius > 0:
                         path = round_corners(cmap, path, o.corner_radius, exact=exact)
                     return run.end(Status.EXACT, _deduplicated(path))
+            if not whole:  # (its edges are the window's, not obstacles: no proof)
+                continue
             proof = self._unreachable(cmap, problem)
             if proof is not None:
                 run.stats.extra["enclosing"] = list(proof[1])
@@ -161,6 +166,24 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
                 pocket.fallback_failed = True
             return run.end(glob.status, [problem.start], f"{why}; OMPL: {glob.message}")
         return run.end(Status.EXACT, list(glob.path))
+
+    def _maps(self, problem: MotionProblem, body: Body) -> Iterator[tuple[CSpaceMap, bool]]:
+        """The maps searched, in turn, and whether each covers the whole room: for a local
+        problem, first a map of ``cell`` over the window of the room within ``local_m`` of its
+        start and goal (built for this query alone: a replan's held chair sits in the hands as
+        it really is, a body no map was built for); then the room's, coarse first."""
+        o = self.options
+        if problem.local_m is not None:
+            room = Lattice.over(problem.world.bounds, o.cell, o.headings)
+            a, b = problem.start, problem.goal
+            grow = problem.local_m
+            lo = room.cell_of(min(a.x, b.x) - grow, min(a.y, b.y) - grow)
+            hi = room.cell_of(max(a.x, b.x) + grow, max(a.y, b.y) + grow)
+            window = room.sub(lo[0], hi[0] + 1, lo[1], hi[1] + 1)
+            if window != room:
+                yield CSpaceMap(problem.world, body, window), False
+        for cell in self.cells():
+            yield map_for(problem.world, body, cell, o.headings), True
 
     def cells(self) -> tuple[float, ...]:
         """The cell sizes [m] of the maps tried, coarse first."""

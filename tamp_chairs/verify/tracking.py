@@ -52,6 +52,11 @@ class ExecuteOptions(Checked):
             its reference past either [m, rad] (looser: a chair held in one hand swings up to
             7 cm and 0.22 rad about it in a turn, which the feedback and the margins absorb).
         replan_on_contact: an unplanned contact of the robot or the held chair asks for one.
+        replan_window_m: a replan looks for its path within this far [m] of the box that
+            holds its start and goal first, on a map of that window alone, and over the whole
+            room only where none lies there (``None``: over the whole room at once).  Its
+            held chair sits in the hands as it really is, a body whose map is built for that
+            one replan: over a window it is built several times faster.
         max_replans: replans of one chair at most.
         cooldown_s: after a replan, none for this long [s].
         max_put_backs: when the plan is over, the chairs that are not in their slot (nudged
@@ -71,9 +76,16 @@ class ExecuteOptions(Checked):
     replan_position_m: float = positive(0.08)
     replan_yaw_rad: float = positive(math.radians(15.0))
     replan_on_contact: bool = True
+    replan_window_m: float | None = 1.0
     max_replans: int = at_least(0, 3)
     cooldown_s: float = nonnegative(1.0)
     max_put_backs: int = at_least(0, 1)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        w = self.replan_window_m
+        if w is not None and (isinstance(w, bool) or not isinstance(w, int | float) or w < 0):
+            raise ValueError(f"replan_window_m must be >= 0 m or null, got {w!r}")
 
 
 def corrected_base(base: Pose2, chair: Pose2, dx: float, dy: float, dyaw: float) -> Pose2:

@@ -127,19 +127,31 @@ def test_a_local_update_equals_a_rebuild_and_touches_only_a_window(school_world:
     school_world.add(chair, chair_body, pose)
 
 
+def _same_inside_the_ring(window: np.ndarray, whole: np.ndarray) -> bool:
+    """The free states of a window's map are the whole map's there, but for its outer ring
+    of cells, where none is free; whether the whole map has free states there."""
+    assert np.array_equal(window[:, 1:-1, 1:-1], whole[:, 1:-1, 1:-1])
+    ring = np.ones(window.shape[1:], bool)
+    ring[1:-1, 1:-1] = False
+    assert not window[:, ring].any()
+    return bool(whole[:, ring].any())
+
+
 def test_the_map_of_a_window_is_the_whole_maps_there(school_world: World) -> None:
     """A map built over a window of the room holds, in its padding, the obstacles that stand
     there: its free and surely covered states are the whole map's over the window, at the
-    room's walls and in its middle, and stay so through a local update."""
+    room's walls and in its middle, and stay so through a local update; but for its outer
+    ring of cells, which is never free (a search never steps off the window)."""
     body = _carrying()
     whole = map_for(school_world, body)
     room = whole.lattice
     windows = [(30, 95, 12, 140), (0, 40, 0, 50), (room.ny - 25, room.ny, room.nx - 60, room.nx)]
-    for iy0, iy1, ix0, ix1 in windows:
+    for i, (iy0, iy1, ix0, ix1) in enumerate(windows):
         part = CSpaceMap(school_world, body, room.sub(iy0, iy1, ix0, ix1))
         assert part.lattice.shape == (room.headings, iy1 - iy0, ix1 - ix0)
         assert part.free.any() and not part.free.all()
-        assert np.array_equal(part.free, whole.free[:, iy0:iy1, ix0:ix1])
+        ring_free = _same_inside_the_ring(part.free, whole.free[:, iy0:iy1, ix0:ix1])
+        assert ring_free or i > 0  # (the first lies in the middle of the room)
         assert np.array_equal(part.surely_covered(), whole.surely_covered()[:, iy0:iy1, ix0:ix1])
     part = CSpaceMap(school_world, body, room.sub(*windows[0]))
     chair = "c0"
@@ -150,7 +162,7 @@ def test_the_map_of_a_window_is_the_whole_maps_there(school_world: World) -> Non
         assert part.updates >= 1
         fresh = map_for(school_world, body)
         iy0, iy1, ix0, ix1 = windows[0]
-        assert np.array_equal(part.free, fresh.free[:, iy0:iy1, ix0:ix1])
+        _same_inside_the_ring(part.free, fresh.free[:, iy0:iy1, ix0:ix1])
     finally:
         school_world.add(chair, chair_body, pose)
     with pytest.raises(ValueError, match="aligned"):

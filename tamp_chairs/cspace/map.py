@@ -96,6 +96,10 @@ class CSpaceMap:
         self._journal: list[tuple[int, _Window]] = []
         self._count = correlate_sum(self._touch, self.kernels, "touch")
         self.free = self._count < 0.5
+        # a map of a window of the room: its outer ring of cells is never free (the searches
+        # step to neighbouring cells without bounds checks; the room's own ring never is)
+        self._window = self._clip != (0, self._room.ny, 0, self._room.nx) or self._at != (0, 0)
+        self._close_ring()
         self._sure: FloatArray | None = None
         # changes of the cover rasters not yet correlated into ``_sure`` (it is read seldom:
         # by the proofs, so its updates wait until then)
@@ -191,9 +195,17 @@ class CSpaceMap:
         if self._sure is not None:
             self._sure_pending.append((states, part, d_cover))
         self.free[states] = self._count[states] < 0.5
+        self._close_ring()
         self.updates += 1
         self.update_states += lat.headings * (c1 - c0) * (d1 - d0)
         return c0, c1, d0, d1
+
+    def _close_ring(self) -> None:
+        """On the map of a window, the states of its outer ring of cells are not free."""
+        if self._window:
+            f = self.free
+            f[:, 0, :] = f[:, -1, :] = False
+            f[:, :, 0] = f[:, :, -1] = False
 
     # -- queries -----------------------------------------------------------------------------
     def derived(

@@ -20,6 +20,10 @@ and its kernel per heading bin.  A map is the sum over groups of the correlation
 kernel: a count of the obstacle boxes that may touch the body there.  When an obstacle moves,
 its boxes leave and enter the rasters, and only the states within a kernel's reach of its old
 and new footprints are correlated again.
+
+A map may cover a window of the room (a lattice of :meth:`Lattice.sub`): the rasters' padding
+then holds the obstacles that stand there, so its states are the room map's over the window,
+but for its outer ring of cells, which is never free.
 """
 
 from __future__ import annotations

@@ -1,6 +1,10 @@
 """The lattice planner: cost-aware A* on the configuration-space map of the moving body, then
 shortcuts; an unreachable goal is proven on the map and answered at once.
 
+0. A local problem (``MotionProblem.local_m``: a replan from the simulated state) is first
+   planned by steps 1-3 on a map of the window of the room within ``local_m`` of its start and
+   goal, built for that query; where no path lies in the window, the room's maps follow (a
+   window's edge proves nothing).
 1. The start and the goal join the lattice: the state that holds them if it is free, else the
    nearest free state within ``connect_radius`` that a straight motion checked with coal
    reaches.

@@ -69,6 +69,18 @@ def test_the_draw_is_seeded(tiny_plan: Path) -> None:
     assert draw(DisturbanceOptions(), 3, domain, plan, VerifyOptions()).starts["c0"] == perceived
 
 
+def test_the_replan_window_is_checked_at_the_door() -> None:
+    from tamp_chairs.errors import ConfigError
+    from tamp_chairs.options import options_from_mapping
+
+    assert (
+        options_from_mapping(ExecuteOptions, {"replan_window_m": None}, "x").replan_window_m is None
+    )
+    for bad in (-0.5, True, "far"):
+        with pytest.raises(ConfigError, match="replan_window_m"):
+            options_from_mapping(ExecuteOptions, {"replan_window_m": bad}, "execute.options")
+
+
 def test_the_correction_turns_the_base_about_the_chair() -> None:
     chair, base = Pose2(1.0, 2.0, 0.3), Pose2(0.4, 2.1, 0.3)
     in_base = chair.relative_to(base)
@@ -131,9 +143,7 @@ def test_without_disturbances_closed_loop_is_the_plain_check(tiny_plan: Path) ->
 
 
 @pytest.mark.physics
-def test_without_disturbances_a_chair_held_in_one_hand_ends_where_the_plan_puts_it(
-    tmp_path: Path,
-) -> None:
+def test_without_disturbances_a_chair_held_in_one_hand_ends_where_the_plan_puts_it() -> None:
     """``u_shape`` seed 15: c5, held in the left hand, lags the base in the transport's turn.
     With the correction's gain at 0.5 it and the chair swung against each other, the seat left
     the hand turning and ended 5-6 deg off its slot (the put-back did no better)."""

@@ -48,9 +48,13 @@ class Range:
     lo_open: bool = False
     hi_open: bool = False
     integer: bool = False
+    optional: bool = False  # ``None`` is allowed too (a null in YAML: "off")
 
     def describe(self) -> str:
-        """The range in words: ``positive``, ``>= 0``, ``in (0, 0.05]``."""
+        """The range in words: ``positive``, ``>= 0``, ``in (0, 0.05]``, ``>= 0 or null``."""
+        return self._interval() + (" or null" if self.optional else "")
+
+    def _interval(self) -> str:
         if self.lo == 0 and self.hi is None and not self.integer:
             return "positive" if self.lo_open else ">= 0"
         if self.hi is None:
@@ -61,7 +65,10 @@ class Range:
         return f"in {left}{_num(self.lo)}, {_num(self.hi)}{right}"
 
     def contains(self, value: object) -> bool:
-        """Whether ``value`` is a finite number (an integer if so declared) in the range."""
+        """Whether ``value`` is a finite number (an integer if so declared) in the range, or
+        ``None`` where the range is optional."""
+        if value is None:
+            return self.optional
         if isinstance(value, bool) or not isinstance(value, int | float):
             return False
         if self.integer and not isinstance(value, int):
@@ -119,9 +126,9 @@ def positive(default: Any = dataclasses.MISSING) -> Any:
     return _field(default, Range(0, None, lo_open=True))
 
 
-def nonnegative(default: N) -> N:
-    """A field whose value must be >= 0."""
-    out: N = _field(default, Range(0, None))
+def nonnegative(default: N, *, optional: bool = False) -> N:
+    """A field whose value must be >= 0 (or ``None``, with ``optional``)."""
+    out: N = _field(default, Range(0, None, optional=optional))
     return out
 
 

@@ -76,16 +76,10 @@ class ExecuteOptions(Checked):
     replan_position_m: float = positive(0.08)
     replan_yaw_rad: float = positive(math.radians(15.0))
     replan_on_contact: bool = True
-    replan_window_m: float | None = 1.0
+    replan_window_m: float | None = nonnegative(1.0, optional=True)
     max_replans: int = at_least(0, 3)
     cooldown_s: float = nonnegative(1.0)
     max_put_backs: int = at_least(0, 1)
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        w = self.replan_window_m
-        if w is not None and (isinstance(w, bool) or not isinstance(w, int | float) or w < 0):
-            raise ValueError(f"replan_window_m must be >= 0 m or null, got {w!r}")
 
 
 def corrected_base(base: Pose2, chair: Pose2, dx: float, dy: float, dyaw: float) -> Pose2:

@@ -22,7 +22,6 @@ The last line of ``--json`` output is one JSON object of the figures.
 
 from __future__ import annotations
 
-import itertools
 import json
 import math
 import statistics
@@ -37,7 +36,7 @@ import numpy as np
 
 from tamp_chairs.cspace import CSpaceMap, map_for, maps_of
 from tamp_chairs.cspace.search import LatticeSearch, SearchOptions, free_cell_near
-from tamp_chairs.geometry import Pose2, World
+from tamp_chairs.geometry import Pose2, World, path_length
 from tamp_chairs.planning import BasePlanner, Budget, MotionProblem, MotionResult, Status
 
 __all__ = ["MOVE_ACTIONS", "REVERSAL_DEG", "reference_length", "reversals", "run"]
@@ -90,11 +89,6 @@ def _recording(
         yield
     finally:
         setattr(BasePlanner, "solve", original)  # noqa: B010
-
-
-def path_length(path: Sequence[Pose2]) -> float:
-    """Length [m] of the polyline of the positions of ``path``."""
-    return sum(a.distance(b) for a, b in itertools.pairwise(path))
 
 
 def reference_length(problem: MotionProblem) -> float | None:

@@ -132,9 +132,9 @@ def nonnegative(default: N, *, optional: bool = False) -> N:
     return out
 
 
-def at_least(lo: float, default: N) -> N:
-    """A field whose value must be >= ``lo``."""
-    out: N = _field(default, Range(lo, None))
+def at_least(lo: float, default: N, *, optional: bool = False) -> N:
+    """A field whose value must be >= ``lo`` (or ``None``, with ``optional``)."""
+    out: N = _field(default, Range(lo, None, optional=optional))
     return out
 
 

@@ -438,6 +438,41 @@ def test_the_lattice_path_goes_round_a_wall_short_smooth_and_collision_free() ->
     assert np.count_nonzero(np.degrees(np.arccos(np.clip(cos, -1, 1))) < 10.0) >= 4
 
 
+@pytest.mark.parametrize("gap", [0.56, 0.58])
+def test_a_long_way_round_is_refined_through_a_door_only_the_finer_map_opens(gap: float) -> None:
+    """A wall across the room with a door ``gap`` [m] wide on the straight line (the 5 cm
+    map's margins close it, the 2.5 cm map's do not) and the wide way round its far end: the
+    path found on the 5 cm map goes round (three times the straight line); it is searched
+    again on the finer map and goes through the door, collision-free."""
+    from tamp_chairs.geometry import path_length
+    from tamp_chairs.planning import LatticeOptions
+
+    lo, hi = 2.0 - gap / 2, 2.0 + gap / 2
+    world = walled_world(
+        (8, 8), {"a": (0.2, lo, 4.0, lo / 2), "b": (0.2, 7 - hi, 4.0, (hi + 7) / 2)}
+    )
+    problem = MotionProblem(world, ROBOT, Pose2(2.0, 2.0, 0.0), Pose2(6.0, 2.0, 0.0))
+    coarse = LatticePlanner(LatticeOptions(refine_ratio=None)).solve(problem, Budget())
+    assert coarse.status is Status.EXACT and path_length(coarse.path) > 11.0  # round the end
+    refined = LatticePlanner().solve(problem, Budget())
+    assert refined.status is Status.EXACT
+    assert refined.stats.extra["refined_cell_m"] == 0.025
+    assert path_length(refined.path) < 4.1  # through the door
+    assert world.collision.path_free(ROBOT, refined.path, 0.02)
+
+
+def test_a_path_near_the_straight_line_is_not_searched_again() -> None:
+    """A path within ``refine_ratio`` of the straight line is within it of any path: no finer
+    map is built for it."""
+    from tamp_chairs.cspace import maps_of
+
+    world = walled_world((8, 5))
+    problem = MotionProblem(world, ROBOT, Pose2(1.0, 1.0, 0.0), Pose2(6.0, 3.0, 0.5))
+    result = LatticePlanner().solve(problem, Budget())
+    assert result.status is Status.EXACT and "refined_cell_m" not in result.stats.extra
+    assert [m.lattice.cell for m in maps_of(world)] == [0.05]
+
+
 def test_reversals_counts_a_zigzag_and_not_a_straight_line() -> None:
     straight = np.array([[0.0, 0.0], [2.0, 0.0]])
     assert reversals(straight) == 0

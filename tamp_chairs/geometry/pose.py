@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import itertools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["Pose2", "wrap_angle"]
+__all__ = ["Pose2", "path_length", "wrap_angle"]
 
 FloatArray = NDArray[np.float64]
 
@@ -109,3 +111,8 @@ class Pose2:
     def is_close(self, other: Pose2, tol_m: float = 1e-9, tol_rad: float = 1e-9) -> bool:
         """Whether positions agree within ``tol_m`` [m] and headings within ``tol_rad``."""
         return self.distance(other) <= tol_m and self.yaw_error(other) <= tol_rad
+
+
+def path_length(path: Sequence[Pose2]) -> float:
+    """Length [m] of the polyline of the positions of ``path``."""
+    return sum(a.distance(b) for a, b in itertools.pairwise(path))

@@ -29,7 +29,7 @@ shortcuts; an unreachable goal is proven on the map and answered at once.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -39,7 +39,7 @@ from tamp_chairs.cspace.fields import pose_oracle
 from tamp_chairs.cspace.proofs import closed_off, enclosing, separation
 from tamp_chairs.cspace.search import LatticeSearch, SearchOptions
 from tamp_chairs.cspace.smoothing import round_corners, shortcut
-from tamp_chairs.geometry import Body, Pose2
+from tamp_chairs.geometry import Body, Pose2, path_length
 from tamp_chairs.planning.base import (
     BasePlanner,
     Budget,
@@ -49,12 +49,20 @@ from tamp_chairs.planning.base import (
     Status,
 )
 from tamp_chairs.planning.ompl_planner import OmplOptions, OmplPlanner
-from tamp_chairs.ranges import Checked, one_of, within
+from tamp_chairs.ranges import Checked, at_least, one_of, within
 from tamp_chairs.registry import register
 
 __all__ = ["LatticeOptions", "LatticePlanner"]
 
 _FALLBACKS = ("ompl", "none")
+_State = tuple[int, int, int]
+
+
+class _TimedOut:
+    """A search's answer when the budget ran out."""
+
+
+_TIMED_OUT = _TimedOut()
 
 
 @dataclass(frozen=True)
@@ -86,6 +94,11 @@ class LatticeOptions(Checked):
             are now), answer ``INFEASIBLE`` without asking OMPL again.  Off by default: OMPL
             from another start in the pocket may succeed, so plans can change (faster in
             some large rooms, a longer plan in others; see the README's Scaling section).
+        refine_ratio: a path found on the map of ``cell`` that is more than this many times
+            as long as the straight line from the start to the goal is searched for again on
+            a map of ``fine_cell`` over the region that holds every shorter path, and the
+            shorter of the two kept (the coarser map's margins close some ways between
+            obstacles); ``None``: never.
     """
 
     cell: float = within(0.0, 0.05, DEFAULT_CELL, lo_open=True)
@@ -97,6 +110,7 @@ class LatticeOptions(Checked):
     fallback: str = one_of(_FALLBACKS, "ompl")
     ompl: OmplOptions = field(default_factory=lambda: OmplOptions(max_iterations=1500))
     fallback_once: bool = False
+    refine_ratio: float | None = at_least(1.0, 1.1, optional=True)
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -121,6 +135,7 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
             return coll.path_free(body, [a, b], o.ompl.resolution)
 
         why = ""
+        start = goal = None
         for cmap, whole in self._maps(problem, body):
             if budget.expired():
                 return run.end(Status.TIMEOUT, [problem.start], "the budget ran out")
@@ -128,20 +143,15 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
             start = self._join(cmap, problem, body, problem.start)
             goal = self._join(cmap, problem, body, problem.goal)
             if start is not None and goal is not None:
-                search = LatticeSearch(cmap, body.radius, o.search)
-                found = search.find(start, goal, budget.expired)
-                run.stats.iterations += found.expansions
-                if found.timed_out:
+                path = self._path_on(cmap, problem, body, (start, goal), exact, budget, run)
+                if isinstance(path, _TimedOut):
                     return run.end(Status.TIMEOUT, [problem.start], "the budget ran out")
-                if found.states is not None:
+                if path is not None:
                     run.stats.extra["cell_m"] = cell
                     if not whole:
                         run.stats.extra["local_m"] = problem.local_m
-                    nodes = search.poses(found.states)
-                    ends = [problem.start, *nodes, problem.goal]
-                    path = shortcut(cmap, ends, exact, o.connect_radius)
-                    if o.corner_radius > 0:
-                        path = round_corners(cmap, path, o.corner_radius, exact=exact)
+                    elif cell == o.cell:
+                        path = self._refined(problem, body, path, exact, budget, run)
                     return run.end(Status.EXACT, _deduplicated(path))
             if not whole:  # (its edges are the window's, not obstacles: no proof)
                 continue
@@ -171,6 +181,33 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
             return run.end(glob.status, [problem.start], f"{why}; OMPL: {glob.message}")
         return run.end(Status.EXACT, list(glob.path))
 
+    def _path_on(
+        self,
+        cmap: CSpaceMap,
+        problem: MotionProblem,
+        body: Body,
+        states: tuple[_State, _State],
+        exact: Callable[[Pose2, Pose2], bool],
+        budget: Budget,
+        run: PlannerRun,
+    ) -> list[Pose2] | _TimedOut | None:
+        """The path from the problem's start to its goal through the cheapest lattice path of
+        ``cmap`` between the lattice ``states`` they join, shortcut and rounded; ``None`` if
+        the map has none (``_TIMED_OUT`` if the budget ran out)."""
+        o = self.options
+        search = LatticeSearch(cmap, body.radius, o.search)
+        found = search.find(*states, budget.expired)
+        run.stats.iterations += found.expansions
+        if found.timed_out:
+            return _TIMED_OUT
+        if found.states is None:
+            return None
+        nodes = search.poses(found.states)
+        path = shortcut(cmap, [problem.start, *nodes, problem.goal], exact, o.connect_radius)
+        if o.corner_radius > 0:
+            path = round_corners(cmap, path, o.corner_radius, exact=exact)
+        return path
+
     def _maps(self, problem: MotionProblem, body: Body) -> Iterator[tuple[CSpaceMap, bool]]:
         """The maps searched, in turn, and whether each covers the whole room: for a local
         problem, first a map of ``cell`` over the window of the room within ``local_m`` of its
@@ -178,16 +215,71 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         it really is, a body no map was built for); then the room's, coarse first."""
         o = self.options
         if problem.local_m is not None:
-            room = Lattice.over(problem.world.bounds, o.cell, o.headings)
             a, b = problem.start, problem.goal
             grow = problem.local_m
-            lo = room.cell_of(min(a.x, b.x) - grow, min(a.y, b.y) - grow)
-            hi = room.cell_of(max(a.x, b.x) + grow, max(a.y, b.y) + grow)
-            window = room.sub(lo[0], hi[0] + 1, lo[1], hi[1] + 1)
+            lo = (min(a.x, b.x) - grow, min(a.y, b.y) - grow)
+            hi = (max(a.x, b.x) + grow, max(a.y, b.y) + grow)
+            room, window = self._window(problem, o.cell, lo, hi)
             if window != room:
                 yield CSpaceMap(problem.world, body, window), False
         for cell in self.cells():
             yield map_for(problem.world, body, cell, o.headings), True
+
+    def _window(
+        self,
+        problem: MotionProblem,
+        cell: float,
+        lo: tuple[float, float],
+        hi: tuple[float, float],
+    ) -> tuple[Lattice, Lattice]:
+        """The room's lattice of ``cell`` [m] and its window of the cells that the box from
+        corner ``lo`` to corner ``hi`` ([m], [m]) meets."""
+        room = Lattice.over(problem.world.bounds, cell, self.options.headings)
+        iy0, ix0 = room.cell_of(*lo)
+        iy1, ix1 = room.cell_of(*hi)
+        return room, room.sub(iy0, iy1 + 1, ix0, ix1 + 1)
+
+    def _refined(
+        self,
+        problem: MotionProblem,
+        body: Body,
+        path: list[Pose2],
+        exact: Callable[[Pose2, Pose2], bool],
+        budget: Budget,
+        run: PlannerRun,
+    ) -> list[Pose2]:
+        """``path`` (found on the map of ``cell``), or a shorter one on a map of ``fine_cell``
+        where ``path`` is more than ``refine_ratio`` times as long as the straight line (the
+        coarse map's margins may have closed a shorter way): that map covers the ellipse that
+        holds every shorter path (foci the start and the goal), built for this query, or the
+        room's map of ``fine_cell`` where the ellipse holds more than half the room."""
+        o = self.options
+        a, b = problem.start, problem.goal
+        length = path_length(path)
+        if o.refine_ratio is None or o.fine_cell is None:
+            return path
+        if length <= o.refine_ratio * a.distance(b):
+            return path  # (within the ratio of any path)
+        # the ellipse |p - a| + |p - b| <= length: its axis-aligned bounds
+        gap = a.distance(b)
+        major, minor = length / 2, math.sqrt(max(length**2 - gap**2, 0.0)) / 2
+        ux, uy = ((b.x - a.x) / gap, (b.y - a.y) / gap) if gap > 1e-9 else (1.0, 0.0)
+        ex, ey = math.hypot(major * ux, minor * uy), math.hypot(major * uy, minor * ux)
+        mx, my = (a.x + b.x) / 2, (a.y + b.y) / 2
+        room, window = self._window(problem, o.fine_cell, (mx - ex, my - ey), (mx + ex, my + ey))
+        if window.nx * window.ny * 2 > room.nx * room.ny:
+            cmap = map_for(problem.world, body, o.fine_cell, o.headings)
+        else:
+            cmap = CSpaceMap(problem.world, body, window)
+        start = self._join(cmap, problem, body, a)
+        goal = self._join(cmap, problem, body, b)
+        if start is None or goal is None or budget.expired():
+            return path
+        better = self._path_on(cmap, problem, body, (start, goal), exact, budget, run)
+        if not isinstance(better, list) or path_length(better) >= length:
+            return path
+        run.stats.extra["refined_cell_m"] = o.fine_cell
+        return better
 
     def cells(self) -> tuple[float, ...]:
         """The cell sizes [m] of the maps tried, coarse first."""

@@ -18,6 +18,7 @@ import pytest
 from tamp_chairs.cspace import CSpaceMap, Lattice, map_for, proofs
 from tamp_chairs.cspace.proofs import LATTICE_MOVES, components, lattice_components, split
 from tamp_chairs.cspace.search import LatticeSearch, SearchOptions, cost_to_go
+from tamp_chairs.cspace.smoothing import segment_free
 from tamp_chairs.domain import build_world, load_domain
 from tamp_chairs.geometry import Body, Box2, Part, Pose2, World
 from tamp_chairs.planning import Budget, LatticePlanner, MotionProblem, Status
@@ -459,6 +460,61 @@ def test_a_long_way_round_is_refined_through_a_door_only_the_finer_map_opens(gap
     assert refined.stats.extra["refined_cell_m"] == 0.025
     assert path_length(refined.path) < 4.1  # through the door
     assert world.collision.path_free(ROBOT, refined.path, 0.02)
+
+
+def test_shortcuts_past_an_obstacle_are_taken_where_coal_finds_them_free() -> None:
+    """Round a wall's end, the map's margins keep the shortcut path off the corner by more
+    than the body needs; with ``coal_shortcuts`` a straight motion the map rejects is taken
+    where coal finds it free, so the path comes closer to the shortest way round (the
+    benchmark's 2.5 cm reference), and stays collision-free."""
+    from tamp_chairs.geometry import path_length
+    from tamp_chairs.planning import LatticeOptions
+    from tamp_chairs.planning_bench import reference_length
+
+    world = walled_world((8, 5), {"wall": (0.2, 3.8, 4.0, 1.9)})
+    problem = MotionProblem(world, ROBOT, Pose2(1.0, 1.0, 0.0), Pose2(7.0, 1.0, 0.0))
+    lengths = {}
+    for coal in (False, True):
+        options = LatticeOptions(coal_shortcuts=coal, refine_ratio=None, corner_radius=0.0)
+        result = LatticePlanner(options).solve(problem, Budget())
+        assert result.status is Status.EXACT
+        assert world.collision.path_free(ROBOT, result.path, 0.02)
+        lengths[coal] = path_length(result.path)
+    shortest = reference_length(problem)
+    assert shortest is not None
+    assert lengths[True] < lengths[False] - 0.03
+    assert lengths[True] < shortest * 1.015 < lengths[False]
+
+
+def test_a_motion_free_by_parts_passes_the_exact_check(school_world: World) -> None:
+    """The check of the coal shortcuts (the map where its states are free, coal for each
+    stretch off them) accepts only motions that coal accepts whole, and accepts some that the
+    map alone rejects."""
+    from tamp_chairs.cspace.smoothing import _free_by_parts
+
+    cmap = map_for(school_world, ROBOT)
+    coll = school_world.collision
+
+    def exact(a: Pose2, b: Pose2) -> bool:
+        return coll.path_free(ROBOT, [a, b], 0.02)
+
+    def coal(a: Pose2, b: Pose2) -> bool:  # (as the planner's: 2 cm off every obstacle)
+        return coll.path_free(ROBOT, [a, b], 0.02, keep=0.02)
+
+    rng = np.random.default_rng(3)
+    x0, y0, x1, y1 = school_world.bounds
+    taken = rejected_by_map = 0
+    for _ in range(400):
+        a = Pose2(rng.uniform(x0, x1), rng.uniform(y0, y1), rng.uniform(-math.pi, math.pi))
+        step = rng.normal(size=3) * (0.6, 0.6, 0.5)
+        b = Pose2(a.x + step[0], a.y + step[1], a.yaw + step[2])
+        if not (exact(a, a) and exact(b, b)):
+            continue
+        if _free_by_parts(cmap, a, b, coal):
+            taken += 1
+            assert exact(a, b)
+            rejected_by_map += not segment_free(cmap, a, b)
+    assert taken > 50 and rejected_by_map > 5
 
 
 def test_a_path_near_the_straight_line_is_not_searched_again() -> None:

@@ -7,6 +7,7 @@ import math
 
 import coal
 import numpy as np
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -171,3 +172,20 @@ def test_the_first_collision_skipping_by_clearance_is_that_of_every_sample() -> 
             hits += 1
             assert got.index == expected[0] and got.pose.is_close(expected[1]), trial
     assert 30 < hits < 150  # both free and colliding paths were tried
+
+
+def test_a_path_free_with_a_margin_keeps_that_far_off_the_obstacles() -> None:
+    """``path_free(..., keep=d)``: a motion that passes 1.5 cm from a wall is free, but not
+    when it must keep 2 cm off; a negative margin is refused."""
+    from tests.conftest import walled_world
+
+    robot = Body.box("robot", 0.72, 0.45, 1.5)
+    world = walled_world((6, 4), {"wall": (0.2, 2.0, 3.0, 1.0)})  # x 2.9..3.1, y 0..2
+    coll = world.collision
+    # the robot's side 1.5 cm above the wall's top (y = 2.0), moving along x across it
+    path = [Pose2(2.0, 2.0 + 0.225 + 0.015, 0.0), Pose2(4.0, 2.0 + 0.225 + 0.015, 0.0)]
+    assert coll.path_free(robot, path, 0.02)
+    assert coll.path_free(robot, path, 0.02, keep=0.01)
+    assert not coll.path_free(robot, path, 0.02, keep=0.02)
+    with pytest.raises(ValueError, match="keep"):
+        coll.path_free(robot, path, 0.02, keep=-0.01)

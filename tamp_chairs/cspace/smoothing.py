@@ -9,6 +9,7 @@ import math
 from collections.abc import Callable
 
 import numpy as np
+from numpy.typing import NDArray
 
 from tamp_chairs.cspace.fields import search_bytes
 from tamp_chairs.cspace.map import CSpaceMap
@@ -31,8 +32,46 @@ def polyline_free(cmap: CSpaceMap, poses: list[Pose2]) -> bool:
 
 def _points_free(cmap: CSpaceMap, points: list[tuple[float, float, float]]) -> bool:
     """:func:`polyline_free` of the poses ``(x, y, yaw)`` ([m], [m], [rad])."""
+    rows = _rows(cmap, points)
+    if len(rows) == 1 and rows[0][6] <= _LOOP_SAMPLES:
+        return _short_segment_free(cmap, *rows[0])
+    states = _samples(cmap, rows)
+    return states is not None and bool(cmap.free[states].all())
+
+
+def _free_by_parts(
+    cmap: CSpaceMap, a: Pose2, b: Pose2, exact: Callable[[Pose2, Pose2], bool]
+) -> bool:
+    """Whether the straight motion from ``a`` to ``b`` is free: its samples (as
+    :func:`segment_free` takes them) in free states of ``cmap`` are (the map is conservative),
+    and each stretch of the others, from the last free sample before it to the first one
+    after, passes ``exact`` (a coal check of that part of the motion alone)."""
+    rows = _rows(cmap, [(a.x, a.y, a.yaw), (b.x, b.y, b.yaw)])
+    states = _samples(cmap, rows)
+    if states is None:  # (off the lattice: coal for all of it)
+        return exact(a, b)
+    blocked = np.flatnonzero(~cmap.free[states])
+    if not len(blocked):
+        return True
+    n = rows[0][6]
+    gaps = np.flatnonzero(np.diff(blocked) > 1)
+    firsts = np.concatenate([blocked[:1], blocked[gaps + 1]]).tolist()
+    lasts = np.concatenate([blocked[gaps], blocked[-1:]]).tolist()
+    for i0, i1 in zip(firsts, lasts, strict=True):
+        t0, t1 = max(i0 - 1, 0) / n, min(i1 + 1, n) / n
+        if not exact(a.interpolate(b, t0), a.interpolate(b, t1)):
+            return False
+    return True
+
+
+_Row = tuple[float, float, float, float, float, float, int]
+
+
+def _rows(cmap: CSpaceMap, points: list[tuple[float, float, float]]) -> list[_Row]:
+    """Per straight motion between successive ``points``: its start, its change (the heading
+    the short way) and how many steps sample it (a third of a cell or a heading bin each)."""
     lat = cmap.lattice
-    rows: list[tuple[float, float, float, float, float, float, int]] = []
+    rows: list[_Row] = []
     for (ax, ay, ayaw), (bx, by, byaw) in itertools.pairwise(points):
         dyaw = math.remainder(byaw - ayaw, 2 * math.pi)  # the short way
         n = max(
@@ -41,8 +80,15 @@ def _points_free(cmap: CSpaceMap, points: list[tuple[float, float, float]]) -> b
             math.ceil(abs(dyaw) / (lat.dtheta / 3)),
         )
         rows.append((ax, ay, ayaw, bx - ax, by - ay, dyaw, n))
-    if len(rows) == 1 and rows[0][6] <= _LOOP_SAMPLES:
-        return _short_segment_free(cmap, *rows[0])
+    return rows
+
+
+def _samples(
+    cmap: CSpaceMap, rows: list[_Row]
+) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.intp]] | None:
+    """The states ``(k, iy, ix)`` of the samples of the motions ``rows``, or ``None`` when
+    one lies off the lattice."""
+    lat = cmap.lattice
     if len(rows) == 1:  # (the common case, without the batching's overhead)
         x, y, yaw, dx, dy, dyaw, n = rows[0]
         s = np.arange(n + 1.0) * (1.0 / n)  # = np.linspace(0, 1, n + 1)
@@ -58,9 +104,9 @@ def _points_free(cmap: CSpaceMap, points: list[tuple[float, float, float]]) -> b
     ix = np.floor((x + s * dx - lat.x0) / lat.cell).astype(np.intp)
     iy = np.floor((y + s * dy - lat.y0) / lat.cell).astype(np.intp)
     if ix.min() < 0 or iy.min() < 0 or ix.max() >= lat.nx or iy.max() >= lat.ny:
-        return False
+        return None
     k = np.rint((yaw + s * dyaw) / lat.dtheta).astype(np.intp) % lat.headings
-    return bool(cmap.free[k, iy, ix].all())
+    return k, iy, ix
 
 
 #: A segment of at most this many samples is checked sample by sample (with numpy's overhead
@@ -95,6 +141,7 @@ def shortcut(
     path: list[Pose2],
     exact: Callable[[Pose2, Pose2], bool] | None = None,
     near: float = 0.3,
+    coal: Callable[[Pose2, Pose2], bool] | None = None,
 ) -> list[Pose2]:
     """``path`` with every stretch that a straight free motion can replace replaced: from each
     kept pose, the farthest later pose reachable straight (found by doubling, then bisection).
@@ -102,7 +149,9 @@ def shortcut(
     A motion is free when it stays in free states of the map, or, for one that starts at the
     first pose or ends at the last (which may lie off the conservative map, close to an
     obstacle), when its first (last) ``near`` [m] pass ``exact(a, b)`` (a coal check) and the
-    rest stays in free states."""
+    rest stays in free states; or, given ``coal`` (an exact check that keeps a margin off the
+    obstacles), when every stretch of it off the free states passes ``coal`` (the map's
+    margins close some straight ways past obstacles)."""
     if len(path) <= 2:
         return list(path)
     last = len(path) - 1
@@ -110,6 +159,8 @@ def shortcut(
     def free(i: int, j: int) -> bool:
         a, b = path[i], path[j]
         if segment_free(cmap, a, b):
+            return True
+        if coal is not None and _free_by_parts(cmap, a, b, coal):
             return True
         if exact is None or not (i == 0 or j == last):
             return False
@@ -157,6 +208,7 @@ def round_corners(
     radius: float = 0.30,
     turn_step: float = math.radians(10.0),
     exact: Callable[[Pose2, Pose2], bool] | None = None,
+    coal: Callable[[Pose2, Pose2], bool] | None = None,
 ) -> list[Pose2]:
     """``path`` with each corner replaced by a curve, so that the direction of travel turns by
     at most ``turn_step`` [rad] from one pose to the next (a chair on casters pushed round a
@@ -165,13 +217,15 @@ def round_corners(
     Each corner is cut from ``radius`` [m] before it to ``radius`` after it (at most half of
     each side) along a quadratic Bezier curve through it, the heading interpolated along; a curve
     that leaves the free states (or, at the path's ends, fails ``exact``) is tried at half and a
-    quarter of the radius, and the corner is kept sharp if none fits."""
+    quarter of the radius, and the corner is kept sharp if none fits; given ``coal`` (as
+    :func:`shortcut` takes it), a curve is also free when the stretches of its steps off the
+    free states pass it."""
     if len(path) <= 2:
         return list(path)
     out = [path[0]]
     for i in range(1, len(path) - 1):
         a, v, b = out[-1], path[i], path[i + 1]
-        curve = _corner(cmap, a, v, b, radius, turn_step, exact, first=i == 1)
+        curve = _corner(cmap, a, v, b, radius, turn_step, exact, i == 1, coal)
         out.extend(curve if curve is not None else [v])
     out.append(path[-1])
     return out
@@ -186,6 +240,7 @@ def _corner(
     turn_step: float,
     exact: Callable[[Pose2, Pose2], bool] | None,
     first: bool,
+    coal: Callable[[Pose2, Pose2], bool] | None,
 ) -> list[Pose2] | None:
     """The poses of a free curve round corner ``v`` (between ``a`` and ``b``), or ``None``."""
     la, lb = v.distance(a), v.distance(b)
@@ -209,9 +264,14 @@ def _corner(
         py, turn_pq = p_pose.yaw, wrap_angle(q_pose.yaw - p_pose.yaw)
         yaws = [wrap_angle(py + s * turn_pq) for s in t.tolist()]
         xs, ys = xy[:, 0].tolist(), xy[:, 1].tolist()
-        if not _points_free(cmap, list(zip(xs, ys, map(wrap_angle, yaws), strict=True))):
+        on_map = _points_free(cmap, list(zip(xs, ys, map(wrap_angle, yaws), strict=True)))
+        check = None if on_map else coal  # (off the map: coal for those stretches, if given)
+        if not on_map and check is None:
             continue
         poses = [Pose2(x, y, yaw) for x, y, yaw in zip(xs, ys, yaws, strict=True)]
+        steps = itertools.pairwise(poses)
+        if check is not None and not all(_free_by_parts(cmap, p, q, check) for p, q in steps):
+            continue
         # the first step may leave the map at the path's start (then coal decides)
         if segment_free(cmap, a, poses[0]) or (exact is not None and first and exact(a, poses[0])):
             return poses

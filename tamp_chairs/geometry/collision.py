@@ -195,20 +195,24 @@ class CollisionWorld:
             best = min(best, float(cb.data.result.min_distance))
         return best
 
-    def _clear(self, body: Body, pose: Pose2) -> float | None:
-        """``None`` if ``body`` at ``pose`` collides; otherwise how far [m] any of its points may
-        move from there with no collision possible (its clearance less a safety margin; 0 where
-        only the exact collision check could tell)."""
+    def _clear(self, body: Body, pose: Pose2, keep: float = 0.0) -> float | None:
+        """``None`` if ``body`` at ``pose`` collides (or comes closer than ``keep`` [m] to an
+        obstacle); otherwise how far [m] any of its points may move from there with no
+        collision possible (its clearance less ``keep`` and a safety margin; 0 where only the
+        exact collision check could tell)."""
         self.checks += 1
         best = self.clearance(body, pose)
-        if best > _CLEAR_MARGIN:
-            return best - _CLEAR_MARGIN
+        if best > keep + _CLEAR_MARGIN:
+            return best - keep - _CLEAR_MARGIN
+        if keep > 0:
+            return None
         return None if self.in_collision(body, pose) else 0.0
 
     def _first_hit(
-        self, body: Body, poses: Sequence[Pose2], resolution: float
+        self, body: Body, poses: Sequence[Pose2], resolution: float, keep: float = 0.0
     ) -> tuple[int, Pose2] | None:
-        """Segment index and pose of the first colliding sample along ``poses``.
+        """Segment index and pose of the first colliding sample along ``poses`` (or closer
+        than ``keep`` [m] to an obstacle).
 
         The samples are those of :func:`interpolate_path`.  A sample is skipped when the
         clearance at the last sample checked exceeds the distance [m] that any body point can
@@ -218,7 +222,7 @@ class CollisionWorld:
         radius = body.radius
         if not poses:
             return None
-        clear = self._clear(body, poses[0])
+        clear = self._clear(body, poses[0], keep)
         if clear is None:
             return 0, poses[0]
         moved = 0.0  # how far a body point can have moved since the last sample checked [m]
@@ -230,7 +234,7 @@ class CollisionWorld:
                 if moved < clear:
                     continue
                 p = a.interpolate(b, k / n)
-                c = self._clear(body, p)
+                c = self._clear(body, p, keep)
                 if c is None:
                     return i, p
                 clear, moved = c, 0.0
@@ -247,10 +251,15 @@ class CollisionWorld:
             return None
         return PathCollision(hit[0], hit[1], self.collisions(body, hit[1]))
 
-    def path_free(self, body: Body, poses: Sequence[Pose2], resolution: float = 0.02) -> bool:
+    def path_free(
+        self, body: Body, poses: Sequence[Pose2], resolution: float = 0.02, keep: float = 0.0
+    ) -> bool:
         """Whether ``body`` moves along ``poses`` without collision, checked at ``resolution``
-        [m]; the cheap form of :meth:`first_collision` (no obstacle names)."""
-        return self._first_hit(body, poses, resolution) is None
+        [m], and at least ``keep`` [m] off every obstacle at each sample; the cheap form of
+        :meth:`first_collision` (no obstacle names)."""
+        if keep < 0:
+            raise ValueError(f"keep must be >= 0 m, got {keep}")
+        return self._first_hit(body, poses, resolution, keep) is None
 
     def bodies(self) -> Iterable[tuple[str, Body, Pose2]]:
         """Every obstacle as ``(name, body, pose)``."""

@@ -12,7 +12,12 @@ shortcuts; an unreachable goal is proven on the map and answered at once.
    a cost-to-go field from the goal.
 3. Shortcuts: each stretch of the path that a straight motion through free states can replace
    is replaced (the path a time parametrisation then follows is short and has no zigzag), and
-   its corners are rounded (the direction of travel turns by at most 10 deg per step).
+   its corners are rounded (the direction of travel turns by at most 10 deg per step).  A
+   straight motion or a rounded corner that leaves the free states only briefly (the map's
+   margins) is taken where coal finds it free (``coal_shortcuts``).
+   A path more than ``refine_ratio`` times as long as the straight line is planned again by
+   steps 1-3 on a map of ``fine_cell`` over the ellipse that holds every shorter path (the
+   coarse map's margins may close a shorter way), and the shorter of the two is kept.
 4. No path: if the start and the goal lie in different components of the map's possibly free
    states, no collision-free motion joins them at all, and the answer is ``UNREACHABLE``, with
    the obstacles that close off the smaller component (``stats.extra["enclosing"]``).  Else
@@ -83,6 +88,11 @@ class LatticeOptions(Checked):
             this far after them, so that the base turns its direction of travel by at most 10
             deg per step (a chair pushed round a sharp corner is jerked and may tip); 0: sharp
             corners.
+        coal_shortcuts: a shortcut or a rounded corner that leaves the map's free states is
+            taken where coal finds those stretches free, at least the fallback's
+            ``ompl.resolution`` off every obstacle (the map's margins close some straight ways
+            past obstacles, so the lattice path keeps further off them than the body needs);
+            ``False``: only near the path's ends.
         fallback: ``ompl`` plans with OMPL where the map has no path but cannot prove that
             none exists (a passage narrower than the map's margins); ``none`` answers
             ``INFEASIBLE`` there.
@@ -107,6 +117,7 @@ class LatticeOptions(Checked):
     search: SearchOptions = field(default_factory=SearchOptions)
     connect_radius: float = within(0.0, 1.0, 0.30)
     corner_radius: float = within(0.0, 1.0, 0.30)
+    coal_shortcuts: bool = True
     fallback: str = one_of(_FALLBACKS, "ompl")
     ompl: OmplOptions = field(default_factory=lambda: OmplOptions(max_iterations=1500))
     fallback_once: bool = False
@@ -203,9 +214,18 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         if found.states is None:
             return None
         nodes = search.poses(found.states)
-        path = shortcut(cmap, [problem.start, *nodes, problem.goal], exact, o.connect_radius)
+        ends = [problem.start, *nodes, problem.goal]
+        coal = None
+        if o.coal_shortcuts:  # (at least a sample step off the obstacles: the path's own
+            # check samples elsewhere, and must find every sample free too)
+            res, coll = o.ompl.resolution, problem.world.collision
+
+            def coal(a: Pose2, b: Pose2) -> bool:
+                return coll.path_free(body, [a, b], res, keep=res)
+
+        path = shortcut(cmap, ends, exact, o.connect_radius, coal)
         if o.corner_radius > 0:
-            path = round_corners(cmap, path, o.corner_radius, exact=exact)
+            path = round_corners(cmap, path, o.corner_radius, exact=exact, coal=coal)
         return path
 
     def _maps(self, problem: MotionProblem, body: Body) -> Iterator[tuple[CSpaceMap, bool]]:

@@ -14,7 +14,7 @@ from tamp_chairs.cspace.grid import Lattice
 from tamp_chairs.cspace.map import CSpaceMap, stale
 from tamp_chairs.geometry import Body, World
 
-__all__ = ["DEFAULT_CELL", "DEFAULT_HEADINGS", "map_for", "maps_of"]
+__all__ = ["DEFAULT_CELL", "DEFAULT_HEADINGS", "cached_map", "map_for", "maps_of"]
 
 #: The default cell size [m] and number of heading bins (5 cm, 5 deg).
 DEFAULT_CELL = 0.05
@@ -35,6 +35,15 @@ def map_for(
         cmap = maps[key] = CSpaceMap(world, body, Lattice.over(world.bounds, cell, headings))
     cmap.sync()
     return cmap
+
+
+def cached_map(
+    world: World, body: Body, cell: float = DEFAULT_CELL, headings: int = DEFAULT_HEADINGS
+) -> CSpaceMap | None:
+    """The map :func:`map_for` would give, if it is built already (brought up to the world's
+    revision), else ``None``: nothing is built."""
+    cmap = _MAPS.get(world, {}).get((body.parts, cell, headings))
+    return None if cmap is None or stale(cmap) else map_for(world, body, cell, headings)
 
 
 def maps_of(world: World) -> tuple[CSpaceMap, ...]:

@@ -39,7 +39,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from tamp_chairs.cspace import DEFAULT_CELL, DEFAULT_HEADINGS, CSpaceMap, Lattice, map_for
+from tamp_chairs.cspace import (
+    DEFAULT_CELL,
+    DEFAULT_HEADINGS,
+    CSpaceMap,
+    Lattice,
+    cached_map,
+    map_for,
+)
 from tamp_chairs.cspace.fields import pose_oracle
 from tamp_chairs.cspace.proofs import closed_off, enclosing, separation
 from tamp_chairs.cspace.search import LatticeSearch, SearchOptions
@@ -61,6 +68,9 @@ __all__ = ["LatticeOptions", "LatticePlanner"]
 
 _FALLBACKS = ("ompl", "none")
 _State = tuple[int, int, int]
+#: The most states of a room's finer map that a refinement builds (a 10 x 8 m room at 2.5 cm
+#: and 5 deg has 9.2 million; a larger room's is built only where a search needs it).
+_REFINE_STATES = 12_000_000
 
 
 class _TimedOut:
@@ -270,9 +280,11 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
     ) -> list[Pose2]:
         """``path`` (found on the map of ``cell``), or a shorter one on a map of ``fine_cell``
         where ``path`` is more than ``refine_ratio`` times as long as the straight line (the
-        coarse map's margins may have closed a shorter way): that map covers the ellipse that
-        holds every shorter path (foci the start and the goal), built for this query, or the
-        room's map of ``fine_cell`` where the ellipse holds more than half the room."""
+        coarse map's margins may have closed a shorter way): the room's map of ``fine_cell``
+        where it is built already; else a map of the ellipse that holds every shorter path
+        (foci the start and the goal), built for this query, or where that ellipse holds more
+        than half the room, the room's map (kept for the next queries), if it has at most
+        ``_REFINE_STATES`` states."""
         o = self.options
         a, b = problem.start, problem.goal
         length = path_length(path)
@@ -287,10 +299,14 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         ex, ey = math.hypot(major * ux, minor * uy), math.hypot(major * uy, minor * ux)
         mx, my = (a.x + b.x) / 2, (a.y + b.y) / 2
         room, window = self._window(problem, o.fine_cell, (mx - ex, my - ey), (mx + ex, my + ey))
-        if window.nx * window.ny * 2 > room.nx * room.ny:
-            cmap = map_for(problem.world, body, o.fine_cell, o.headings)
-        else:
-            cmap = CSpaceMap(problem.world, body, window)
+        cmap = cached_map(problem.world, body, o.fine_cell, o.headings)
+        if cmap is None:
+            if window.nx * window.ny * 2 <= room.nx * room.ny:
+                cmap = CSpaceMap(problem.world, body, window)
+            elif room.nx * room.ny * room.headings <= _REFINE_STATES:
+                cmap = map_for(problem.world, body, o.fine_cell, o.headings)
+            else:
+                return path  # (a map that large for one refinement: not worth its build)
         start = self._join(cmap, problem, body, a)
         goal = self._join(cmap, problem, body, b)
         if start is None or goal is None or budget.expired():

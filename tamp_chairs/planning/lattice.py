@@ -280,11 +280,11 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
     ) -> list[Pose2]:
         """``path`` (found on the map of ``cell``), or a shorter one on a map of ``fine_cell``
         where ``path`` is more than ``refine_ratio`` times as long as the straight line (the
-        coarse map's margins may have closed a shorter way): the room's map of ``fine_cell``
-        where it is built already; else a map of the ellipse that holds every shorter path
-        (foci the start and the goal), built for this query, or where that ellipse holds more
-        than half the room, the room's map (kept for the next queries), if it has at most
-        ``_REFINE_STATES`` states."""
+        coarse map's margins may have closed a shorter way): a map of ``fine_cell`` over the
+        ellipse that holds every shorter path (foci the start and the goal), built for this
+        query; where that ellipse holds more than half the room, the room's map of
+        ``fine_cell`` (kept for the next queries), if it has at most ``_REFINE_STATES`` states
+        or is built already."""
         o = self.options
         a, b = problem.start, problem.goal
         length = path_length(path)
@@ -299,14 +299,14 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         ex, ey = math.hypot(major * ux, minor * uy), math.hypot(major * uy, minor * ux)
         mx, my = (a.x + b.x) / 2, (a.y + b.y) / 2
         room, window = self._window(problem, o.fine_cell, (mx - ex, my - ey), (mx + ex, my + ey))
-        cmap = cached_map(problem.world, body, o.fine_cell, o.headings)
+        if window.nx * window.ny * 2 <= room.nx * room.ny:
+            cmap: CSpaceMap | None = CSpaceMap(problem.world, body, window)
+        elif room.nx * room.ny * room.headings <= _REFINE_STATES:
+            cmap = map_for(problem.world, body, o.fine_cell, o.headings)
+        else:  # (a large room's finer map: only where it is built already)
+            cmap = cached_map(problem.world, body, o.fine_cell, o.headings)
         if cmap is None:
-            if window.nx * window.ny * 2 <= room.nx * room.ny:
-                cmap = CSpaceMap(problem.world, body, window)
-            elif room.nx * room.ny * room.headings <= _REFINE_STATES:
-                cmap = map_for(problem.world, body, o.fine_cell, o.headings)
-            else:
-                return path  # (a map that large for one refinement: not worth its build)
+            return path
         start = self._join(cmap, problem, body, a)
         goal = self._join(cmap, problem, body, b)
         if start is None or goal is None or budget.expired():

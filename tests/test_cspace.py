@@ -545,6 +545,9 @@ def test_the_lattice_rejects_bad_options() -> None:
         LatticeOptions(headings=36)
     with pytest.raises(ValueError, match="fallback"):
         LatticeOptions(fallback="rrt")
+    with pytest.raises(ValueError, match="refine_ratio"):
+        LatticeOptions(refine_ratio=0.9)
+    assert LatticeOptions(refine_ratio=None).refine_ratio is None
     with pytest.raises(ValueError, match="cell"):
         Lattice.over((0, 0, 1, 1), 0.2, 72)
 

@@ -288,14 +288,13 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         ``fine_cell`` (kept for the next queries), if it has at most ``_REFINE_STATES`` states
         or is built already."""
         o = self.options
-        a, b = problem.start, problem.goal
-        length = path_length(path)
         if o.refine_ratio is None or o.fine_cell is None:
             return path
-        if length <= o.refine_ratio * a.distance(b):
+        a, b = problem.start, problem.goal
+        length, gap = path_length(path), a.distance(b)
+        if length <= o.refine_ratio * gap:
             return path  # (within the ratio of any path)
         # the ellipse |p - a| + |p - b| <= length: its axis-aligned bounds
-        gap = a.distance(b)
         major, minor = length / 2, math.sqrt(max(length**2 - gap**2, 0.0)) / 2
         ux, uy = ((b.x - a.x) / gap, (b.y - a.y) / gap) if gap > 1e-9 else (1.0, 0.0)
         ex, ey = math.hypot(major * ux, minor * uy), math.hypot(major * uy, minor * ux)

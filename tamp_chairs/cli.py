@@ -149,6 +149,9 @@ def _parser() -> argparse.ArgumentParser:
     )
     b.add_argument("name", nargs="?", default="wholebody", choices=["wholebody", "planning"])
     b.add_argument("--json", action="store_true", help="last line: a JSON object of the figures")
+    b.add_argument(
+        "--config", help="planning: solve config YAML to plan every room with (default: none)"
+    )
 
     vf = sub.add_parser("verify", help="re-check a saved plan in SAPIEN physics")
     vf.add_argument("plan", help="a plan.json written by solve")
@@ -370,8 +373,10 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
 def _cmd_bench(args: argparse.Namespace) -> int:
     if args.name == "planning":
         from tamp_chairs import planning_bench
+        from tamp_chairs.solve import load_config
 
-        planning_bench.run(json_out=args.json)
+        config = load_config(args.config) if args.config else None
+        planning_bench.run(json_out=args.json, config=config)
         return 0
     from tamp_chairs.wholebody import bench
 

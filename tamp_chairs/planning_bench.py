@@ -30,7 +30,7 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -38,6 +38,9 @@ from tamp_chairs.cspace import CSpaceMap, map_for, maps_of
 from tamp_chairs.cspace.search import LatticeSearch, SearchOptions, free_cell_near
 from tamp_chairs.geometry import Pose2, World, path_length
 from tamp_chairs.planning import BasePlanner, Budget, MotionProblem, MotionResult, Status
+
+if TYPE_CHECKING:
+    from tamp_chairs.solve import SolveConfig
 
 __all__ = ["MOVE_ACTIONS", "REVERSAL_DEG", "reference_length", "reversals", "run"]
 
@@ -140,7 +143,9 @@ def reversals(points: np.ndarray, step: float = _STEP, limit_deg: float = REVERS
     return int(np.count_nonzero(cos < math.cos(math.radians(limit_deg))))
 
 
-def _room(path: Path, seed: int, planner: str | None, reference: bool) -> dict[str, Any]:
+def _room(
+    path: Path, seed: int, planner: str | None, reference: bool, config: SolveConfig | None
+) -> dict[str, Any]:
     from tamp_chairs.solve import solve
 
     queries: list[_Query] = []
@@ -148,7 +153,15 @@ def _room(path: Path, seed: int, planner: str | None, reference: bool) -> dict[s
     spent = [0.0]
     t0 = time.perf_counter()
     with _recording(queries, worlds, spent, reference):
-        result = solve(path, planner=planner, seed=seed, verify=False, topview=False, html=False)
+        result = solve(
+            path,
+            config=config,
+            planner=planner,
+            seed=seed,
+            verify=False,
+            topview=False,
+            html=False,
+        )
     wall = time.perf_counter() - t0
     plan = result.plan
     base = np.array(plan.trajectory.base, float).reshape(-1, 3)
@@ -168,22 +181,24 @@ def _room(path: Path, seed: int, planner: str | None, reference: bool) -> dict[s
         "build_ms": [m.build_s * 1e3 for m in maps],
         "update_ms": sum(m.update_s for m in maps) * 1e3 / max(updates, 1),
         "area": maps[0].lattice.nx * maps[0].lattice.ny if maps else 0,
-        "probes": _probes(path, seed),
+        "probes": _probes(path, seed, config),
     }
 
 
-def _probes(path: Path, seed: int) -> list[float]:
-    """The time [ms] of every query that the lattice planner answers ``UNREACHABLE`` when the
-    robot, at its start in the room as loaded, is sent behind each chair (where p1 stands);
-    the world changes before each query, so every proof starts from a map just updated (its
-    build is not counted: that is ``map_build_ms``)."""
+def _probes(path: Path, seed: int, config: SolveConfig | None) -> list[float]:
+    """The time [ms] of every query that the lattice planner (with the options of ``config``
+    where it plans with the lattice) answers ``UNREACHABLE`` when the robot, at its start in
+    the room as loaded, is sent behind each chair (where p1 stands); the world changes before
+    each query, so every proof starts from a map just updated (its build is not counted: that
+    is ``map_build_ms``)."""
+    from tamp_chairs import registry
     from tamp_chairs.domain import build_world, load_domain
-    from tamp_chairs.planning import LatticePlanner
 
     domain = load_domain(path, seed=seed)
     world = build_world(domain)
     robot = domain.robot.body()
-    planner = LatticePlanner()
+    options = config.planner_options if config is not None and config.planner == "lattice" else None
+    planner = registry.create("planner", "lattice", options)
     map_for(world, robot)
     out = []
     for chair in domain.chairs:
@@ -210,14 +225,16 @@ def run(
     seed: int = 0,
     planner: str | None = None,
     reference: bool = True,
+    config: SolveConfig | None = None,
 ) -> dict[str, Any]:
     """Run the benchmark over ``rooms`` (default: every ``domains/*.yaml``) with ``planner``
-    (default: the solve's default), print a line per room and, with ``json_out``, the figures
-    as the last line; return the figures.  ``reference=False`` skips the 2.5 cm reference
-    paths (no detour figures, a faster run)."""
+    (default: the solve's default) and the solve ``config`` (default: the default config),
+    print a line per room and, with ``json_out``, the figures as the last line; return the
+    figures.  ``reference=False`` skips the 2.5 cm reference paths (no detour figures, a
+    faster run)."""
     if rooms is None:
         rooms = sorted(Path("domains").glob("*.yaml"))
-    out = [_room(Path(r), seed, planner, reference) for r in rooms]
+    out = [_room(Path(r), seed, planner, reference, config) for r in rooms]
     queries = [q for r in out for q in r["queries"]]
     ms = [q.ms for q in queries]
     unreachable = [q.ms for q in queries if q.status is Status.UNREACHABLE]

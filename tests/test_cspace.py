@@ -703,3 +703,33 @@ def test_the_map_spares_the_ompl_fallback_coal_queries_and_changes_no_answer() -
     assert runs[0]["status"] == "EXACT"
     assert runs[1]["path"] == runs[0]["path"]
     assert runs[1]["coal"] < runs[0]["coal"] / 2, (runs[0]["coal"], runs[1]["coal"])
+
+
+def test_the_planning_benchmark_plans_with_a_given_solve_config(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    """``bench planning --config``: the rooms are planned with that config's options (here
+    the lattice without its coal shortcuts and refinement: no 2.5 cm refinement is made)."""
+    from tamp_chairs import planning_bench
+    from tamp_chairs.planning import LatticePlanner
+    from tamp_chairs.solve import SolveConfig
+
+    refined: list[bool] = []
+    original = LatticePlanner._refined
+
+    def spy(self: LatticePlanner, *args: Any, **kwargs: Any) -> Any:
+        out = original(self, *args, **kwargs)
+        refined.append(self.options.refine_ratio is not None)
+        return out
+
+    room = [DOMAINS / "order_matters.yaml"]
+    off = SolveConfig(planner_options={"coal_shortcuts": False, "refine_ratio": None})
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(LatticePlanner, "_refined", spy)
+        figures = planning_bench.run(True, room, reference=False, config=off)
+        assert refined and not any(refined)
+        refined.clear()
+        planning_bench.run(True, room, reference=False)
+        assert refined and all(refined)
+    assert figures["rooms"] == 1
+    assert json.loads(capsys.readouterr().out.strip().splitlines()[-1])["queries"] > 0

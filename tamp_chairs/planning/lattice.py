@@ -36,6 +36,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -78,6 +79,15 @@ class _TimedOut:
 
 
 _TIMED_OUT = _TimedOut()
+
+
+class _Checks(NamedTuple):
+    """The coal checks of a straight motion from ``a`` to ``b`` that the smoothing uses:
+    ``exact`` (collision-free), and ``coal`` (collision-free a sample step off every obstacle,
+    for the stretches off the map's free states; ``None`` without ``coal_shortcuts``)."""
+
+    exact: Callable[[Pose2, Pose2], bool]
+    coal: Callable[[Pose2, Pose2], bool] | None
 
 
 @dataclass(frozen=True)
@@ -154,9 +164,15 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         body = problem.moving_body()
         coll = problem.world.collision
 
-        def exact(a: Pose2, b: Pose2) -> bool:
-            return coll.path_free(body, [a, b], o.ompl.resolution)
+        res = o.ompl.resolution
 
+        def exact(a: Pose2, b: Pose2) -> bool:
+            return coll.path_free(body, [a, b], res)
+
+        def roomy(a: Pose2, b: Pose2) -> bool:  # (a sample step off the obstacles: the path's
+            return coll.path_free(body, [a, b], res, keep=res)  # own check samples elsewhere)
+
+        checks = _Checks(exact, roomy if o.coal_shortcuts else None)
         why = ""
         start = goal = None
         for cmap, whole in self._maps(problem, body):
@@ -166,7 +182,7 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
             start = self._join(cmap, problem, body, problem.start)
             goal = self._join(cmap, problem, body, problem.goal)
             if start is not None and goal is not None:
-                path = self._path_on(cmap, problem, body, (start, goal), exact, budget, run)
+                path = self._path_on(cmap, problem, body, (start, goal), checks, budget, run)
                 if isinstance(path, _TimedOut):
                     return run.end(Status.TIMEOUT, [problem.start], "the budget ran out")
                 if path is not None:
@@ -174,7 +190,7 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
                     if not whole:
                         run.stats.extra["local_m"] = problem.local_m
                     elif cell == o.cell:
-                        path = self._refined(problem, body, path, exact, budget, run)
+                        path = self._refined(problem, body, path, checks, budget, run)
                     return run.end(Status.EXACT, _deduplicated(path))
             if not whole:  # (its edges are the window's, not obstacles: no proof)
                 continue
@@ -210,7 +226,7 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         problem: MotionProblem,
         body: Body,
         states: tuple[_State, _State],
-        exact: Callable[[Pose2, Pose2], bool],
+        checks: _Checks,
         budget: Budget,
         run: PlannerRun,
     ) -> list[Pose2] | _TimedOut | None:
@@ -225,19 +241,10 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
             return _TIMED_OUT
         if found.states is None:
             return None
-        nodes = search.poses(found.states)
-        ends = [problem.start, *nodes, problem.goal]
-        coal = None
-        if o.coal_shortcuts:  # (at least a sample step off the obstacles: the path's own
-            # check samples elsewhere, and must find every sample free too)
-            res, coll = o.ompl.resolution, problem.world.collision
-
-            def coal(a: Pose2, b: Pose2) -> bool:
-                return coll.path_free(body, [a, b], res, keep=res)
-
-        path = shortcut(cmap, ends, exact, o.connect_radius, coal)
+        ends = [problem.start, *search.poses(found.states), problem.goal]
+        path = shortcut(cmap, ends, checks.exact, o.connect_radius, checks.coal)
         if o.corner_radius > 0:
-            path = round_corners(cmap, path, o.corner_radius, exact=exact, coal=coal)
+            path = round_corners(cmap, path, o.corner_radius, exact=checks.exact, coal=checks.coal)
         return path
 
     def _maps(self, problem: MotionProblem, body: Body) -> Iterator[tuple[CSpaceMap, bool]]:
@@ -276,7 +283,7 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         problem: MotionProblem,
         body: Body,
         path: list[Pose2],
-        exact: Callable[[Pose2, Pose2], bool],
+        checks: _Checks,
         budget: Budget,
         run: PlannerRun,
     ) -> list[Pose2]:
@@ -312,7 +319,7 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         goal = self._join(cmap, problem, body, b)
         if start is None or goal is None or budget.expired():
             return path
-        better = self._path_on(cmap, problem, body, (start, goal), exact, budget, run)
+        better = self._path_on(cmap, problem, body, (start, goal), checks, budget, run)
         if not isinstance(better, list) or path_length(better) >= length:
             return path
         run.stats.extra["refined_cell_m"] = o.fine_cell
@@ -325,7 +332,7 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
 
     def _join(
         self, cmap: CSpaceMap, problem: MotionProblem, body: Body, pose: Pose2
-    ) -> tuple[int, int, int] | None:
+    ) -> _State | None:
         """The lattice state ``pose`` joins: its own if free, else the nearest free one within
         ``connect_radius`` that a straight motion (checked with coal) reaches."""
         lat = cmap.lattice

@@ -126,3 +126,24 @@ def test_the_plan_timing_comes_from_the_motion_options(tiny_domain: Path) -> Non
         MotionOptions(one_arm_turns=())
     with pytest.raises(ValueError, match="base_speed"):
         MotionOptions(base_speed=0.0)
+
+
+def test_inside_an_effort_block_the_loops_stop_after_the_failures_it_allows(
+    tiny_domain: Path,
+) -> None:
+    """After the one refused path that ``effort(1)`` allows, the layer is out of time and the
+    next path is refused at once without the planner; outside the block it plans again."""
+    m = _layer(tiny_domain)
+    start = m.room.pose("c0")  # (a base pose inside the chair: refused)
+    goal = start @ Pose2(0.5, 0.0, 0.0)
+    with m.effort(1):
+        assert not m.out_of_time
+        assert not m.paths.plan(start, goal)
+        assert m.out_of_time and m.paths.effort_spent and m.paths.failed == 1
+        calls = m.paths.calls
+        refused = m.paths.plan(start, goal @ Pose2(0.1, 0.0, 0.0))
+        assert not refused and refused.message == "planning budget exhausted"
+        assert m.paths.calls == calls and m.paths.failed == 1
+    assert not m.out_of_time
+    assert not m.paths.plan(start, goal @ Pose2(0.2, 0.0, 0.0))
+    assert m.paths.failed == 2

@@ -7,9 +7,13 @@ import pytest
 from tamp_chairs.domain import load_domain
 from tamp_chairs.geometry import Pose2
 from tamp_chairs.motion import MotionLayer, MotionOptions
-from tamp_chairs.planning import SimilarityPlanner
+from tamp_chairs.planning import Budget, SimilarityPlanner
 from tamp_chairs.posture import Candidate, GraspMode, PaperScorer
 from tamp_chairs.sequencer import (
+    ChairStatus,
+    GraphOptions,
+    GraphSequencer,
+    SequenceResult,
     SymbolicAction,
     SymbolicError,
     SymbolicState,
@@ -198,3 +202,35 @@ def test_a_chair_held_with_one_hand_keeps_a_wider_margin() -> None:
         assert grown.width == pytest.approx(base.width + 2 * margin)
     with pytest.raises(ValueError, match="one_arm_margin"):
         MotionOptions(one_arm_margin=-0.01)
+
+
+def _graph_plan(name: str, defer_after: int | None) -> tuple[SequenceResult, MotionLayer]:
+    """The default solve's plan of ``domains/<name>.yaml`` (seed 0) with the graph
+    sequencer's ``defer_after``, and its motion layer (what it counted)."""
+    cfg = SolveConfig()
+    d = load_domain(DOMAINS / f"{name}.yaml")
+    planner, scorer, wholebody = cfg.motion_plugins(d.robot.model())
+    seq = GraphSequencer(GraphOptions(defer_after=defer_after))
+    m = MotionLayer(d, d.robot.body(), planner, scorer, cfg.motion, wholebody)
+    chosen = seq.assign(d, m)
+    if chosen is not d:
+        d, m = chosen, MotionLayer(chosen, d.robot.body(), planner, scorer, cfg.motion, wholebody)
+    return seq.plan(d, m, Budget()), m
+
+
+def test_a_chair_that_cannot_go_yet_is_deferred_after_its_failures_not_tried_to_the_end() -> None:
+    """In the dense room a chair's first refinement fails after six refused paths (the chairs
+    round it are still there), and it is arranged later.  Deferred after two refused paths, it
+    is arranged all the same, after fewer refused paths in all; the limit holds only inside a
+    pass's attempt, and never in the last pass."""
+    full, m_full = _graph_plan("dense", None)
+    short, m_short = _graph_plan("dense", 2)
+    for result in (full, short):
+        assert all(o.status is ChairStatus.ARRANGED for o in result.outcomes.values())
+    assert m_short.paths.failed < m_full.paths.failed
+    assert not m_short.paths.effort_spent and not m_short.out_of_time
+
+
+def test_defer_after_is_checked() -> None:
+    with pytest.raises(ValueError, match="defer_after"):
+        GraphOptions(defer_after=0)

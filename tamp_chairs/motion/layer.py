@@ -100,9 +100,17 @@ class MotionLayer:
         with self.paths.within(budget):
             yield
 
+    @contextmanager
+    def effort(self, failures: int | None) -> Iterator[None]:
+        """Inside the block the refinement loops stop once ``failures`` more paths were not
+        found (see :meth:`PathService.effort`)."""
+        with self.paths.effort(failures):
+            yield
+
     @property
     def out_of_time(self) -> bool:
-        """Whether the solve's budget has expired."""
+        """Whether the refinement loops must stop: the solve's budget has expired, or the
+        failures that :meth:`effort` allows are spent."""
         return self.paths.out_of_time
 
     def builder(self, plan: Plan, start: Pose2) -> PlanBuilder:

@@ -61,6 +61,8 @@ class PathService(MotionService):
 
     Attributes:
         calls: how many times the planner was called.
+        failed: how many of the paths asked of :meth:`plan` were not found (answers kept from
+            before not counted again).
     """
 
     def __init__(
@@ -75,7 +77,9 @@ class PathService(MotionService):
         self._planner = planner
         self._cache: dict[Any, PathResult] = {}
         self._budget = Budget()  # the solve's budget (unlimited outside :meth:`within`)
+        self._effort: int | None = None  # the count of failed paths that ends :meth:`effort`
         self.calls = 0
+        self.failed = 0
 
     @property
     def planner_name(self) -> str:
@@ -93,10 +97,28 @@ class PathService(MotionService):
         finally:
             self._budget = outer
 
+    @contextmanager
+    def effort(self, failures: int | None) -> Iterator[None]:
+        """Inside the block, :attr:`out_of_time` holds as well once ``failures`` more paths
+        were not found (``None``: no such limit); a count, so the same room gives the same
+        plan on any machine."""
+        outer = self._effort
+        self._effort = None if failures is None else self.failed + failures
+        try:
+            yield
+        finally:
+            self._effort = outer
+
+    @property
+    def effort_spent(self) -> bool:
+        """Whether the failures that :meth:`effort` allows are spent."""
+        return self._effort is not None and self.failed >= self._effort
+
     @property
     def out_of_time(self) -> bool:
-        """Whether the solve's budget has expired (the refinement loops stop then)."""
-        return self._budget.expired()
+        """Whether the refinement loops must stop: the solve's budget has expired, or the
+        failures that :meth:`effort` allows are spent."""
+        return self._budget.expired() or self.effort_spent
 
     # -- planned paths ---------------------------------------------------------------------------
     def plan(
@@ -120,16 +142,18 @@ class PathService(MotionService):
         cached = self._cache.get(key)
         if cached is not None:
             return cached
+        if self.out_of_time:
+            return PathResult(Status.TIMEOUT, (start,), MotionStats(), BUDGET_EXHAUSTED)
         result = self._plan(start, goal, held, local_m)
-        if not self.out_of_time:  # an answer cut short by the solve's budget is not kept
+        if not result:
+            self.failed += 1
+        if not self._budget.expired():  # an answer cut short by the solve's budget is not kept
             self._cache[key] = result
         return result
 
     def _plan(
         self, start: Pose2, goal: Pose2, held: HeldChair | None, local_m: float | None
     ) -> PathResult:
-        if self.out_of_time:
-            return PathResult(Status.TIMEOUT, (start,), MotionStats(), BUDGET_EXHAUSTED)
         body = self._bodies.moving(held)
         robot = self._bodies.robot
         world = self._room.world

@@ -42,6 +42,7 @@ class GraphOptions(GreedyOptions):
     max_passes: int = 3
     regrasp: bool = True
     park: bool = True
+    defer_after: int | None = 8
     corridor_step: float = 0.25
 
     def __post_init__(self) -> None:

@@ -40,6 +40,13 @@ class GreedyOptions:
             carry one of them to a temporary spot and try the chair again (each chair is
             parked at most once); only with the motion option ``extra_stances`` (the paper's
             p1..p3-only configuration never parks).
+        defer_after: in every pass but the last, a chair whose refinement has been refused
+            this many paths is deferred to the next pass instead of trying the rest of its
+            alternatives (a chair that the chairs still to arrange hem in fails only after
+            every grasp, pull and stow was tried, often a minute in a large room, and takes
+            a second once they are gone); a pass that only deferred chairs is followed by
+            passes that defer none.  A count of failures, not seconds, so the same room gives
+            the same plan on any machine; ``None``: never deferred.
     """
 
     max_passes: int = 1
@@ -47,10 +54,13 @@ class GreedyOptions:
     regrasp_clearance: float = 0.25
     dwell_s: float = 1.0
     park: bool = False
+    defer_after: int | None = None
 
     def __post_init__(self) -> None:
         if self.max_passes < 1:
             raise ValueError(f"max_passes must be >= 1, got {self.max_passes}")
+        if self.defer_after is not None and self.defer_after < 1:
+            raise ValueError(f"defer_after must be >= 1 or null, got {self.defer_after}")
         if self.dwell_s < 0:
             raise ValueError(f"dwell_s must be >= 0, got {self.dwell_s}")
         RefineOptions(regrasp_clearance=self.regrasp_clearance)
@@ -79,21 +89,28 @@ class ChairByChair(Sequencer):
             o.dwell_s,
         )
         parker = ParkSearch(motion) if o.park and motion.options.extra_stances else None
+        defer = o.defer_after
         with motion.within(budget):  # every planner call inside gets what remains of it
             self.prepare(run.todo, motion)
-            for _ in range(o.max_passes):
-                progress = False
+            for n in range(o.max_passes):
+                progress = deferred = False
                 remaining = list(run.todo)
                 while remaining and not motion.out_of_time:
                     cid = self.choose(remaining, motion, run.builder)
                     remaining.remove(cid)
-                    failure = run.attempt(cid, budget)
-                    if failure is None or (
-                        parker is not None and _park_for(run, parker, cid, failure, budget)
-                    ):
+                    with motion.effort(defer if n < o.max_passes - 1 else None):
+                        failure = run.attempt(cid, budget)
+                        cut = motion.paths.effort_spent
+                    if failure is None:
                         progress = True
-                if not run.todo or not progress:
+                    elif cut:  # (tried again in the next pass; not parked for)
+                        deferred = True
+                    elif parker is not None and _park_for(run, parker, cid, failure, budget):
+                        progress = True
+                if not run.todo or not (progress or deferred):
                     break
+                if not progress:
+                    defer = None  # the next passes give every chair all its alternatives
         return run.result()
 
 

@@ -6,7 +6,8 @@ slot, or its slot's stow postures goes first; a slot whose stowed chair would bl
 another slot is filled later.  Cycles are broken by dropping their weakest edge (corridor <
 slot order < slot < grasp).  Among the chairs whose predecessors are all in their slots, the one
 nearest to the robot is refined next; a chair that fails is deferred and retried after the
-others (another order), within the passes and the budget.  Re-grasps are on: a chair grasped
+others (another order), within the passes and the budget, and in every pass but the last it is
+deferred as soon as ``defer_after`` of its paths were refused.  Re-grasps are on: a chair grasped
 with one arm is switched to two arms as soon as the clearance allows (the paper's rule).
 """
 
@@ -37,7 +38,7 @@ _PRIORITY = {"corridor": 1, "slot order": 2, "slot": 3, "grasp": 4}
 @dataclass(frozen=True)
 class GraphOptions(GreedyOptions):
     """Options of the graph sequencer (those of :class:`GreedyOptions`, with retries,
-    re-grasps and parking on)."""
+    re-grasps, parking and deferral on)."""
 
     max_passes: int = 3
     regrasp: bool = True

@@ -82,3 +82,13 @@ def test_a_parked_chair_ends_in_its_own_slot(tmp_path: Path) -> None:
     report = {c["id"]: c for c in res.report["chairs"]}
     assert report["c0"]["verification"]["success"]
     assert "parked_at" in report["c0"]["candidates"]
+
+
+def test_the_chair_parked_for_goes_at_once_from_the_right_spot_even_at_the_least_effort() -> None:
+    """With ``defer_after: 1`` a parking spot is given up as soon as the chair it makes way for
+    is refused one path from there; chair_in_the_way's spot lets c1 go without one, so c0 is
+    still parked and every chair arranged."""
+    config = SolveConfig(sequencer_options={"defer_after": 1})
+    res = solve(DOMAINS / "chair_in_the_way.yaml", config=config, topview=False)
+    assert res.success, res.report
+    assert [a.chair for a in res.plan.actions if a.type == "park"] == ["c0"]

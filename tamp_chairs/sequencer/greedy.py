@@ -8,6 +8,7 @@ import logging
 from dataclasses import dataclass
 
 from tamp_chairs.domain import Domain
+from tamp_chairs.geometry import Pose2
 from tamp_chairs.motion import MotionLayer
 from tamp_chairs.plan import PlanBuilder
 from tamp_chairs.planning import Budget
@@ -20,6 +21,7 @@ from tamp_chairs.sequencer.failures import RefineFailure
 from tamp_chairs.sequencer.park import ParkSearch
 from tamp_chairs.sequencer.refine import RefineOptions
 from tamp_chairs.sequencer.run import RoomRun
+from tamp_chairs.sequencer.steps import Refinement
 
 __all__ = ["ChairByChair", "GreedyOptions", "GreedySequencer"]
 
@@ -45,8 +47,10 @@ class GreedyOptions:
             alternatives (a chair that the chairs still to arrange hem in fails only after
             every grasp, pull and stow was tried, often a minute in a large room, and takes
             a second once they are gone); a pass that only deferred chairs is followed by
-            passes that defer none.  A count of failures, not seconds, so the same room gives
-            the same plan on any machine; ``None``: never deferred.
+            passes that defer none.  In every pass, a parking spot is given up for the next
+            one once the chair it makes way for has been refused this many paths from there
+            (the right spot lets it go at once).  A count of failures, not seconds, so the
+            same room gives the same plan on any machine; ``None``: never deferred.
     """
 
     max_passes: int = 1
@@ -105,7 +109,9 @@ class ChairByChair(Sequencer):
                         progress = True
                     elif cut:  # (tried again in the next pass; not parked for)
                         deferred = True
-                    elif parker is not None and _park_for(run, parker, cid, failure, budget):
+                    elif parker is not None and _park_for(
+                        run, parker, cid, failure, budget, o.defer_after
+                    ):
                         progress = True
                 if not run.todo or not (progress or deferred):
                     break
@@ -115,11 +121,23 @@ class ChairByChair(Sequencer):
 
 
 def _park_for(
-    run: RoomRun, parker: ParkSearch, cid: str, failure: RefineFailure, budget: Budget
+    run: RoomRun,
+    parker: ParkSearch,
+    cid: str,
+    failure: RefineFailure,
+    budget: Budget,
+    tries: int | None,
 ) -> bool:
     """Park one of the chairs still to arrange that ``failure`` names in the way of ``cid``
     (nearest first, each at most once in the run) so that ``cid`` is arranged; whether it
-    was."""
+    was.  A spot is given up for the next one once ``cid``'s refinement from there has been
+    refused ``tries`` paths (``None``: all its alternatives)."""
+    motion = run.motion
+
+    def then(base: Pose2) -> Refinement | RefineFailure:
+        with motion.effort(tries):
+            return run.refiner.refine(cid, base, budget)
+
     room = run.motion.room
     here = room.pose(cid)
     blockers = sorted(
@@ -134,7 +152,7 @@ def _park_for(
             run.builder.pose,
             list(run.todo),
             budget,
-            lambda base: run.refiner.refine(cid, base, budget),
+            then,
         )
         if isinstance(out, RefineFailure):
             log.info("park %s for %s: %s", b, cid, out.line())

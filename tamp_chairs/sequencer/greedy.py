@@ -138,22 +138,16 @@ def _park_for(
         with motion.effort(tries):
             return run.refiner.refine(cid, base, budget)
 
-    room = run.motion.room
+    room = motion.room
     here = room.pose(cid)
     blockers = sorted(
         (b for b in failure.blocked_by if b in run.todo and b != cid and b not in run.parked),
         key=lambda b: room.pose(b).distance(here),
     )
     for b in blockers:
-        if run.motion.out_of_time:
+        if motion.out_of_time:
             break
-        out = parker.park(
-            b,
-            run.builder.pose,
-            list(run.todo),
-            budget,
-            then,
-        )
+        out = parker.park(b, run.builder.pose, list(run.todo), budget, then)
         if isinstance(out, RefineFailure):
             log.info("park %s for %s: %s", b, cid, out.line())
             continue

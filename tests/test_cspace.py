@@ -462,6 +462,46 @@ def test_a_long_way_round_is_refined_through_a_door_only_the_finer_map_opens(gap
     assert world.collision.path_free(ROBOT, refined.path, 0.02)
 
 
+def test_a_first_try_leaves_the_finer_map_and_ompl_to_the_full_try(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A wall across the room whose one door (0.56 m) only the 2.5 cm map opens: a first try
+    (``first_try``) with a held box stops after the 5 cm map, neither building the finer map
+    nor asking OMPL, and says what it left out; the full try goes through the door, and so
+    does the robot alone at its first try."""
+    from tamp_chairs.cspace import cached_map
+    from tamp_chairs.planning import HeldChair
+    from tamp_chairs.planning.ompl_planner import OmplPlanner
+
+    asked: list[bool] = []
+    original = OmplPlanner.solve
+
+    def counted(self: OmplPlanner, problem: MotionProblem, budget: Budget) -> Any:
+        asked.append(True)
+        return original(self, problem, budget)
+
+    monkeypatch.setattr(OmplPlanner, "solve", counted)
+    lo, hi = 2.0 - 0.28, 2.0 + 0.28
+    world = walled_world(
+        (8, 8), {"a": (0.2, lo, 4.0, lo / 2), "b": (0.2, 8 - hi, 4.0, (hi + 8) / 2)}
+    )
+    held = HeldChair("box", Body.box("box", 0.3, 0.3, 0.5), Pose2(0.55, 0.0, 0.0))
+    full = MotionProblem(world, ROBOT, Pose2(2.0, 2.0, 0.0), Pose2(6.0, 2.0, 0.0), held)
+    body = full.moving_body()
+    first = LatticePlanner().solve(dataclasses.replace(full, first_try=True), Budget())
+    assert first.status is Status.TIMEOUT
+    assert first.stats.extra["left_out"] == "the 2.5 cm map and OMPL"
+    assert "left to a later try" in first.message
+    assert cached_map(world, body, 0.025) is None and not asked and first.stats.fallbacks == 0
+    result = LatticePlanner().solve(full, Budget())
+    assert result.status is Status.EXACT and result.stats.extra["cell_m"] == 0.025
+    assert "left_out" not in result.stats.extra
+    assert world.collision.path_free(body, result.path, 0.02)
+    alone = dataclasses.replace(full, held=None, first_try=True)
+    result = LatticePlanner().solve(alone, Budget())
+    assert result.status is Status.EXACT and result.stats.extra["cell_m"] == 0.025
+
+
 def test_shortcuts_past_an_obstacle_are_taken_where_coal_finds_them_free() -> None:
     """Round a wall's end, the map's margins keep the shortcut path off the corner by more
     than the body needs; with ``coal_shortcuts`` a straight motion the map rejects is taken

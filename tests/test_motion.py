@@ -13,7 +13,14 @@ import pytest
 from tamp_chairs.domain import load_domain
 from tamp_chairs.geometry import Pose2
 from tamp_chairs.motion import MotionLayer, MotionOptions
-from tamp_chairs.planning import SimilarityPlanner
+from tamp_chairs.planning import (
+    Budget,
+    MotionProblem,
+    MotionResult,
+    PlannerRun,
+    SimilarityPlanner,
+    Status,
+)
 from tamp_chairs.posture import GraspMode, PaperScorer
 from tamp_chairs.wholebody import ARMS, CasadiQP, WholeBodyResult
 
@@ -126,6 +133,53 @@ def test_the_plan_timing_comes_from_the_motion_options(tiny_domain: Path) -> Non
         MotionOptions(one_arm_turns=())
     with pytest.raises(ValueError, match="base_speed"):
         MotionOptions(base_speed=0.0)
+
+
+class _Hesitant(SimilarityPlanner):
+    """Leaves every first try open; plans a straight motion otherwise."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.tries: list[bool] = []
+
+    def search(self, problem: MotionProblem, budget: Budget, run: PlannerRun) -> MotionResult:
+        self.tries.append(problem.first_try)
+        if problem.goal.distance(problem.start) > 1.0:  # (refused)
+            return run.end(Status.INFEASIBLE, [problem.start], "refused")
+        if problem.first_try:
+            run.stats.extra["left_out"] = "the rest"
+            return run.end(Status.TIMEOUT, [problem.start], "the rest left to a later try")
+        return run.end(Status.EXACT, [problem.start, problem.goal])
+
+
+def test_inside_an_effort_block_every_path_is_a_first_try_whose_open_answer_is_kept_apart(
+    tiny_domain: Path,
+) -> None:
+    """Within ``effort(n)`` the planner is asked for first tries; an answer left open cuts the
+    block's work short (its failure may be none) and answers only first tries again: the same
+    path asked outside the block is planned in full."""
+    d = load_domain(tiny_domain)
+    planner = _Hesitant()
+    m = MotionLayer(d, d.robot.body(), planner, PaperScorer(), None, None)
+    start = d.robot.start
+    goal = start @ Pose2(0.3, 0.0, 0.0)
+    with m.effort(8):
+        assert not m.paths.cut_short
+        assert m.paths.plan(start, goal).status is Status.TIMEOUT
+        assert m.paths.cut_short and not m.paths.effort_spent and not m.out_of_time
+        assert m.paths.plan(start, goal).status is Status.TIMEOUT  # kept: no second call
+        assert planner.tries == [True] and m.paths.undecided == 2
+    with m.effort(8):
+        assert not m.paths.cut_short  # (a new block)
+    assert not m.paths.cut_short
+    assert m.paths.plan(start, goal)  # in full, not the first try's answer
+    assert planner.tries == [True, False]
+    refused = goal @ Pose2(1.5, 0.0, 0.0)
+    assert not m.paths.plan(start, refused) and m.paths.failed == 2
+    with m.effort(8):
+        assert m.paths.plan(start, goal) and not m.paths.cut_short  # the full answers, kept
+        assert not m.paths.plan(start, refused) and not m.paths.cut_short
+    assert planner.tries == [True, False, False] and m.paths.failed == 2
 
 
 def test_inside_an_effort_block_the_loops_stop_after_the_failures_it_allows(

@@ -35,6 +35,7 @@ __all__ = ["BUDGET_EXHAUSTED", "PathResult", "PathService"]
 
 #: The message of a motion that was not planned because the solve's budget ran out.
 BUDGET_EXHAUSTED = "planning budget exhausted"
+_FIRST_TRY = "first try"  # (the cache key of an answer that a first try left open)
 
 
 @dataclass(frozen=True)
@@ -63,6 +64,8 @@ class PathService(MotionService):
         calls: how many times the planner was called.
         failed: how many of the paths asked of :meth:`plan` were not found (answers kept from
             before not counted again).
+        undecided: how many answers of :meth:`plan` were a first try's that left the question
+            open (``stats.extra["left_out"]``), kept answers counted too.
     """
 
     def __init__(
@@ -78,8 +81,10 @@ class PathService(MotionService):
         self._cache: dict[Any, PathResult] = {}
         self._budget = Budget()  # the solve's budget (unlimited outside :meth:`within`)
         self._effort: int | None = None  # the count of failed paths that ends :meth:`effort`
+        self._undecided_at: int | None = None  # ``undecided`` where that block began
         self.calls = 0
         self.failed = 0
+        self.undecided = 0
 
     @property
     def planner_name(self) -> str:
@@ -101,18 +106,27 @@ class PathService(MotionService):
     def effort(self, failures: int | None) -> Iterator[None]:
         """Inside the block, :attr:`out_of_time` holds as well once ``failures`` more paths
         were not found (``None``: no such limit); a count, so the same room gives the same
-        plan on any machine."""
-        outer = self._effort
+        plan on any machine.  With a limit, every planner call is a first try
+        (``MotionProblem.first_try``): the caller comes back to what the block leaves open."""
+        outer = self._effort, self._undecided_at
         self._effort = None if failures is None else self.failed + failures
+        self._undecided_at = None if failures is None else self.undecided
         try:
             yield
         finally:
-            self._effort = outer
+            self._effort, self._undecided_at = outer
 
     @property
     def effort_spent(self) -> bool:
         """Whether the failures that :meth:`effort` allows are spent."""
         return self._effort is not None and self.failed >= self._effort
+
+    @property
+    def cut_short(self) -> bool:
+        """Whether the work inside the :meth:`effort` block was cut short: its failures are
+        spent, or a first try left a path undecided (a failure there may not be one)."""
+        undecided = self._undecided_at is not None and self.undecided > self._undecided_at
+        return self.effort_spent or undecided
 
     @property
     def out_of_time(self) -> bool:
@@ -133,31 +147,44 @@ class PathService(MotionService):
 
         Answers are kept for the same start, goal, held chair and room, so the backtracking of
         a sequencer does not plan the same motion twice."""
-        key = (
+        key: tuple[Any, ...] = (
             tuple(round(v, 9) for v in (*start.as_list(), *goal.as_list())),
             None if held is None else (held.id, *held.in_base.as_list(), held.body),
             self._room.key(),
             local_m,
         )
+        first_try = self._effort is not None
         cached = self._cache.get(key)
+        if cached is None and first_try:  # a first try's open answer answers first tries only
+            cached = self._cache.get((*key, _FIRST_TRY))
         if cached is not None:
+            self.undecided += _undecided(cached)
             return cached
         if self.out_of_time:
             return PathResult(Status.TIMEOUT, (start,), MotionStats(), BUDGET_EXHAUSTED)
-        result = self._plan(start, goal, held, local_m)
+        result = self._plan(start, goal, held, local_m, first_try)
         if not result:
             self.failed += 1
+        open_ = _undecided(result)
+        self.undecided += open_
         if not self._budget.expired():  # an answer cut short by the solve's budget is not kept
-            self._cache[key] = result
+            self._cache[(*key, _FIRST_TRY) if open_ else key] = result
         return result
 
     def _plan(
-        self, start: Pose2, goal: Pose2, held: HeldChair | None, local_m: float | None
+        self,
+        start: Pose2,
+        goal: Pose2,
+        held: HeldChair | None,
+        local_m: float | None,
+        first_try: bool = False,
     ) -> PathResult:
         body = self._bodies.moving(held)
         robot = self._bodies.robot
         world = self._room.world
-        problem = MotionProblem(world, robot, start, goal, held, body=body, local_m=local_m)
+        problem = MotionProblem(
+            world, robot, start, goal, held, body=body, local_m=local_m, first_try=first_try
+        )
         t0 = time.perf_counter()
         result = self._planner.solve(problem, Budget(self._options.motion_time_s) & self._budget)
         self._timings.add("planning", time.perf_counter() - t0)
@@ -207,3 +234,8 @@ class PathService(MotionService):
         n = max(1, math.ceil(chair_from.distance(chair_to) / self._options.push_step))
         path = [held.base_for(chair_from.interpolate(chair_to, k / n)) for k in range(n + 1)]
         return self.straight(self._bodies.moving(held), path)
+
+
+def _undecided(result: MotionResult) -> int:
+    """1 if ``result`` is a first try's answer that left the question open, else 0."""
+    return int(not result and "left_out" in result.stats.extra)

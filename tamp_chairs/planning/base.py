@@ -80,6 +80,11 @@ class MotionProblem:
             is): a planner may look for it within this far [m] of the box that holds the
             start and the goal first, and over the whole room only where none lies there
             (``None``: over the whole room; planners may ignore it).
+        first_try: the caller will ask again later if no path is found (a sequencer's pass
+            that defers a chair after a few refused paths): a planner may leave out its
+            costliest last resorts and answer ``TIMEOUT`` with ``stats.extra["left_out"]``
+            saying what it left out, so that a later, full try decides (planners may ignore
+            it).
     """
 
     world: World
@@ -90,6 +95,7 @@ class MotionProblem:
     goal_tolerance: tuple[float, float] = (0.005, math.radians(0.5))
     body: Body | None = None
     local_m: float | None = None
+    first_try: bool = False
 
     def __post_init__(self) -> None:
         if self.local_m is not None and not self.local_m >= 0:

@@ -29,6 +29,13 @@ shortcuts; an unreachable goal is proven on the map and answered at once.
    arrangement, and a later search between it and the outside ends at once; with
    ``fallback_once``, OMPL is also asked only once per pocket (the sequencer's alternatives
    for one chair often start or end in the same pocket).
+5. A first try with a held chair (``MotionProblem.first_try``: the sequencer will come back to
+   the chair) stops after the map of ``cell``: where that map has no path and no proof, the
+   answer is ``TIMEOUT`` with ``stats.extra["left_out"]``, without the finer map or OMPL.  In
+   a crowded room these are the costly queries (a finer map of the whole room per held body,
+   searched and labelled, and OMPL runs that seldom succeed), and most of them ask for a chair
+   that other chairs still hem in.  The robot alone plans as in a full try: its finer map is
+   one map, kept for the whole solve, and its approaches often need it.
 """
 
 from __future__ import annotations
@@ -200,6 +207,10 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
                 return run.end(Status.UNREACHABLE, [problem.start], proof[0])
             where = "the start" if start is None else "the goal" if goal is None else "a path"
             why = f"no free lattice state joins {where} at {cell * 100:.1f} cm"
+        left = self._left_out() if _cut_short(problem) else ""
+        if left:  # (a later, full try decides)
+            run.stats.extra["left_out"] = left
+            return run.end(Status.TIMEOUT, [problem.start], f"{why}; {left} left to a later try")
         if o.fallback == "none" or budget.expired():
             return run.end(Status.INFEASIBLE, [problem.start], why)
         pocket = None
@@ -261,8 +272,18 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
             room, window = self._window(problem, o.cell, lo, hi)
             if window != room:
                 yield CSpaceMap(problem.world, body, window), False
-        for cell in self.cells():
+        cells = self.cells()[:1] if _cut_short(problem) else self.cells()
+        for cell in cells:
             yield map_for(problem.world, body, cell, o.headings), True
+
+    def _left_out(self) -> str:
+        """What a first try (``MotionProblem.first_try``) leaves out where the map of ``cell``
+        has no path and cannot prove that none exists: the finer map and the fallback."""
+        o = self.options
+        left = [] if o.fine_cell is None else [f"the {o.fine_cell * 100:.1f} cm map"]
+        if o.fallback == "ompl":
+            left.append("OMPL")
+        return " and ".join(left)
 
     def _window(
         self,
@@ -378,6 +399,13 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         closed = ", ".join(names) if names else "the room"
         side = "start" if which == "a" else "goal"
         return f"unreachable: the {side} is enclosed by {closed}", names
+
+
+def _cut_short(problem: MotionProblem) -> bool:
+    """Whether ``problem`` stops after the map of ``cell``: a first try with a held chair (the
+    robot's own finer map is one map, kept for the whole solve; a held chair's are several,
+    of a larger body, and OMPL with a chair in hand seldom succeeds)."""
+    return problem.first_try and problem.held is not None
 
 
 def _deduplicated(path: list[Pose2]) -> list[Pose2]:

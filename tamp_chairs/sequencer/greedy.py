@@ -104,7 +104,7 @@ class ChairByChair(Sequencer):
                     remaining.remove(cid)
                     with motion.effort(defer if n < o.max_passes - 1 else None):
                         failure = run.attempt(cid, budget)
-                        cut = motion.paths.effort_spent
+                        cut = motion.paths.cut_short
                     if failure is None:
                         progress = True
                     elif cut:  # (tried again in the next pass; not parked for)

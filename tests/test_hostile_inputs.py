@@ -372,6 +372,26 @@ def test_an_interrupted_solve_prints_one_line_and_exits_130(
     assert not [p for p in out.iterdir() if p.name.startswith(".")]
 
 
+def test_an_interrupt_during_the_first_import_of_ompl_comes_after_the_import() -> None:
+    """A SIGTERM that comes while OMPL's compiled modules are first imported (where the
+    interrupt it raises aborted the process, exit -6) is delivered once the import is done."""
+    from tamp_chairs.cli import _raise_interrupt
+    from tamp_chairs.planning.ompl_planner import _signals_deferred
+
+    done: list[str] = []
+    previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            with _signals_deferred(True):
+                os.kill(os.getpid(), signal.SIGTERM)
+                time.sleep(0.05)
+                done.append("the import")
+            done.append("after it")
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    assert done == ["the import"]
+
+
 def test_plugin_errors_from_solve_name_the_file(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -10,7 +10,11 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Callable
+import signal
+import sys
+import threading
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
@@ -65,12 +69,35 @@ _seeded: list[int] = []
 
 def _ompl() -> tuple[Any, Any, Any]:
     try:
-        from ompl import base as ob
-        from ompl import geometric as og
-        from ompl import util as ou
+        with _signals_deferred("ompl" not in sys.modules):
+            from ompl import base as ob
+            from ompl import geometric as og
+            from ompl import util as ou
     except ImportError as exc:  # pragma: no cover - ompl is a dependency
         raise BackendMissing("ompl", "the OMPL planner") from exc
     return ob, og, ou
+
+
+@contextmanager
+def _signals_deferred(first: bool) -> Iterator[None]:
+    """With ``first``, a Ctrl-C or SIGTERM that comes during the block is handled after it:
+    the interrupt its handler raises inside the first import of OMPL's compiled modules
+    aborted the process instead of stopping the command cleanly."""
+    if not first or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    came: list[int] = []
+    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    kept = {s: h for s, h in handlers.items() if h is not None}  # (None: not set from Python)
+    for s in kept:
+        signal.signal(s, lambda signum, frame: came.append(signum))
+    try:
+        yield
+    finally:
+        for s, h in kept.items():
+            signal.signal(s, h)
+        if came:
+            signal.raise_signal(came[0])
 
 
 def seed_ompl(seed: int) -> bool:

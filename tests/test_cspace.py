@@ -462,6 +462,61 @@ def test_a_long_way_round_is_refined_through_a_door_only_the_finer_map_opens(gap
     assert world.collision.path_free(ROBOT, refined.path, 0.02)
 
 
+def _crossing() -> World:
+    """A 10 x 6 m room: an east-west corridor (0.55 m wide, y = 2 m, closed at its west end,
+    open at its east end to the room's east side) crossed at x = 5 m by a north-south corridor
+    (closed at its south end, open to the room's north side)."""
+    return walled_world(
+        (10, 6),
+        {
+            "sw": (4.725, 1.725, 4.725 / 2, 1.725 / 2),
+            "se": (8 - 5.275, 1.725, (8 + 5.275) / 2, 1.725 / 2),
+            "bottom": (0.55, 0.5, 5.0, 0.25),
+            "end": (1.0, 0.55, 0.5, 2.0),
+            "nw": (4.725, 4 - 2.275, 4.725 / 2, (4 + 2.275) / 2),
+            "ne": (8 - 5.275, 4 - 2.275, (8 + 5.275) / 2, (4 + 2.275) / 2),
+        },
+    )
+
+
+def test_a_long_search_that_no_window_holds_searches_the_whole_component_at_once(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A 1.8 m rod cannot turn where two 0.55 m corridors cross, though it lies free there along
+    either: the field leads straight through the crossing, and the way the rod must take (out
+    to the north, round to the east side, into the corridor from its open end) is far longer
+    than any window round the field's way.  Once the search runs long, the start and the goal
+    lie in one component of the lattice, so the compiled search of every cell the field
+    reaches finds the way at once, where the A* would flood on to its cap."""
+    from tamp_chairs.cspace import search as search_module
+
+    monkeypatch.setattr(search_module, "_LONG_SEARCH", 1024)
+    rod = Body.box("rod", 1.8, 0.2, 1.0)
+    cmap = map_for(_crossing(), rod, 0.05)
+    lat = cmap.lattice
+    start, goal = lat.state_of(Pose2(5.0, 3.2, math.pi / 2)), lat.state_of(Pose2(2.5, 2.0, math.pi))
+    crossing = cmap.free[:, *lat.cell_of(5.0, 2.0)]
+    assert crossing[0] and crossing[lat.headings // 4] and not crossing[lat.headings // 8]
+    options = SearchOptions(window_margin=0.1, max_expansions=1500)
+    found = LatticeSearch(cmap, rod.radius, options).find(start, goal)
+    assert found.states is not None and found.expansions == 1024
+    poses = LatticeSearch(cmap, rod.radius, options).poses(found.states)
+    assert max(p.y for p in poses) > 4.0 and max(p.x for p in poses) > 8.0  # the way round
+    # without the whole component: no window round the field's way holds a way, and the A*
+    # runs out at its cap
+    narrow = search_module.LatticeSearch._window
+    windows: list[bool] = []
+
+    def windows_only(self: LatticeSearch, a: Any, b: Any, to_goal: Any, whole: bool = False) -> Any:
+        out = (None, False) if whole else narrow(self, a, b, to_goal)
+        windows.append(out[0] is not None)
+        return out
+
+    monkeypatch.setattr(search_module.LatticeSearch, "_window", windows_only)
+    assert LatticeSearch(cmap, rod.radius, options).find(start, goal).states is None
+    assert windows == [False, False]
+
+
 def test_a_first_try_leaves_the_finer_map_and_ompl_to_the_full_try(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:

@@ -49,7 +49,8 @@ __all__ = [
 
 #: After this many expansions (a multiple of 1024) a search searches the region round its start
 #: and goal in compiled code, and then checks once that the goal can be reached on the lattice
-#: at all, instead of exhausting the start's component to find out.
+#: at all, instead of exhausting the start's component to find out; where it can, every cell
+#: the field reaches is searched in compiled code.
 _LONG_SEARCH = 20 * 1024
 
 
@@ -141,6 +142,12 @@ class LatticeSearch:
                         break  # map may have a short one, where this A* would flood for long
                     if not self._joined(start, goal):
                         break  # the goal lies in another component of the lattice: no path
+                    # one component, so a path, but none near the field's ways (the field's
+                    # cells pass at some heading, the path needs turns they do not allow):
+                    # every cell the field reaches, in compiled code, not this flood
+                    states, _ = self._window(start, goal, to_goal, whole=True)
+                    if states is not None:
+                        return _Found(states, expansions)
             g = -neg_g
             c = s % nyx
             k = s // nyx
@@ -169,12 +176,17 @@ class LatticeSearch:
         return _Found(None, expansions)
 
     def _window(
-        self, start: tuple[int, int, int], goal: tuple[int, int, int], to_goal: NDArray[np.float64]
+        self,
+        start: tuple[int, int, int],
+        goal: tuple[int, int, int],
+        to_goal: NDArray[np.float64],
+        whole: bool = False,
     ) -> tuple[tuple[int, ...] | None, bool]:
         """The compiled search of the region whose cells lie on a way from the start to the
         goal at most ``window_margin`` [m] longer than the field's (``to_goal``: the field
-        from the goal, flat), then three and nine times that, if the options ask for it: the
-        path found, and whether the search stopped at a region too large to search."""
+        from the goal, flat), then three and nine times that, if the options ask for it (with
+        ``whole``: of every cell on a way at all): the path found, and whether the search
+        stopped at a region too large to search."""
         margin = self.options.window_margin
         if margin is None:
             return None, False
@@ -182,8 +194,9 @@ class LatticeSearch:
         from_start = cost_to_go(self.cmap, start[1:], self.options)
         way = from_start + to_goal.reshape(lat.ny, lat.nx)
         least = to_goal[start[1] * lat.nx + start[2]]
-        for grown in (margin, 3 * margin, 9 * margin):  # a way may be longer than the field's
-            region = way <= least + grown
+        grows = (math.inf,) if whole else (margin, 3 * margin, 9 * margin)
+        for grown in grows:  # a way may be longer than the field's
+            region = np.isfinite(way) if whole else way <= least + grown
             if region_states(self.cmap, region) > MAX_WINDOW_STATES:
                 return None, True
             states = window_path(self.cmap, self._penalty, self._turn, start, goal, region)

@@ -207,7 +207,7 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
                 return run.end(Status.UNREACHABLE, [problem.start], proof[0])
             where = "the start" if start is None else "the goal" if goal is None else "a path"
             why = f"no free lattice state joins {where} at {cell * 100:.1f} cm"
-        left = self._left_out() if _cut_short(problem) else ""
+        left = self._left_out() if _coarse_only(problem) else ""
         if left:  # (a later, full try decides)
             run.stats.extra["left_out"] = left
             return run.end(Status.TIMEOUT, [problem.start], f"{why}; {left} left to a later try")
@@ -272,7 +272,7 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
             room, window = self._window(problem, o.cell, lo, hi)
             if window != room:
                 yield CSpaceMap(problem.world, body, window), False
-        cells = self.cells()[:1] if _cut_short(problem) else self.cells()
+        cells = self.cells()[:1] if _coarse_only(problem) else self.cells()
         for cell in cells:
             yield map_for(problem.world, body, cell, o.headings), True
 
@@ -401,7 +401,7 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         return f"unreachable: the {side} is enclosed by {closed}", names
 
 
-def _cut_short(problem: MotionProblem) -> bool:
+def _coarse_only(problem: MotionProblem) -> bool:
     """Whether ``problem`` stops after the map of ``cell``: a first try with a held chair (the
     robot's own finer map is one map, kept for the whole solve; a held chair's are several,
     of a larger body, and OMPL with a chair in hand seldom succeeds)."""

@@ -49,8 +49,11 @@ class GreedyOptions:
             a second once they are gone); a pass that only deferred chairs is followed by
             passes that defer none.  In every pass, a parking spot is given up for the next
             one once the chair it makes way for has been refused this many paths from there
-            (the right spot lets it go at once).  A count of failures, not seconds, so the
-            same room gives the same plan on any machine; ``None``: never deferred.
+            (the right spot lets it go at once).  Within that bound every path is a first
+            try (``MotionProblem.first_try``): where the planner leaves one undecided, the
+            chair is deferred as well (its failure may be none), and the spot given up.  A
+            count of failures, not seconds, so the same room gives the same plan on any
+            machine; ``None``: never deferred, every path planned in full.
     """
 
     max_passes: int = 1

@@ -11,7 +11,7 @@ then grasped as usual and carried there (action ``park``); the chair stays on th
 arranged from the spot later.  The spot is kept only if the chair it was parked for can then
 be arranged (its refinement runs with the parked chair at the spot); else the next spot is
 tried (with the sequencer's ``defer_after``, also once that refinement has been refused that
-many paths: the right spot lets the chair go at once).
+many paths, or a first try of it was left undecided: the right spot lets the chair go at once).
 """
 
 from __future__ import annotations

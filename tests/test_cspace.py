@@ -311,6 +311,30 @@ def test_the_window_search_finds_the_cheapest_lattice_path_as_a_star_does(
     assert compared >= 3
 
 
+def test_the_window_search_finds_a_path_exactly_where_the_region_joins_the_ends() -> None:
+    """A region whose free states do not join the two ends gives no path (its labels say so
+    before any graph is built), and one that does gives a path inside it: a wall with a door
+    at its north end, the region the whole room or only the cells south of the door."""
+    from tamp_chairs.cspace.window import window_path
+
+    world = walled_world((8, 5), {"wall": (0.2, 3.6, 4.0, 1.8)})  # a 1.4 m door at y 3.6-5
+    body = Body.box("r", 0.4, 0.3, 1.0)
+    cmap = map_for(world, body)
+    lat = cmap.lattice
+    search = LatticeSearch(cmap, body.radius, SearchOptions())
+    pen, turn = search._penalty, body.radius * lat.dtheta
+    start, goal = (0, *lat.cell_of(2.0, 1.5)), (0, *lat.cell_of(6.0, 1.5))
+    assert cmap.is_free(*start) and cmap.is_free(*goal)
+    whole = np.ones((lat.ny, lat.nx), bool)
+    south = whole.copy()
+    south[lat.cell_of(0.0, 3.0)[0] :, :] = False  # the door's cells left out
+    path = window_path(cmap, pen, turn, start, goal, whole)
+    assert path is not None
+    rows = [(s % (lat.ny * lat.nx)) // lat.nx for s in path]
+    assert max(rows) >= lat.cell_of(0.0, 3.6)[0]  # through the door
+    assert window_path(cmap, pen, turn, start, goal, south) is None
+
+
 @pytest.mark.parametrize("lattice_moves", [False, True], ids=["possibly-free", "lattice"])
 def test_a_split_decided_on_a_window_is_the_whole_maps(
     lattice_moves: bool, monkeypatch: pytest.MonkeyPatch

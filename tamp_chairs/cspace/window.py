@@ -17,6 +17,7 @@ from scipy.sparse.csgraph import dijkstra
 
 from tamp_chairs.cspace.fields import MOVES
 from tamp_chairs.cspace.map import CSpaceMap
+from tamp_chairs.cspace.proofs import LATTICE_MOVES, ring_labels
 
 __all__ = ["MAX_WINDOW_STATES", "region_states", "window_path"]
 
@@ -48,7 +49,9 @@ def window_path(
     """The cheapest lattice path (flat state indices, start first) from state ``start`` to
     state ``goal`` (both free) over the free states of the cells ``region`` (``(ny, nx)``,
     which holds both ends); ``None`` when none lies within it, or when it holds more than
-    ``MAX_WINDOW_STATES`` free states.
+    ``MAX_WINDOW_STATES`` free states.  Only the component of the start (by the lattice's
+    moves) becomes a graph: where it does not hold the goal, the labels answer at once (most
+    regions that a long search tries do not join the ends, and Dijkstra would flood them).
 
     A translation to one of the 8 neighbouring cells costs its length [m] times ``1 + (p_a +
     p_b) / 2`` with ``penalty`` ``p`` of its two cells; a turn to a neighbouring heading bin
@@ -57,9 +60,18 @@ def window_path(
     n_k = lat.headings
     y0, y1, x0, x1 = _box(region)
     free = cmap.free[:, y0:y1, x0:x1] & region[None, y0:y1, x0:x1]
-    count = int(np.count_nonzero(free))
-    if count > MAX_WINDOW_STATES:
+    if np.count_nonzero(free) > MAX_WINDOW_STATES:
         return None
+    local = [(s[0], s[1] - y0, s[2] - x0) for s in (start, goal)]
+    if not (free[local[0]] and free[local[1]]):
+        return None
+    # the component of the start by the lattice's moves: where it does not hold the goal,
+    # there is no path (labelling is far cheaper than the graph's Dijkstra flooding it)
+    labels = ring_labels(free, LATTICE_MOVES)
+    if labels[local[0]] != labels[local[1]]:
+        return None
+    free &= labels == labels[local[0]]
+    count = int(np.count_nonzero(free))
     h, w = y1 - y0, x1 - x0
     ids = np.full((n_k, h, w), -1, np.int32)
     ids[free] = np.arange(count, dtype=np.int32)
@@ -85,10 +97,7 @@ def window_path(
         (weights.ravel(), targets.ravel(), np.arange(0, count * moves + 1, moves)),
         shape=(count, count),
     )
-    source = int(ids[start[0], start[1] - y0, start[2] - x0])
-    target = int(ids[goal[0], goal[1] - y0, goal[2] - x0])
-    if source < 0 or target < 0:
-        return None
+    source, target = int(ids[local[0]]), int(ids[local[1]])
     dist, pred = dijkstra(graph, directed=True, indices=source, return_predecessors=True)
     if not math.isfinite(float(dist[target])):
         return None

@@ -1,5 +1,5 @@
-# The lattice planner refining every path over 1.1x the straight line on the 2.5 cm map (the
-# default refines those over 1.5x): shorter paths, slower planning.
+# The lattice planner refining every path over 1.1x the straight line on the 2.5 cm map, a
+# turn at its cost until 2026-12-18 (turn_weight 1.0).
 #   tamp-chairs bench planning --json --config configs/planning/lattice_refine_1_1.yaml
 planner: lattice
-planner_options: {refine_ratio: 1.1}
+planner_options: {refine_ratio: 1.1, search: {turn_weight: 1.0}}

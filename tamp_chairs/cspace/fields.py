@@ -52,7 +52,11 @@ class SearchOptions(Checked):
             shortest path, hugging obstacles).
         clearance_band: the distance [m] from the edge of the free space within which moves
             cost more.
-        turn_weight: the cost of a turn per metre of arc swept by the body's farthest point.
+        turn_weight: the cost of a turn per metre of arc swept by the body's farthest point
+            (0.2: a turn costs a fifth of that arc; the base turns while it drives, so most
+            turns of a path add no robot time, and at 1, the default until 2026-12-18, the
+            search kept turns off short ways: paths up to 1.28x the shortest, the README's
+            Figures).
         heuristic_weight: the heuristic is multiplied by this (1: the cheapest lattice path;
             more: faster, a path at most this factor dearer).
         field_pool: the cost-to-go field of the heuristic is computed over blocks of this
@@ -67,7 +71,7 @@ class SearchOptions(Checked):
 
     clearance_weight: float = nonnegative(0.5)
     clearance_band: float = positive(0.25)
-    turn_weight: float = nonnegative(1.0)
+    turn_weight: float = nonnegative(0.2)
     heuristic_weight: float = within(1.0, 10.0, 1.5)
     field_pool: int = within(1, 8, 2)
     max_expansions: int = at_least(1, 300_000)

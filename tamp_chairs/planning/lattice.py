@@ -136,8 +136,10 @@ class LatticeOptions(Checked):
             a map of ``fine_cell`` over the region that holds every shorter path, and the
             shorter of the two kept (the coarser map's margins close some ways between
             obstacles); ``None``: never.  1.1 refines every path that may be more than 1.1x
-            the best, at about 2.5 times the planning time of a room; 1.5 (the default)
-            keeps most of the gain at a third of that cost (the README's Figures).
+            the best; 1.2 (the default) refines fewer, and with the search's cheap turns
+            (``search.turn_weight``) every move of the rooms of ``domains/`` is still within
+            1.1x of the shortest 2.5 cm path, at a 10 % smaller median query (the README's
+            Figures).
     """
 
     cell: float = within(0.0, 0.05, DEFAULT_CELL, lo_open=True)
@@ -150,7 +152,7 @@ class LatticeOptions(Checked):
     fallback: str = one_of(_FALLBACKS, "ompl")
     ompl: OmplOptions = field(default_factory=lambda: OmplOptions(max_iterations=1500))
     fallback_once: bool = False
-    refine_ratio: float | None = at_least(1.0, 1.5, optional=True)
+    refine_ratio: float | None = at_least(1.0, 1.2, optional=True)
 
     def __post_init__(self) -> None:
         super().__post_init__()

@@ -824,6 +824,26 @@ def test_the_map_spares_the_ompl_fallback_coal_queries_and_changes_no_answer() -
     assert runs[1]["coal"] < runs[0]["coal"] / 2, (runs[0]["coal"], runs[1]["coal"])
 
 
+@pytest.mark.parametrize("turn_weight", [0.2, 1.0], ids=["default", "turns-at-their-arc"])
+def test_every_move_of_the_lecture_room_is_within_1_1x_of_the_shortest_lattice_path(
+    turn_weight: float, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """With the default turn cost, every move the lattice planner makes in the lecture room is
+    at most 1.1x the shortest 2.5 cm lattice path (the benchmark's detour); a turn costing its
+    whole arc (the default until 2026-12-18) keeps the held chair's turns off the short ways
+    there, up to 1.2x."""
+    from tamp_chairs import planning_bench
+    from tamp_chairs.solve import SolveConfig
+
+    config = SolveConfig(planner_options={"search": {"turn_weight": turn_weight}})
+    figures = planning_bench.run(True, [DOMAINS / "lecture_room.yaml"], config=config)
+    capsys.readouterr()
+    if turn_weight < 1.0:
+        assert figures["moves_within_1_1"] == 1.0 and figures["detour_max"] <= 1.1
+    else:
+        assert figures["detour_max"] > 1.1
+
+
 def test_the_planning_benchmark_plans_with_a_given_solve_config(
     capsys: pytest.CaptureFixture[str],
 ) -> None:

@@ -54,9 +54,9 @@ class SearchOptions(Checked):
             cost more.
         turn_weight: the cost of a turn per metre of arc swept by the body's farthest point
             (0.2: a turn costs a fifth of that arc; the base turns while it drives, so most
-            turns of a path add no robot time, and at 1, the default until 2026-12-18, the
-            search kept turns off short ways: paths up to 1.28x the shortest, the README's
-            Figures).
+            turns of a path add no robot time; at 1, the default until 2026-12-18, the search
+            kept turns off short ways, and even with every path refined 1.8 % of the moves of
+            ``domains/`` stayed over 1.1x the shortest 2.5 cm path, up to 1.21x).
         heuristic_weight: the heuristic is multiplied by this (1: the cheapest lattice path;
             more: faster, a path at most this factor dearer).
         field_pool: the cost-to-go field of the heuristic is computed over blocks of this

@@ -138,8 +138,8 @@ class LatticeOptions(Checked):
             obstacles); ``None``: never.  1.1 refines every path that may be more than 1.1x
             the best; 1.2 (the default) refines fewer, and with the search's cheap turns
             (``search.turn_weight``) every move of the rooms of ``domains/`` is still within
-            1.1x of the shortest 2.5 cm path, at a 10 % smaller median query (the README's
-            Figures).
+            1.1x of the shortest 2.5 cm path, at a p90 query of 130 ms against 152 ms (the
+            README's Lattice planner section).
     """
 
     cell: float = within(0.0, 0.05, DEFAULT_CELL, lo_open=True)

@@ -605,6 +605,37 @@ def test_shortcuts_past_an_obstacle_are_taken_where_coal_finds_them_free() -> No
     assert lengths[True] < shortest * 1.015 < lengths[False]
 
 
+def test_a_robot_backing_off_an_obstacle_it_stood_at_turns_round_a_curve() -> None:
+    """A stance 1 cm beside an obstacle (a chair just let go) lies off the conservative map
+    and inside coal's 2 cm margin; the path backs off along the obstacle, then turns away by
+    150 deg.  Within ``near`` of the start the corner's curve may pass the exact check: the
+    corner is rounded, the path stays collision-free and has no reversal; without it, the
+    corner stays sharp (a reversal)."""
+    from tamp_chairs.cspace.smoothing import round_corners
+
+    world = walled_world((5, 5), {"block": (0.5, 0.5, 3.0, 2.5)})
+    cmap = map_for(world, ROBOT)
+    coll = world.collision
+
+    def exact(a: Pose2, b: Pose2) -> bool:
+        return coll.path_free(ROBOT, [a, b], 0.02)
+
+    def coal(a: Pose2, b: Pose2) -> bool:
+        return coll.path_free(ROBOT, [a, b], 0.02, keep=0.02)
+
+    up = math.pi / 2
+    path = [Pose2(2.515, 2.5, up), Pose2(2.515, 2.3, up), Pose2(2.0, 3.2, up)]
+    assert exact(path[0], path[1]) and exact(path[1], path[2])
+    assert not coal(path[0], path[1])
+    sharp = round_corners(cmap, path, exact=exact, coal=coal, near=0.0)
+    assert sharp == path
+    assert reversals(np.array([[p.x, p.y] for p in sharp])) == 1
+    rounded = round_corners(cmap, path, exact=exact, coal=coal, near=0.3)
+    assert len(rounded) > 5 and rounded[0] == path[0] and rounded[-1] == path[-1]
+    assert coll.path_free(ROBOT, rounded, 0.02)
+    assert reversals(np.array([[p.x, p.y] for p in rounded])) == 0
+
+
 def test_a_motion_free_by_parts_passes_the_exact_check(school_world: World) -> None:
     """The check of the coal shortcuts (the map where its states are free, coal for each
     stretch off them) accepts only motions that coal accepts whole, and accepts some that the

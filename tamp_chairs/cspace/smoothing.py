@@ -209,6 +209,7 @@ def round_corners(
     turn_step: float = math.radians(10.0),
     exact: Callable[[Pose2, Pose2], bool] | None = None,
     coal: Callable[[Pose2, Pose2], bool] | None = None,
+    near: float = 0.3,
 ) -> list[Pose2]:
     """``path`` with each corner replaced by a curve, so that the direction of travel turns by
     at most ``turn_step`` [rad] from one pose to the next (a chair on casters pushed round a
@@ -219,16 +220,42 @@ def round_corners(
     that leaves the free states (or, at the path's ends, fails ``exact``) is tried at half and a
     quarter of the radius, and the corner is kept sharp if none fits; given ``coal`` (as
     :func:`shortcut` takes it), a curve is also free when the stretches of its steps off the
-    free states pass it."""
+    free states pass it.  As in :func:`shortcut`, a stretch within ``near`` [m] of the path's
+    first or last pose (which may lie off the conservative map, closer to an obstacle than
+    ``coal``'s margin, as a grasp stance does) may pass ``exact`` instead: a robot backing off
+    a chair it let go then turns round a curve, not on the spot."""
     if len(path) <= 2:
         return list(path)
     out = [path[0]]
+    last = len(path) - 2
     for i in range(1, len(path) - 1):
         a, v, b = out[-1], path[i], path[i + 1]
-        curve = _corner(cmap, a, v, b, radius, turn_step, exact, i == 1, coal)
+        ends = [e for e, at in ((path[0], i == 1), (path[-1], i == last)) if at]
+        check = _off_map_check(coal, exact, ends, near)
+        curve = _corner(cmap, a, v, b, radius, turn_step, exact, i == 1, check)
         out.extend(curve if curve is not None else [v])
     out.append(path[-1])
     return out
+
+
+def _off_map_check(
+    coal: Callable[[Pose2, Pose2], bool] | None,
+    exact: Callable[[Pose2, Pose2], bool] | None,
+    ends: list[Pose2],
+    near: float,
+) -> Callable[[Pose2, Pose2], bool] | None:
+    """The check of a curve's stretches off the map's free states: ``coal``, or, for a stretch
+    within ``near`` [m] of one of the path's ``ends``, ``exact`` (``None``: no stretch passes)."""
+    if exact is None or not ends:
+        return coal
+
+    def check(p: Pose2, q: Pose2) -> bool:
+        if coal is not None and coal(p, q):
+            return True
+        close = any(max(p.distance(e), q.distance(e)) <= near for e in ends)
+        return close and exact(p, q)
+
+    return check
 
 
 def _corner(

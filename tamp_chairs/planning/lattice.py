@@ -257,7 +257,14 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         ends = [problem.start, *search.poses(found.states), problem.goal]
         path = shortcut(cmap, ends, checks.exact, o.connect_radius, checks.coal)
         if o.corner_radius > 0:
-            path = round_corners(cmap, path, o.corner_radius, exact=checks.exact, coal=checks.coal)
+            path = round_corners(
+                cmap,
+                path,
+                o.corner_radius,
+                exact=checks.exact,
+                coal=checks.coal,
+                near=o.connect_radius,
+            )
         return path
 
     def _maps(self, problem: MotionProblem, body: Body) -> Iterator[tuple[CSpaceMap, bool]]:

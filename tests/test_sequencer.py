@@ -234,3 +234,48 @@ def test_a_chair_that_cannot_go_yet_is_deferred_after_its_failures_not_tried_to_
 def test_defer_after_is_checked() -> None:
     with pytest.raises(ValueError, match="defer_after"):
         GraphOptions(defer_after=0)
+
+
+def test_an_approach_is_planned_only_for_a_stance_whose_work_was_found() -> None:
+    """:func:`from_stance`: where the robot's field reaches the stance, a work that fails
+    leaves no approach planned and the room as it was; a work that succeeds gets the approach
+    the room as it stood gives (the chair at its start), and the chair stays where the work
+    set it down.  A stance the field does not reach is approached first: where that fails,
+    the work is not tried."""
+    from tamp_chairs.sequencer.failures import FailureStatus, RefineFailure, Stage
+    from tamp_chairs.sequencer.reach import from_stance
+
+    cfg = SolveConfig()
+    d = load_domain(DOMAINS / "order_matters.yaml")
+    planner, scorer, wholebody = cfg.motion_plugins(d.robot.model())
+    m = MotionLayer(d, d.robot.body(), planner, scorer, cfg.motion, wholebody)
+    robot, start = d.robot.start, m.room.pose("c0")
+    cand = m.posture.grasp_selection("c0", robot).ranked[0][0]
+    assert m.posture.reaches(robot, cand.pose)
+    before, calls = m.room.key(), m.paths.calls
+    failures: list[RefineFailure] = []
+    refused = RefineFailure(Stage.CARRY, FailureStatus.NO_ROOM)
+
+    def fails(lift: object) -> RefineFailure:
+        return refused
+
+    assert from_stance(m, "c0", robot, cand, failures, fails) is None
+    assert failures == [refused] and m.paths.calls == calls and m.room.key() == before
+    moved = start @ Pose2(0.5, 0.0, 0.0)
+
+    def works(lift: object) -> str:
+        assert "c0" not in m.room.world.names()  # lifted
+        lift.set_down(moved)  # type: ignore[attr-defined]
+        return "carried"
+
+    found = from_stance(m, "c0", robot, cand, failures, works)
+    assert found is not None and found[0] == "carried" and m.room.pose("c0") == moved
+    assert m.paths.calls == calls + 1
+    # the same approach as in the room before (the chair at its start, the answer kept)
+    with m.room.lifted("c0") as lift, lift.let_go(start):
+        assert m.paths.plan(robot, cand.pose) is found[1]
+    tried: list[bool] = []
+    away = Candidate("p1", GraspMode.TWO_ARM, "grasp", Pose2(-5.0, -5.0, 0.0))
+    assert not m.posture.reaches(robot, away.pose)
+    assert from_stance(m, "c0", robot, away, failures, lambda lift: tried.append(True)) is None
+    assert not tried and failures[-1].stage == Stage.APPROACH

@@ -71,6 +71,34 @@ class PostureService(MotionService):
         self._grasps = grasps
         self._scorer = scorer
         self._out_of_time = out_of_time
+        # the last cost-to-go fields: (map revision, start cell) -> field
+        self._fields: dict[tuple[int, tuple[int, int]], NDArray[np.float64]] = {}
+
+    def _field(self, start: Pose2) -> tuple[CSpaceMap, NDArray[np.float64] | None]:
+        """The robot's map and its cost-to-go field [m] from the free cell nearest base pose
+        ``start`` (``None``: no free cell near it), kept while the room stays as it is."""
+        cmap = map_for(self._room.world, self._bodies.robot)
+        cell = free_cell_near(cmap, start)
+        if cell is None:
+            return cmap, None
+        key = (cmap.revision, cell)
+        field = self._fields.get(key)
+        if field is None:
+            if any(rev != cmap.revision for rev, _ in self._fields):
+                self._fields.clear()
+            field = self._fields[key] = cost_to_go(cmap, cell)
+        return cmap, field
+
+    def reaches(self, start: Pose2, pose: Pose2) -> bool:
+        """Whether the robot's cost-to-go field from base pose ``start`` reaches base pose
+        ``pose`` (within 0.3 m of a cell it reaches): a lattice path there almost surely
+        exists, so an approach there may be planned last, once the work from there was
+        found; ``False`` also without ``map_ranking``."""
+        if not self._options.map_ranking or self._out_of_time():
+            return False
+        with self._timings.timed("posture"):
+            cmap, field = self._field(start)
+            return field is not None and _field_near(cmap, field, pose) is not None
 
     def _travel(self, start: Pose2) -> Travel | None:
         """The robot's travel from base pose ``start`` to a candidate, by the cost-to-go field
@@ -81,9 +109,7 @@ class PostureService(MotionService):
         (the proof holds), and its map is kept up to date anyway."""
         if not self._options.map_ranking or self._out_of_time():
             return None
-        cmap = map_for(self._room.world, self._bodies.robot)
-        cell = free_cell_near(cmap, start)
-        field = None if cell is None else cost_to_go(cmap, cell)
+        cmap, field = self._field(start)
 
         def travel(c: Candidate) -> float | tuple[str, ...]:
             near = None if field is None else _field_near(cmap, field, c.pose)

@@ -13,13 +13,14 @@ alternative that fails leaves a :class:`~tamp_chairs.sequencer.failures.RefineFa
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
 
 from tamp_chairs.geometry import Pose2, interpolate_path
 from tamp_chairs.motion import Lift, MotionLayer
 from tamp_chairs.planning import Budget
 from tamp_chairs.posture import Candidate, GraspMode
 from tamp_chairs.sequencer.failures import FailureStatus, RefineFailure, Stage
-from tamp_chairs.sequencer.reach import nominal, reached
+from tamp_chairs.sequencer.reach import from_stance, nominal, reachable
 from tamp_chairs.sequencer.reposition import RepositionSearch
 from tamp_chairs.sequencer.steps import Approach, Refinement, Regrasp, Step, Transport
 from tamp_chairs.sequencer.stow import StowSearch, fallback_at, qp_figures
@@ -103,15 +104,11 @@ class ChairRefiner:
         if not grasps.ranked:
             return RefineFailure.of_selection(Stage.GRASP_SELECTION, grasps)
         failures: list[RefineFailure] = []
-        for cand, _, approach in reached(
-            m, grasps.ranked, robot, budget, failures, nominal(m), Stage.GRASP
-        ):
-            with m.room.lifted(cid) as lift:
-                rest = self._carry_any(lift, cand)
-            if isinstance(rest, RefineFailure):
-                failures.append(rest)
+        for cand, _ in reachable(m, grasps.ranked, budget, failures, nominal(m), Stage.GRASP):
+            found = from_stance(m, cid, robot, cand, failures, partial(self._carry_any, grasp=cand))
+            if found is None:
                 continue
-            steps, stow = rest
+            (steps, stow), approach = found
             first = Approach(
                 cand.mode, cand.variant, approach.path, cand.label, fallback_at(approach)
             )

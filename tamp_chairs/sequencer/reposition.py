@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+from functools import partial
 
 from tamp_chairs.geometry import Pose2
 from tamp_chairs.motion import Lift, MotionLayer
@@ -25,7 +26,7 @@ from tamp_chairs.planning import Budget
 from tamp_chairs.posture import Candidate, grasp_candidates
 from tamp_chairs.posture.reposition import RepositionStance
 from tamp_chairs.sequencer.failures import FailureStatus, RefineFailure, Stage
-from tamp_chairs.sequencer.reach import reached
+from tamp_chairs.sequencer.reach import from_stance, reachable
 from tamp_chairs.sequencer.steps import Refinement, Reposition
 from tamp_chairs.sequencer.stow import fallback_at, qp_figures
 
@@ -93,17 +94,15 @@ class RepositionSearch:
             return m.grasps.reposition_grasp(stances[c.variant])
 
         self._left = m.options.reposition_tries  # refinements left for this chair
-        for cand, grasp, approach in reached(
-            m, sel.ranked, robot, budget, failures, grasp_of, Stage.REPOSITION
-        ):
+        for cand, grasp in reachable(m, sel.ranked, budget, failures, grasp_of, Stage.REPOSITION):
             if self._left <= 0:
                 break
             stance = stances[cand.variant]
-            with m.room.lifted(cid) as lift:
-                out = self._move(lift, stance, grasp, cand, budget)
-            if isinstance(out, RefineFailure):
-                failures.append(out)
+            move = partial(self._move, stance=stance, grasp=grasp, cand=cand, budget=budget)
+            found = from_stance(m, cid, robot, cand, failures, move)
+            if found is None:
                 continue
+            out, approach = found
             step, rest = out
             head = Reposition(
                 stance.kind,

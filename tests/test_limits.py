@@ -210,3 +210,24 @@ def test_a_held_chair_never_moves_faster_than_the_held_speed(paper_plan: SolveRe
         d = Pose2(*a).distance(Pose2(*b))
         fastest = max(fastest, d / (t[k] - t[k - 1]))
     assert fastest <= limit * 1.001
+
+
+def test_a_held_chair_never_turns_faster_than_the_held_turn_rate(paper_plan: SolveResult) -> None:
+    """A chair on casters turned fast lags the hand and swings on when the base stops: while
+    a chair is held, the base turns at ``turn_rate_held`` at most (slower than empty)."""
+    from tamp_chairs.geometry import Pose2
+    from tamp_chairs.motion import MotionOptions
+
+    traj = paper_plan.plan.trajectory
+    o = MotionOptions()
+    assert o.turn_rate_held < o.turn_rate
+    t = np.array(traj.t)
+    fastest = {True: 0.0, False: 0.0}
+    for k in range(1, len(t)):
+        if t[k] <= t[k - 1]:
+            continue
+        held = traj.held[k] is not None and traj.held[k] == traj.held[k - 1]
+        turn = Pose2(*traj.base[k - 1]).yaw_error(Pose2(*traj.base[k]))
+        fastest[held] = max(fastest[held], turn / (t[k] - t[k - 1]))
+    assert o.turn_rate_held * 0.9 < fastest[True] <= o.turn_rate_held * 1.001
+    assert o.turn_rate_held * 1.001 < fastest[False] <= o.turn_rate * 1.001

@@ -122,11 +122,14 @@ def test_the_plan_timing_comes_from_the_motion_options(tiny_domain: Path) -> Non
     from tamp_chairs.wholebody import QPOptions
 
     d = load_domain(tiny_domain)
-    opts = MotionOptions(base_speed=0.5, base_speed_held=0.25, turn_rate=0.9, sample_step=0.04)
+    opts = MotionOptions(
+        base_speed=0.5, base_speed_held=0.25, turn_rate=0.9, turn_rate_held=0.4, sample_step=0.04
+    )
     qp = CasadiQP(robot=default_robot(), options=QPOptions(dt=0.05))
     m = MotionLayer(d, d.robot.body(), SimilarityPlanner(), PaperScorer(), opts, qp)
     b = m.builder(Plan("tiny", 0, "similarity", {}), d.robot.start)
     assert (b.speed, b.speed_held, b.turn_rate, b.sample) == (0.5, 0.25, 0.9, 0.04)
+    assert b.turn_rate_held == 0.4
     assert m.grasps.step_s == 0.05  # a QP waypoint lasts the QP's step
     assert _layer(tiny_domain).grasps.step_s == 0.0  # no solver, no joint motions
     with pytest.raises(ValueError, match="one_arm_turns"):

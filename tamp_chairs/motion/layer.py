@@ -124,6 +124,7 @@ class MotionLayer:
             speed=o.base_speed,
             speed_held=o.base_speed_held,
             turn_rate=o.turn_rate,
+            turn_rate_held=o.turn_rate_held,
             sample=o.sample_step,
             joint_names=self.grasps.joint_names,
             joints=self.grasps.reset_joints(),

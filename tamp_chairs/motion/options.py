@@ -61,7 +61,10 @@ class MotionOptions(Checked):
             changes why).
         base_speed: the base's speed in the plan's timing [m/s]; ``base_speed_held`` while it
             holds a chair.
-        turn_rate: the base's turn rate in the plan's timing [rad/s].
+        turn_rate: the base's turn rate in the plan's timing [rad/s]; ``turn_rate_held``
+            while it holds a chair (the chair turns with it: on casters, a chair turned fast
+            lags the hand and swings on when the base stops; at 0.6 rad/s a chair turned on one
+            hand ends a re-grasp 5 deg off in physics, at 0.3 rad/s under 1 deg).
         sample_step: largest base motion between two trajectory samples [m].
     """
 
@@ -86,6 +89,7 @@ class MotionOptions(Checked):
     base_speed: float = positive(0.30)
     base_speed_held: float = positive(0.20)
     turn_rate: float = positive(0.6)
+    turn_rate_held: float = positive(0.3)
     sample_step: float = positive(0.05)
 
     def __post_init__(self) -> None:

@@ -85,9 +85,10 @@ class PlanBuilder:
     Args:
         plan: the plan to extend (its trajectory must be empty or end at ``start``).
         start: the base pose at time 0.
-        speed: base speed [m/s]; ``speed_held`` while holding a chair; ``turn_rate`` [rad/s]
-            (the motion layer's options give them: ``base_speed``, ``base_speed_held``,
-            ``turn_rate``).
+        speed: base speed [m/s]; ``speed_held`` while holding a chair; ``turn_rate`` [rad/s],
+            ``turn_rate_held`` while holding a chair (``None``: ``turn_rate``) (the motion
+            layer's options give them: ``base_speed``, ``base_speed_held``, ``turn_rate``,
+            ``turn_rate_held``).
         sample: largest motion of the base between two samples [m] (``sample_step``).
         joint_names: the joints of the trajectory's ``joints`` (``None``: base only).
         joints: their configuration at the start [rad or m].
@@ -110,6 +111,7 @@ class PlanBuilder:
         speed_held: float,
         turn_rate: float,
         sample: float,
+        turn_rate_held: float | None = None,
         joint_names: Sequence[str] | None = None,
         joints: Sequence[float] | None = None,
         joint_velocity: Sequence[float] | None = None,
@@ -123,6 +125,7 @@ class PlanBuilder:
         self.plan = plan
         self.speed, self.speed_held = speed, speed_held
         self.turn_rate, self.sample = turn_rate, sample
+        self.turn_rate_held = turn_rate if turn_rate_held is None else turn_rate_held
         self.pose = start
         self.held: str | None = None
         self.held_in_base: Pose2 | None = None
@@ -181,13 +184,14 @@ class PlanBuilder:
         """Drive the base along ``path`` (its first pose is the current pose), timed by the
         speed limits: the base's speed and turn rate, and while a chair is held, the chair's
         speed too (a base that turns swings a chair held in front of it faster than it drives
-        itself, and a chair swung fast on one hand tips)."""
+        itself, and a chair swung fast on one hand tips) and its turn rate."""
         speed = self.speed if self.held is None else self.speed_held
+        turn_rate = self.turn_rate if self.held is None else self.turn_rate_held
         dense = interpolate_path(list(path), 0.0, self.sample)
         grip = self.held_in_base if self.held is not None else None
         t = self.time
         for a, b in itertools.pairwise(dense):
-            step = max(a.distance(b) / speed, a.yaw_error(b) / self.turn_rate, 1e-3)
+            step = max(a.distance(b) / speed, a.yaw_error(b) / turn_rate, 1e-3)
             if grip is not None:
                 step = max(step, (a @ grip).distance(b @ grip) / self.speed_held)
             t += step

@@ -71,22 +71,20 @@ class PostureService(MotionService):
         self._grasps = grasps
         self._scorer = scorer
         self._out_of_time = out_of_time
-        # the last cost-to-go fields: (map revision, start cell) -> field
-        self._fields: dict[tuple[int, tuple[int, int]], NDArray[np.float64]] = {}
 
     def _field(self, start: Pose2) -> tuple[CSpaceMap, NDArray[np.float64] | None]:
         """The robot's map and its cost-to-go field [m] from the free cell nearest base pose
-        ``start`` (``None``: no free cell near it), kept while the room stays as it is."""
+        ``start`` (``None``: no free cell near it), kept with the map's arrangement of the
+        obstacles (:meth:`CSpaceMap.derived`: also for a chair lifted for an alternative and
+        set back where it stood)."""
         cmap = map_for(self._room.world, self._bodies.robot)
         cell = free_cell_near(cmap, start)
         if cell is None:
             return cmap, None
-        key = (cmap.revision, cell)
-        field = self._fields.get(key)
+        fields: dict[tuple[int, int], NDArray[np.float64]] = cmap.derived("travel fields", dict)
+        field = fields.get(cell)
         if field is None:
-            if any(rev != cmap.revision for rev, _ in self._fields):
-                self._fields.clear()
-            field = self._fields[key] = cost_to_go(cmap, cell)
+            field = fields[cell] = cost_to_go(cmap, cell)
         return cmap, field
 
     def reaches(self, start: Pose2, pose: Pose2) -> bool:

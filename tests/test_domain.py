@@ -27,6 +27,28 @@ def test_layouts_load_with_paper_furniture(name: str) -> None:
     assert len(set(d.assignment.values())) == len(d.chairs)
 
 
+def test_a_u_with_seats_inside_loads_without_chairs_under_its_arms(tmp_path: Path) -> None:
+    """Inside the U, the bottom row's two corner tables stand under the arms' ends: they get no
+    slot (before, the file was rejected for a slot chair colliding with an arm's table)."""
+    text = (DOMAINS / "u_shape.yaml").read_text().replace("seats: outside", "seats: inside")
+    path = tmp_path / "u_inside.yaml"
+    path.write_text(text.replace("count: 8", "count: 6"))
+    d = load_domain(path)
+    assert sorted(d.slots) == [
+        "T1.front",
+        "T2.front",
+        "T4.front",
+        "T5.front",
+        "T6.front",
+        "T7.front",
+    ]
+    assert len(d.chairs) == 6
+    # every slot faces into the U: its pose lies between the arms and above the bottom row
+    xs = [t.pose.x for t in d.tables]
+    for slot in d.slots.values():
+        assert min(xs) < slot.pose.x < max(xs) and slot.pose.y > d.tables[0].pose.y
+
+
 def test_seed_overrides_the_file_seed() -> None:
     a = load_domain(DOMAINS / "school.yaml", seed=3)
     b = load_domain(DOMAINS / "school.yaml", seed=3)

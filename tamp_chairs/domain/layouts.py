@@ -84,7 +84,9 @@ def u_shape(
     seats: str = "outside",
 ) -> Iterator[PlacedTable]:
     """A U of tables: ``base`` tables along the bottom (centred on ``origin``, the middle of the
-    bottom row [m]) and ``arms`` tables up each side; chairs ``outside`` or ``inside`` the U."""
+    bottom row [m]) and ``arms`` tables up each side; chairs ``outside`` or ``inside`` the U.
+    Inside, the two corner tables of the bottom row get no slot where arms stand on their ends
+    (a chair there would stand under the arm's table)."""
     if seats not in ("outside", "inside"):
         raise ValueError(f"seats must be 'outside' or 'inside', got {seats!r}")
     out_side = seats == "outside"
@@ -92,7 +94,8 @@ def u_shape(
     x0, y0 = origin
     for c in range(base):
         x = x0 + (c - (base - 1) / 2) * w
-        yield PlacedTable(Pose2(x, y0, SOUTH if out_side else NORTH), ("front",))
+        covered = not out_side and arms > 0 and c in (0, base - 1)
+        yield PlacedTable(Pose2(x, y0, SOUTH if out_side else NORTH), () if covered else ("front",))
     half = base * w / 2
     for k in range(arms):
         y = y0 + d / 2 + w / 2 + k * w

@@ -36,6 +36,7 @@ import numpy as np
 
 from tamp_chairs.cspace import CSpaceMap, map_for, maps_of
 from tamp_chairs.cspace.search import LatticeSearch, SearchOptions, free_cell_near
+from tamp_chairs.errors import InputError
 from tamp_chairs.geometry import Pose2, World, path_length
 from tamp_chairs.planning import BasePlanner, Budget, MotionProblem, MotionResult, Status
 
@@ -234,6 +235,9 @@ def run(
     faster run)."""
     if rooms is None:
         rooms = sorted(Path("domains").glob("*.yaml"))
+        if not rooms:
+            where = Path.cwd() / "domains"
+            raise InputError(f"no rooms to benchmark: no {where}/*.yaml (run it in the project)")
     out = [_room(Path(r), seed, planner, reference, config) for r in rooms]
     queries = [q for r in out for q in r["queries"]]
     ms = [q.ms for q in queries]

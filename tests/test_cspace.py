@@ -875,6 +875,20 @@ def test_every_move_of_the_lecture_room_is_within_1_1x_of_the_shortest_lattice_p
         assert figures["detour_max"] > 1.1
 
 
+def test_the_planning_benchmark_outside_the_project_names_the_missing_rooms(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``bench planning`` where there is no ``domains/`` folder: exit 2 with a one-line error
+    that names where it looked (before: an internal error from an empty list)."""
+    from tamp_chairs.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["bench", "planning", "--json"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "no rooms to benchmark" in err
+    assert str(tmp_path / "domains") in err
+
+
 def test_the_planning_benchmark_plans_with_a_given_solve_config(
     capsys: pytest.CaptureFixture[str],
 ) -> None:

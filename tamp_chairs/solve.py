@@ -22,6 +22,7 @@ from tamp_chairs.outputs import atomic_path, prepare_out_dir
 from tamp_chairs.plan import Plan
 from tamp_chairs.planning import Budget
 from tamp_chairs.report import SolveReport
+from tamp_chairs.sequencer.slots import open_slots
 
 if TYPE_CHECKING:
     from tamp_chairs.execute import ExecutionRequest
@@ -313,14 +314,22 @@ def solve(
     out = None if out_dir is None else prepare_out_dir(out_dir, force=force)
     motion = MotionLayer(dom, dom.robot.body(), planner_obj, scorer_obj, cfg.motion, wholebody)
     t0 = time.perf_counter()
-    chosen = sequencer_obj.assign(dom, motion)
-    if chosen is not dom:  # the sequencer chose the slots: plan in the room as it assigned it
-        dom = chosen
-        motion = MotionLayer(dom, dom.robot.body(), planner_obj, scorer_obj, cfg.motion, wholebody)
+    given = dict(dom.assignment)
+    # an automatic assignment without the slots that the walls and tables close, then the
+    # sequencer's own choice of slots: plan in the room as they assigned it
+    for assign in (open_slots, sequencer_obj.assign):
+        chosen = assign(dom, motion)
+        if chosen is not dom:
+            dom = chosen
+            motion = MotionLayer(
+                dom, dom.robot.body(), planner_obj, scorer_obj, cfg.motion, wholebody
+            )
     budget = Budget(max(cfg.time_limit_s - (time.perf_counter() - t0), 1e-3))
     result = sequencer_obj.plan(dom, motion, budget)
     t_plan = time.perf_counter() - t0
     result.plan.robot_file = dom.robot.config
+    if dict(dom.assignment) != given:  # (what verify and execute read back from plan.json)
+        result.plan.assignment = dict(dom.assignment)
     timings = {"load": t_load, "plan": t_plan, **motion.timings.as_dict()}
     plugins = {"planner": cfg.planner, "scorer": cfg.scorer, "sequencer": cfg.sequencer}
     report = SolveReport.of(dom, result, plugins, timings)

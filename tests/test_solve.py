@@ -135,6 +135,61 @@ def test_a_colliding_path_fails_the_chair_with_its_reason(tmp_path: Path) -> Non
     assert res.plan.actions == []
 
 
+#: T1's slot faces the north wall: the robot behind a chair stowed there (p1), or beside it
+#: (p2, p3), would stand outside the room, whatever the chairs do; T0's slot is open.
+CLOSED_SLOT = """\
+name: closed_slot
+room: {width: 7.0, depth: 5.0}
+tables:
+  - {id: T0, pose: [2.0, 1.0, 90], slots: [{side: front}]}
+  - {id: T1, pose: [5.0, 3.9, 90], slots: [{side: front}]}
+chairs:
+  - {id: c0, pose: [5.0, 2.4, 0]}
+assignment: auto
+robot: {start: [0.8, 4.3, 0]}
+"""
+
+
+def test_an_automatic_assignment_leaves_out_a_slot_the_walls_close(tmp_path: Path) -> None:
+    """The chair is nearer T1's slot, which the least-distance matching gives it, but no stow
+    stance there fits in the room: it goes to T0's slot instead, is arranged there, and the
+    plan records that assignment (what verify and execute read back)."""
+    from tamp_chairs.motion import MotionLayer
+    from tamp_chairs.planning import SimilarityPlanner
+    from tamp_chairs.posture import PaperScorer
+    from tamp_chairs.sequencer.slots import closed_slots
+
+    path = tmp_path / "closed.yaml"
+    path.write_text(CLOSED_SLOT)
+    d = load_domain(path)
+    assert d.assignment == {"c0": "T1.front"}
+    motion = MotionLayer(d, d.robot.body(), SimilarityPlanner(), PaperScorer())
+    assert closed_slots(d, motion) == ["T1.front"]
+    res = solve(path, out_dir=tmp_path / "out")
+    assert res.success and res.report["chairs"][0]["slot"] == "T0.front"
+    final = Pose2.from_array(res.report["chairs"][0]["final_pose"])
+    assert final.distance(d.slots["T0.front"].pose) <= 0.05
+    saved = Plan.load(tmp_path / "out" / "plan.json")
+    assert saved.assignment == {"c0": "T0.front"}
+
+
+def test_a_chair_given_a_closed_slot_fails_at_once_naming_each_stance(tmp_path: Path) -> None:
+    """With the closed slot assigned explicitly, the chair fails before any motion is planned,
+    with one failure per stow stance (each outside the room); exit status 1."""
+    path = tmp_path / "closed.yaml"
+    path.write_text(CLOSED_SLOT.replace("assignment: auto", "assignment: {c0: T1.front}"))
+    res = solve(path)
+    chair = res.report["chairs"][0]
+    assert not res.success and chair["status"] == "failed"
+    failure = chair["failure"]
+    assert failure["stage"] == "stow selection"
+    assert sorted(f["candidate"] for f in failure["children"]) == ["p1", "p2", "p3"]
+    assert all(f["status"] == "outside_room" for f in failure["children"])
+    assert "stow selection" in chair["reason"] and "outside room" in chair["reason"]
+    assert res.report["timings"].get("planning", 0.0) == 0.0  # no motion was planned
+    assert main(["solve", str(path), "--no-verify", "--out", str(tmp_path / "o")]) == 1
+
+
 def test_plan_carries_joint_trajectories_within_limits(tiny_domain: Path) -> None:
     from tamp_chairs.robot import default_robot
 

@@ -34,7 +34,7 @@ from tamp_chairs.posture.reposition import (
     reposition_candidates,
     reposition_stances,
 )
-from tamp_chairs.posture.selection import Travel
+from tamp_chairs.posture.selection import Exclusion, Travel
 
 __all__ = ["PostureService"]
 
@@ -71,6 +71,7 @@ class PostureService(MotionService):
         self._grasps = grasps
         self._scorer = scorer
         self._out_of_time = out_of_time
+        self._blocked: dict[tuple[float, float, float], tuple[Exclusion, ...] | None] = {}
 
     def _field(self, start: Pose2) -> tuple[CSpaceMap, NDArray[np.float64] | None]:
         """The robot's map and its cost-to-go field [m] from the free cell nearest base pose
@@ -175,6 +176,32 @@ class PostureService(MotionService):
             return select_candidates(
                 cands, world, bodies, self._scorer, robot_pose.position, (), travel
             )
+
+    def stow_blocked(self, slot: Pose2) -> tuple[Exclusion, ...] | None:
+        """Why no stow candidate p1..p3 at a slot whose stowed chair pose is ``slot`` can ever
+        be taken in this room: each one's body (the robot carrying a chair in its mode) is
+        outside the room or meets the fixed obstacles (walls, tables and the other obstacles;
+        the chairs, which move, are left out); ``None`` when one is free of them.  Kept per
+        slot: the fixed obstacles never move."""
+        key = (slot.x, slot.y, slot.yaw)
+        if key not in self._blocked:
+            with self._timings.timed("posture"):
+                self._blocked[key] = self._fixed_exclusions(slot)
+        return self._blocked[key]
+
+    def _fixed_exclusions(self, slot: Pose2) -> tuple[Exclusion, ...] | None:
+        world, chairs = self._room.world, set(self._room.chair_ids)
+        out = []
+        for c in stow_candidates(slot, self._grasps.offsets):
+            body = self._bodies.carried(self._grasps.grasp(c.mode))
+            if not world.bounds_contain(body, c.pose):
+                out.append(Exclusion(c, outside_room=True))
+                continue
+            fixed = tuple(n for n in world.collision.collisions(body, c.pose) if n not in chairs)
+            if not fixed:
+                return None
+            out.append(Exclusion(c, blocking=fixed))
+        return tuple(out)
 
     def regrasp_allowed(
         self, first: GraspMode, second: GraspMode, chair: Pose2, clearance: float

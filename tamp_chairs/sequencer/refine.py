@@ -18,7 +18,7 @@ from functools import partial
 from tamp_chairs.geometry import Pose2, interpolate_path
 from tamp_chairs.motion import Lift, MotionLayer
 from tamp_chairs.planning import Budget
-from tamp_chairs.posture import Candidate, GraspMode
+from tamp_chairs.posture import Candidate, GraspMode, Selection
 from tamp_chairs.sequencer.failures import FailureStatus, RefineFailure, Stage
 from tamp_chairs.sequencer.reach import from_stance, nominal, reachable
 from tamp_chairs.sequencer.reposition import RepositionSearch
@@ -81,9 +81,13 @@ class ChairRefiner:
 
     def _refine(self, cid: str, robot: Pose2, budget: Budget) -> Refinement | RefineFailure:
         """From a grasp stance; where none works, after a pull or side push (with the motion
-        options' ``reposition`` and ``extra_stances``)."""
-        direct = self._refine_direct(cid, robot, budget)
+        options' ``reposition`` and ``extra_stances``).  A chair whose slot no stow candidate
+        can ever be taken at (the walls and tables close every one) fails at once."""
         m = self.motion
+        blocked = m.posture.stow_blocked(m.room.slot(cid))
+        if blocked is not None:
+            return RefineFailure.of_selection(Stage.STOW_SELECTION, Selection((), blocked))
+        direct = self._refine_direct(cid, robot, budget)
         if not isinstance(direct, RefineFailure) or m.out_of_time or budget.expired():
             return direct
         if not (m.options.reposition and m.options.extra_stances):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import itertools
 import math
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -47,6 +48,30 @@ def test_a_u_with_seats_inside_loads_without_chairs_under_its_arms(tmp_path: Pat
     xs = [t.pose.x for t in d.tables]
     for slot in d.slots.values():
         assert min(xs) < slot.pose.x < max(xs) and slot.pose.y > d.tables[0].pose.y
+
+
+def test_two_seats_a_side_fit_between_the_legs_of_a_default_table(tmp_path: Path) -> None:
+    """Two seats on a 1.2 m table: spread evenly they would stand on its legs (the file was
+    rejected), so each is kept between the legs; on double_desks' 1.6 m desks they stay evenly
+    spread (0.4 m off the middle)."""
+
+    def offsets(table: Any) -> list[float]:
+        return sorted(round(s.pose.relative_to(table.pose).y, 3) for s in table.slots)
+
+    text = (
+        (DOMAINS / "school.yaml")
+        .read_text()
+        .replace("\nlayout:\n", "\nlayout:\n  seats_per_side: 2\n")
+    )
+    path = tmp_path / "school2.yaml"
+    path.write_text(text)
+    d = load_domain(path)
+    spec = d.table_spec
+    between = spec.width / 2 - spec.leg_inset - spec.leg_size  # the legs' inner faces [m]
+    for t in d.tables:
+        near, far = offsets(t)
+        assert near == -far and far + d.chair_spec.width / 2 < between
+    assert all(offsets(t) == [-0.4, 0.4] for t in load_domain(DOMAINS / "double_desks.yaml").tables)
 
 
 def test_seed_overrides_the_file_seed() -> None:

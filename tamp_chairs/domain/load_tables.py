@@ -18,6 +18,7 @@ __all__ = ["MAX_TABLES", "furniture_world", "read_tables", "slot_pose"]
 #: Most tables of a domain: a bound on the work any file can ask for.
 MAX_TABLES = 1000
 _OVERLAP = 1e-3  # penetration [m] that counts as an overlap (touching tables are fine)
+_LEG_GAP = 0.01  # least gap [m] between a generated seat's chair and the table's legs
 
 #: A table as the file gives it: its node, id, pose and sides, and its slots (id or ``None``,
 #: side, offset [m]).
@@ -120,13 +121,15 @@ def _with_slots(
 
 def _layout(node: YNode, spec: TableSpec, chair: ChairSpec, first_index: int) -> list[_Placed]:
     """The tables of a ``layout:`` generator, numbered from ``first_index``; at most
-    :data:`MAX_TABLES` in all, and no more seats on a side than fit along a table."""
+    :data:`MAX_TABLES` in all, and no more seats on a side than fit between a table's legs
+    (spread evenly along the table, each chair between the legs)."""
     limit = MAX_TABLES - first_index
     kind = node.req("type").as_str(tuple(LAYOUTS))
     origin_xy = node.req("origin").floats(2)
     seats = node.get("seats_per_side")
     n_seats = seats.as_int(minimum=1) if seats is not None else 1
-    fit = max(1, math.floor(spec.width / chair.width + 1e-9))
+    between_legs = spec.width - 2 * (spec.leg_inset + spec.leg_size)  # [m]
+    fit = max(1, math.floor((between_legs - 2 * _LEG_GAP) / chair.width + 1e-9))
     if n_seats > fit and seats is not None:
         raise seats.fail(
             f"at most {fit} chairs of {chair.width:g} m fit side by side at a {spec.width:g} m "
@@ -166,7 +169,12 @@ def _layout(node: YNode, spec: TableSpec, chair: ChairSpec, first_index: int) ->
         raise node.fail(f"the layout makes more than {MAX_TABLES} tables")
     out = []
     for k, pt in enumerate(generated):
-        offsets = [(i + 0.5) * spec.width / n_seats - spec.width / 2 for i in range(n_seats)]
+        # evenly along the table, each chair kept between the legs (a little off them)
+        reach = max(0.0, (between_legs - chair.width) / 2 - _LEG_GAP)
+        offsets = [
+            min(max((i + 0.5) * spec.width / n_seats - spec.width / 2, -reach), reach)
+            for i in range(n_seats)
+        ]
         slots: list[tuple[str | None, str, float]] = [
             (None, side, off) for side in pt.sides for off in offsets
         ]

@@ -204,3 +204,26 @@ def test_inside_an_effort_block_the_loops_stop_after_the_failures_it_allows(
     assert not m.out_of_time
     assert not m.paths.plan(start, goal @ Pose2(0.2, 0.0, 0.0))
     assert m.paths.failed == 2
+
+
+def test_stow_stances_whose_push_meets_the_table_are_left_out_before_any_motion() -> None:
+    """double_desks: beside a seat of a 1.6 m desk, the robot's side stances (p2, p3) would
+    push it into its own desk (every stow there is p1, from behind).  Stow selection leaves
+    them out with the desk named, before any transport is planned; p1 stays ranked.  On the
+    school's centred seats, no stance is closed."""
+    from tamp_chairs.solve import SolveConfig
+
+    cfg = SolveConfig()
+    for name, closed in (("double_desks", ["p2", "p3"]), ("school", [])):
+        d = load_domain(DOMAINS / f"{name}.yaml")
+        planner, scorer, qp = cfg.motion_plugins(d.robot.model())
+        m = MotionLayer(d, d.robot.body(), planner, scorer, cfg.motion, qp)
+        cid = d.chairs[0].id
+        table = d.slot_of(cid).table
+        with m.room.lifted(cid):
+            sel = m.posture.stow_selection(cid, d.robot.start)
+        shut = sorted(ex.candidate.label for ex in sel.excluded if table in ex.blocking)
+        assert shut == closed
+        assert "p1" in [c.label for c, _ in sel.ranked]
+        assert m.posture.stow_blocked(d.slot_of(cid).pose) is None
+        assert m.timings.as_dict().get("planning", 0.0) == 0.0

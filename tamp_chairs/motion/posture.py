@@ -71,7 +71,7 @@ class PostureService(MotionService):
         self._grasps = grasps
         self._scorer = scorer
         self._out_of_time = out_of_time
-        self._blocked: dict[tuple[float, float, float], tuple[Exclusion, ...] | None] = {}
+        self._closed: dict[tuple[float, float, float], tuple[Exclusion, ...]] = {}
 
     def _field(self, start: Pose2) -> tuple[CSpaceMap, NDArray[np.float64] | None]:
         """The robot's map and its cost-to-go field [m] from the free cell nearest base pose
@@ -166,42 +166,59 @@ class PostureService(MotionService):
 
     def stow_selection(self, chair: str, robot_pose: Pose2) -> Selection:
         """Stow candidates p1..p3 at ``chair``'s slot (the chair must be lifted), ranked; each
-        checked with the robot carrying a chair in the candidate's mode."""
+        checked with the robot carrying a chair in the candidate's mode (those the fixed
+        obstacles close, :meth:`_fixed_exclusions`, first)."""
+        slot = self._room.slot(chair)
+        closed = self._fixed_exclusions(slot)
         with self._timings.timed("posture"):
-            cands = stow_candidates(self._room.slot(chair), self._grasps.offsets)
+            shut = {ex.candidate.label for ex in closed}
+            cands = [c for c in stow_candidates(slot, self._grasps.offsets) if c.label not in shut]
             grasps = {m: self._grasps.grasp(m) for m in GraspMode}
             bodies = {m: self._bodies.carried(g) for m, g in grasps.items()}
             world = self._room.world
             travel = self._travel(robot_pose)
-            return select_candidates(
+            selection = select_candidates(
                 cands, world, bodies, self._scorer, robot_pose.position, (), travel
             )
+            return Selection(selection.ranked, closed + selection.excluded)
 
     def stow_blocked(self, slot: Pose2) -> tuple[Exclusion, ...] | None:
         """Why no stow candidate p1..p3 at a slot whose stowed chair pose is ``slot`` can ever
-        be taken in this room: each one's body (the robot carrying a chair in its mode) is
-        outside the room or meets the fixed obstacles (walls, tables and the other obstacles;
-        the chairs, which move, are left out); ``None`` when one is free of them.  Kept per
-        slot: the fixed obstacles never move."""
-        key = (slot.x, slot.y, slot.yaw)
-        if key not in self._blocked:
-            with self._timings.timed("posture"):
-                self._blocked[key] = self._fixed_exclusions(slot)
-        return self._blocked[key]
+        be taken in this room (:meth:`_fixed_exclusions`: each one is closed by the walls,
+        tables and obstacles, which never move); ``None`` when one is not."""
+        fixed = self._fixed_exclusions(slot)
+        return fixed if len(fixed) == len(GraspMode) else None
 
-    def _fixed_exclusions(self, slot: Pose2) -> tuple[Exclusion, ...] | None:
-        world, chairs = self._room.world, set(self._room.chair_ids)
-        out = []
-        for c in stow_candidates(slot, self._grasps.offsets):
-            body = self._bodies.carried(self._grasps.grasp(c.mode))
-            if not world.bounds_contain(body, c.pose):
-                out.append(Exclusion(c, outside_room=True))
-                continue
-            fixed = tuple(n for n in world.collision.collisions(body, c.pose) if n not in chairs)
-            if not fixed:
-                return None
-            out.append(Exclusion(c, blocking=fixed))
-        return tuple(out)
+    def _fixed_exclusions(self, slot: Pose2) -> tuple[Exclusion, ...]:
+        """The stow candidates p1..p3 at a slot whose stowed chair pose is ``slot`` that the
+        fixed obstacles close, whatever the chairs do (they are left out, as they move): the
+        body (the robot carrying a chair in the candidate's mode) is outside the room or meets
+        them at the candidate, or on the base's straight push of the chair into the slot.
+        Kept per slot."""
+        key = (slot.x, slot.y, slot.yaw)
+        hit = self._closed.get(key)
+        if hit is not None:
+            return hit
+        with self._timings.timed("posture"):
+            world, fixed = self._room.world, self._room.fixed_world()
+            offsets = self._grasps.offsets
+            pre = slot @ Pose2(-offsets.push_distance, 0.0, 0.0)  # the chair's, as it starts
+            pushed = slot @ Pose2(-self._grasps.arm_push, 0.0, 0.0)  # and as the base push ends
+            out = []
+            for c in stow_candidates(slot, offsets):
+                body = self._bodies.carried(self._grasps.grasp(c.mode))
+                if not world.bounds_contain(body, c.pose):
+                    out.append(Exclusion(c, outside_room=True))
+                    continue
+                to_base = self._grasps.grasp(c.mode).chair_in_base.inverse()
+                push = [pre @ to_base, pushed @ to_base]  # (as the stow pushes: the grasp's)
+                hit_at = fixed.collisions(body, c.pose) or (
+                    () if (h := fixed.first_collision(body, push)) is None else h.obstacles
+                )
+                if hit_at:
+                    out.append(Exclusion(c, blocking=hit_at))
+            self._closed[key] = tuple(out)
+        return self._closed[key]
 
     def regrasp_allowed(
         self, first: GraspMode, second: GraspMode, chair: Pose2, clearance: float

@@ -74,6 +74,7 @@ class RoomState:
         self._options = options
         self.world: World = build_world(domain, element_spacing=options.element_spacing)
         self._poses: dict[str, Pose2] = {c.id: c.pose for c in domain.chairs}
+        self._fixed: CollisionWorld | None = None
 
     # -- what stands where -----------------------------------------------------------------------
     def pose(self, chair: str) -> Pose2:
@@ -112,9 +113,21 @@ class RoomState:
     def chairs_world(self, chairs: list[str]) -> CollisionWorld:
         """A collision world of only ``chairs`` where they stand (fewer obstacles to query when
         only chairs can be in the way)."""
+        return self._world_of(lambda name: name in chairs)
+
+    def fixed_world(self) -> CollisionWorld:
+        """A collision world of the obstacles that never move: all but the chairs (walls,
+        tables, other obstacles, keep-clear areas); built once."""
+        if self._fixed is None:
+            chairs = set(self._poses)
+            self._fixed = self._world_of(lambda name: name not in chairs)
+        return self._fixed
+
+    def _world_of(self, keep: Callable[[str], bool]) -> CollisionWorld:
+        """A collision world of the obstacles whose name ``keep`` accepts, where they stand."""
         world = CollisionWorld()
         for name, body, pose in self.world.collision.bodies():
-            if name in chairs:
+            if keep(name):
                 world.add(name, body, pose)
         return world
 

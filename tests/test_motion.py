@@ -206,24 +206,32 @@ def test_inside_an_effort_block_the_loops_stop_after_the_failures_it_allows(
     assert m.paths.failed == 2
 
 
-def test_stow_stances_whose_push_meets_the_table_are_left_out_before_any_motion() -> None:
-    """double_desks: beside a seat of a 1.6 m desk, the robot's side stances (p2, p3) would
-    push it into its own desk (every stow there is p1, from behind).  Stow selection leaves
-    them out with the desk named, before any transport is planned; p1 stays ranked.  On the
-    school's centred seats, no stance is closed."""
+def test_stow_stances_that_the_fixed_furniture_closes_are_left_out_before_any_motion() -> None:
+    """chair_in_the_way: T0's back slot stands between two boxes, which close its side stances
+    (p2, p3) whatever the chairs do; stow selection leaves them out with the box named, before
+    any transport is planned (p1 is closed only by the chair in the way).  At the school's seats no stance is closed,
+    and at double_desks' two seats a desk neither (the final push has no margin)."""
     from tamp_chairs.solve import SolveConfig
 
     cfg = SolveConfig()
-    for name, closed in (("double_desks", ["p2", "p3"]), ("school", [])):
+    cases = (
+        ("chair_in_the_way", "T0.back", {"p2": "box_w", "p3": "box_e"}),
+        ("school", None, {}),
+        ("double_desks", None, {}),
+    )
+    for name, slot, closed in cases:
         d = load_domain(DOMAINS / f"{name}.yaml")
         planner, scorer, qp = cfg.motion_plugins(d.robot.model())
         m = MotionLayer(d, d.robot.body(), planner, scorer, cfg.motion, qp)
-        cid = d.chairs[0].id
-        table = d.slot_of(cid).table
+        cid = next(c for c, s in d.assignment.items() if slot in (None, s))
+        chairs = {c.id for c in d.chairs}
         with m.room.lifted(cid):
             sel = m.posture.stow_selection(cid, d.robot.start)
-        shut = sorted(ex.candidate.label for ex in sel.excluded if table in ex.blocking)
-        assert shut == closed
-        assert "p1" in [c.label for c, _ in sel.ranked]
+        shut = {
+            ex.candidate.label: ex.blocking[0]
+            for ex in sel.excluded
+            if ex.blocking and not set(ex.blocking) & chairs
+        }
+        assert shut == closed, name
         assert m.posture.stow_blocked(d.slot_of(cid).pose) is None
         assert m.timings.as_dict().get("planning", 0.0) == 0.0

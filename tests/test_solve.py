@@ -190,6 +190,29 @@ def test_a_chair_given_a_closed_slot_fails_at_once_naming_each_stance(tmp_path: 
     assert main(["solve", str(path), "--no-verify", "--out", str(tmp_path / "o")]) == 1
 
 
+def test_a_seat_a_centimetre_off_the_legs_is_pushed_in_without_the_carry_margin(
+    tmp_path: Path,
+) -> None:
+    """A seat 0.27 m off the middle of a 1.2 m table (two seats' place) leaves 1 cm between
+    the chair and a leg.  The straight final push has no margin, as the pulls have none: the
+    chair is stowed and verified in physics.  With the carry margin (5 cm) every push met the
+    table, and 1294 alternatives failed in 39 s."""
+    path = tmp_path / "legs.yaml"
+    path.write_text(
+        "name: seat_by_the_legs\n"
+        "room: {width: 6.0, depth: 5.0}\n"
+        "tables:\n"
+        "  - {id: T0, pose: [3.0, 1.0, 90], slots: [{side: front, offset: -0.27}]}\n"
+        "chairs:\n"
+        "  - {id: c0, pose: [2.4, 3.2, 20]}\n"
+        "assignment: auto\n"
+        "robot: {start: [0.8, 4.3, 0]}\n"
+    )
+    res = solve(path, verify=True)
+    assert res.success and res.report["verified"]
+    _check_report(res.report, path)
+
+
 def test_plan_carries_joint_trajectories_within_limits(tiny_domain: Path) -> None:
     from tamp_chairs.robot import default_robot
 

@@ -193,7 +193,9 @@ class PostureService(MotionService):
         """The stow candidates p1..p3 at a slot whose stowed chair pose is ``slot`` that the
         fixed obstacles close, whatever the chairs do (they are left out, as they move): the
         body (the robot carrying a chair in the candidate's mode) is outside the room or meets
-        them at the candidate, or on the base's straight push of the chair into the slot.
+        them at the candidate, or on the base's straight push of the chair into the slot
+        (the chair without its margin, as :class:`~tamp_chairs.sequencer.stow.StowSearch`
+        pushes it).
         Kept per slot."""
         key = (slot.x, slot.y, slot.yaw)
         hit = self._closed.get(key)
@@ -210,10 +212,12 @@ class PostureService(MotionService):
                 if not world.bounds_contain(body, c.pose):
                     out.append(Exclusion(c, outside_room=True))
                     continue
-                to_base = self._grasps.grasp(c.mode).chair_in_base.inverse()
-                push = [pre @ to_base, pushed @ to_base]  # (as the stow pushes: the grasp's)
+                grasp = self._grasps.grasp(c.mode)
+                to_base = grasp.chair_in_base.inverse()
+                push = [pre @ to_base, pushed @ to_base]  # (as the stow pushes: no margin)
+                straight = self._bodies.moving(self._bodies.held("chair", grasp, margin=0.0))
                 hit_at = fixed.collisions(body, c.pose) or (
-                    () if (h := fixed.first_collision(body, push)) is None else h.obstacles
+                    () if (h := fixed.first_collision(straight, push)) is None else h.obstacles
                 )
                 if hit_at:
                     out.append(Exclusion(c, blocking=hit_at))

@@ -35,6 +35,9 @@ class StowSearch:
         ends."""
         m, cid = self.motion, lift.chair
         held = m.bodies.held(cid, m.grasps.grasp(mode))
+        # the push into the slot is straight and slow, the chair never turned: no swing to
+        # allow for (no margin), and a seat between a table's legs has little room
+        pushed = m.bodies.held(cid, m.grasps.grasp(mode), margin=0.0)
         stows = m.posture.stow_selection(cid, base)
         same = [c for c, _ in stows.ranked if c.mode is mode]
         if not same:
@@ -60,7 +63,7 @@ class StowSearch:
                         continue
                     steps.append(Rotate(mode, turned.path))
                 base_end = slot @ Pose2(-m.grasps.arm_push, 0.0, 0.0)
-                push = m.paths.push(held, pre, base_end)
+                push = m.paths.push(pushed, pre, base_end)
                 if not push:
                     failures.append(RefineFailure.of_motion(Stage.PUSH, push, stow.label))
                     continue

@@ -120,9 +120,11 @@ class BodyFactory:
         grasp mode's)."""
         return HeldChair(chair, self.held_body(grasp, margin), grasp.chair_in_base)
 
-    def carried(self, grasp: Grasp) -> Body:
-        """The robot with a chair held in ``grasp`` (and its arms), as one body."""
-        return self._intern(self.robot.merged(self.held_body(grasp), grasp.chair_in_base))
+    def carried(self, grasp: Grasp, margin: float | None = None) -> Body:
+        """The robot with a chair held in ``grasp`` (and its arms), as one body (the chair's
+        boxes grown by ``margin`` [m], default the grasp mode's, see :meth:`held_body`)."""
+        held = self.held_body(grasp, margin)
+        return self._intern(self.robot.merged(held, grasp.chair_in_base))
 
     def moving(self, held: HeldChair | None) -> Body:
         """The body that moves: the robot, or the robot and ``held`` as one (named

@@ -195,8 +195,7 @@ class PostureService(MotionService):
         body (the robot carrying a chair in the candidate's mode) is outside the room or meets
         them at the candidate, or on the base's straight push of the chair into the slot
         (the chair without its margin, as :class:`~tamp_chairs.sequencer.stow.StowSearch`
-        pushes it).
-        Kept per slot."""
+        pushes it).  Kept per slot."""
         key = (slot.x, slot.y, slot.yaw)
         hit = self._closed.get(key)
         if hit is not None:
@@ -208,14 +207,14 @@ class PostureService(MotionService):
             pushed = slot @ Pose2(-self._grasps.arm_push, 0.0, 0.0)  # and as the base push ends
             out = []
             for c in stow_candidates(slot, offsets):
-                body = self._bodies.carried(self._grasps.grasp(c.mode))
+                grasp = self._grasps.grasp(c.mode)
+                body = self._bodies.carried(grasp)
                 if not world.bounds_contain(body, c.pose):
                     out.append(Exclusion(c, outside_room=True))
                     continue
-                grasp = self._grasps.grasp(c.mode)
                 to_base = grasp.chair_in_base.inverse()
                 push = [pre @ to_base, pushed @ to_base]  # (as the stow pushes: no margin)
-                straight = self._bodies.moving(self._bodies.held("chair", grasp, margin=0.0))
+                straight = self._bodies.carried(grasp, margin=0.0)
                 hit_at = fixed.collisions(body, c.pose) or (
                     () if (h := fixed.first_collision(straight, push)) is None else h.obstacles
                 )

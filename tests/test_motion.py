@@ -214,7 +214,7 @@ def test_stow_stances_that_the_fixed_furniture_closes_are_left_out_before_any_mo
     from tamp_chairs.solve import SolveConfig
 
     cfg = SolveConfig()
-    cases = (
+    cases: tuple[tuple[str, str | None, dict[str, str]], ...] = (
         ("chair_in_the_way", "T0.back", {"p2": "box_w", "p3": "box_e"}),
         ("school", None, {}),
         ("double_desks", None, {}),

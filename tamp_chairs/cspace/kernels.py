@@ -137,24 +137,19 @@ class BodyKernels:
         self._spectra: dict[tuple[str, tuple[int, int]], _Spectra] = {}
 
     def spectra(self, which: str, shape: tuple[int, int], keep: bool) -> _Spectra:
-        """The kernels ``which`` ("touch" or "core") of every group, transformed for FFT size
-        ``shape``; kept if ``keep`` (the local updates use a few small sizes again and again).
+        """The kernels ``which`` ("touch" or "core") of every group, to be transformed for FFT
+        size ``shape``; transformed at once and kept if ``keep`` (the local updates use a few
+        small sizes again and again), else a batch of bins at a time as they are read (the
+        transforms of a whole room's bins would fill memory that is read once).
 
         Only the first half of the heading bins is transformed: the kernel of bin ``k + n/2``
         is that of ``k`` reflected through the centre, whose transform is the conjugate times
-        a phase (applied by :func:`correlate_sum`, once per bin for all groups).  The kernels
-        are small: each is transformed along its rows, then along the columns of the padded
-        size (the padding rows of the first pass would be zeros)."""
+        a phase (applied by :func:`correlate_sum`, once per bin for all groups)."""
         key = (which, shape)
         hit = self._spectra.get(key)
         if hit is not None:
             return hit
         half = self._half_turn
-        first = []
-        for g in self.groups:
-            kernels = getattr(g, which)[:half]
-            rows = sfft.rfft(kernels, n=shape[1], axis=-1, workers=_WORKERS)
-            first.append(sfft.fft(rows, n=shape[0], axis=-2, workers=_WORKERS))
         phase = None
         if half is not None:
             # a[n] -> a[2r - n] on each axis: conj(A[f]) * exp(-2 pi i f 2r / N)
@@ -162,29 +157,48 @@ class BodyKernels:
             fy = np.fft.fftfreq(shape[0])[:, None]
             fx = np.fft.rfftfreq(shape[1])[None, :]
             phase = np.exp(-2j * np.pi * span * (fy + fx)).astype(np.complex64)
-        out = _Spectra(first, half, phase)
+        kernels = [getattr(g, which)[:half] for g in self.groups]
+        out = _Spectra(kernels, shape, half, phase)
         if keep:
+            out.keep()
             self._spectra[key] = out
         return out
 
 
-@dataclass(frozen=True)
 class _Spectra:
-    """The transformed kernels of every group for one FFT size: of the heading bins
-    ``0..half`` (all of them when ``half`` is ``None``); bin ``k + half`` is the conjugate of
-    bin ``k`` times ``phase``."""
+    """The kernels of every group for one FFT size, transformed as they are read: of the
+    heading bins ``0..half`` (all of them when ``half`` is ``None``); bin ``k + half`` is the
+    conjugate of bin ``k`` times ``phase``."""
 
-    first: list[NDArray[np.complex64]]
-    half: int | None
-    phase: NDArray[np.complex64] | None
+    def __init__(
+        self,
+        kernels: list[FloatArray],
+        shape: tuple[int, int],
+        half: int | None,
+        phase: NDArray[np.complex64] | None,
+    ) -> None:
+        self._kernels = kernels
+        self.shape = shape
+        self.half = half
+        self.phase = phase
+        self.first = len(kernels[0])  # the bins transformed (the first half's, or all)
+        self._kept: list[NDArray[np.complex64]] | None = None
 
-    def chunks(self, n: int, size: int) -> list[tuple[int, int, bool]]:
-        """The heading bins in chunks of at most ``size``: ``(k0, k1, mirrored)``, a mirrored
-        chunk being bins ``k0..k1`` of the second half."""
-        spans = (
-            [(0, n, False)] if self.half is None else [(0, self.half, False), (self.half, n, True)]
-        )
-        return [(k, min(k + size, hi), m) for lo, hi, m in spans for k in range(lo, hi, size)]
+    def keep(self) -> None:
+        """Transform every bin now and keep them."""
+        self._kept = [self._transformed(k) for k in self._kernels]
+
+    def bins(self, group: int, a0: int, a1: int) -> NDArray[np.complex64]:
+        """The transformed kernels of group ``group``, bins ``a0..a1`` of the first half."""
+        if self._kept is not None:
+            return self._kept[group][a0:a1]
+        return self._transformed(self._kernels[group][a0:a1])
+
+    def _transformed(self, kernels: FloatArray) -> NDArray[np.complex64]:
+        """The kernels are small: each is transformed along its rows, then along the columns
+        of the padded size (the padding rows of the first pass would be zeros)."""
+        rows = sfft.rfft(kernels, n=self.shape[1], axis=-1, workers=_WORKERS)
+        return np.asarray(sfft.fft(rows, n=self.shape[0], axis=-2, workers=_WORKERS))
 
 
 def _fast_shape(rows: int, cols: int) -> tuple[int, int]:
@@ -199,7 +213,10 @@ def correlate_sum(
     wholly hold, ``(headings, rows, cols)``; or with ``full``, of every state a cell of the
     rasters reaches (``(headings, rows + 2r, cols + 2r)``: the change of the counts when the
     rasters are a change, zero round them, which needs no padding).  A raster of zeros adds
-    nothing and costs nothing."""
+    nothing and costs nothing.
+
+    The bins go in batches (of at most ``_CHUNK_CELLS`` transform cells), each batch of the
+    first half with its mirrored batch of the second: the kernels' transforms serve both."""
     r = kernels.radius
     rows, cols = rasters[0].shape
     if full:  # the transform only needs to hold the linear correlation: sizes rounded for reuse
@@ -220,20 +237,24 @@ def correlate_sum(
     # a mirrored bin's term is conj(K) * S = conj(K * conj(S)): one conjugate of the sum
     conj_r = {g: np.conj(spectra_r[g]) for g in used} if kspecs.half is not None else {}
     chunk = max(1, _CHUNK_CELLS // (shape[0] * shape[1]))  # a small change: all bins at once
-    for k0, k1, mirrored in kspecs.chunks(n, chunk):
-        a0, a1 = (k0 - (kspecs.half or 0), k1 - (kspecs.half or 0)) if mirrored else (k0, k1)
-        total = np.multiply(
-            kspecs.first[used[0]][a0:a1], (conj_r if mirrored else spectra_r)[used[0]]
-        )
-        buf = np.empty_like(total) if len(used) > 1 else total
-        for g in used[1:]:
-            np.multiply(kspecs.first[g][a0:a1], (conj_r if mirrored else spectra_r)[g], out=buf)
-            total += buf
-        if mirrored and kspecs.phase is not None:
-            np.conj(total, out=total)
-            total *= kspecs.phase
-        res = sfft.irfft2(total, s=shape, workers=_WORKERS, overwrite_x=True)
-        out[k0:k1] = res[:, offset : offset + out_rows, offset : offset + out_cols]
+    rows_out = slice(offset, offset + out_rows)
+    cols_out = slice(offset, offset + out_cols)
+    for a0 in range(0, kspecs.first, chunk):
+        a1 = min(a0 + chunk, kspecs.first)
+        ks = {g: kspecs.bins(g, a0, a1) for g in used}
+        for spectra, k0 in ((spectra_r, a0), (conj_r, a0 + (kspecs.half or 0))):
+            if not spectra:
+                continue
+            total = np.multiply(ks[used[0]], spectra[used[0]])
+            buf = np.empty_like(total) if len(used) > 1 else total
+            for g in used[1:]:
+                np.multiply(ks[g], spectra[g], out=buf)
+                total += buf
+            if spectra is conj_r and kspecs.phase is not None:
+                np.conj(total, out=total)
+                total *= kspecs.phase
+            res = sfft.irfft2(total, s=shape, workers=_WORKERS, overwrite_x=True)
+            out[k0 : k0 + a1 - a0] = res[:, rows_out, cols_out]
     return np.rint(out, out=out)
 
 

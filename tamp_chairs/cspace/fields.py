@@ -309,7 +309,8 @@ def block_of(cmap: CSpaceMap, options: SearchOptions) -> list[int]:
 
     def build() -> list[int]:
         rows = np.arange(lat.ny)[:, None] // f * -(-lat.nx // f)
-        return (rows + np.arange(lat.nx)[None, :] // f).ravel().tolist()
+        blocks: list[int] = (rows + np.arange(lat.nx)[None, :] // f).ravel().tolist()
+        return blocks
 
     return cmap.derived(f"blocks{f}", build, lambda blocks, _windows: blocks)
 

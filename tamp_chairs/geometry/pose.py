@@ -89,8 +89,9 @@ class Pose2:
 
     def transform(self, points: ArrayLike) -> FloatArray:
         """Map points ``(N, 2)`` [m] from this frame to the parent frame."""
-        pts = np.asarray(points, dtype=float)
-        return pts @ self.rotation().T + self.position
+        pts = np.asarray(points, dtype=np.float64)
+        out: FloatArray = pts @ self.rotation().T + self.position
+        return out
 
     def distance(self, other: Pose2) -> float:
         """Euclidean distance between the positions [m]."""

@@ -11,6 +11,7 @@ first half's kernels reflected, and their spectra follow from the first half's.
 from __future__ import annotations
 
 import math
+import threading
 from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Any
@@ -189,16 +190,39 @@ class _Spectra:
         self._kept = [self._transformed(k) for k in self._kernels]
 
     def bins(self, group: int, a0: int, a1: int) -> NDArray[np.complex64]:
-        """The transformed kernels of group ``group``, bins ``a0..a1`` of the first half."""
+        """The transformed kernels of group ``group``, bins ``a0..a1`` of the first half
+        (unless kept, in a work array of the group's that the next call reuses)."""
         if self._kept is not None:
             return self._kept[group][a0:a1]
-        return self._transformed(self._kernels[group][a0:a1])
+        return self._transformed(self._kernels[group][a0:a1], f"kernels {group}")
 
-    def _transformed(self, kernels: FloatArray) -> NDArray[np.complex64]:
+    def _transformed(self, kernels: FloatArray, work: str | None = None) -> NDArray[np.complex64]:
         """The kernels are small: each is transformed along its rows, then along the columns
-        of the padded size (the padding rows of the first pass would be zeros)."""
+        of the padded size (the padding rows of the first pass would be zeros), in place in
+        the work array ``work`` if given."""
         rows = sfft.rfft(kernels, n=self.shape[1], axis=-1, workers=_WORKERS)
-        return np.asarray(sfft.fft(rows, n=self.shape[0], axis=-2, workers=_WORKERS))
+        if work is None:
+            return np.asarray(sfft.fft(rows, n=self.shape[0], axis=-2, workers=_WORKERS))
+        padded = _work(work, (len(rows), self.shape[0], rows.shape[2]), np.complex64)
+        m = rows.shape[1]
+        padded[:, :m] = rows
+        padded[:, m:] = 0
+        return np.asarray(sfft.fft(padded, axis=-2, workers=_WORKERS, overwrite_x=True))
+
+
+_WORK = threading.local()
+
+
+def _work(slot: str, shape: tuple[int, ...], dtype: type[np.complex64]) -> NDArray[np.complex64]:
+    """A work array of ``shape`` (its values undefined), the same memory on every call for
+    ``slot`` in this thread: fresh memory for the large transforms of every map build costs
+    the system the zeroing and mapping of its pages each time."""
+    pool: dict[str, NDArray[np.complex64]] = _WORK.__dict__
+    size = math.prod(shape)
+    buf = pool.get(slot)
+    if buf is None or buf.size < size:
+        buf = pool[slot] = np.empty(size, dtype)
+    return buf[:size].reshape(shape)
 
 
 def _fast_shape(rows: int, cols: int) -> tuple[int, int]:
@@ -245,8 +269,10 @@ def correlate_sum(
         for spectra, k0 in ((spectra_r, a0), (conj_r, a0 + (kspecs.half or 0))):
             if not spectra:
                 continue
-            total = np.multiply(ks[used[0]], spectra[used[0]])
-            buf = np.empty_like(total) if len(used) > 1 else total
+            total = np.multiply(
+                ks[used[0]], spectra[used[0]], out=_work("total", ks[used[0]].shape, np.complex64)
+            )
+            buf = _work("term", total.shape, np.complex64) if len(used) > 1 else total
             for g in used[1:]:
                 np.multiply(ks[g], spectra[g], out=buf)
                 total += buf

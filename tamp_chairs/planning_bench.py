@@ -15,7 +15,10 @@ Per room (each ``domains/*.yaml``, seed 0, default solve config, no physics):
 - every move of the plan (approach, transport, re-grasp) is resampled every 5 cm and its
   reversals counted (two successive steps whose directions differ by more than 115 deg);
 - the maps: the longest full build (``map_build_ms``, of the largest room) and the mean local
-  update after a chair moves (``map_update_ms``).
+  update after a chair moves (``map_update_ms``);
+- the machine: the time of a fixed pure-Python loop before and after the rooms
+  (``machine_ms_before``, ``machine_ms_after``; see :func:`machine_ms`), so that figures taken
+  on a shared machine, whose speed changes from hour to hour, can be read side by side.
 
 The last line of ``--json`` output is one JSON object of the figures.
 """
@@ -43,7 +46,7 @@ from tamp_chairs.planning import BasePlanner, Budget, MotionProblem, MotionResul
 if TYPE_CHECKING:
     from tamp_chairs.solve import SolveConfig
 
-__all__ = ["MOVE_ACTIONS", "REVERSAL_DEG", "reference_length", "reversals", "run"]
+__all__ = ["MOVE_ACTIONS", "REVERSAL_DEG", "machine_ms", "reference_length", "reversals", "run"]
 
 #: The actions whose base path a planner made (the moves measured).
 MOVE_ACTIONS = ("approach", "transport", "regrasp")
@@ -220,6 +223,19 @@ def _pct(values: Sequence[float], q: float) -> float | None:
     return None if not values else float(np.percentile(np.asarray(values, float), q))
 
 
+def machine_ms(repeats: int = 3) -> float:
+    """The machine's speed: the least time [ms] of ``repeats`` runs of a fixed pure-Python
+    loop (a million additions; about 50 ms on this project's 2-core machine in a fast hour)."""
+    best = math.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        total = 0
+        for i in range(1_000_000):
+            total += i
+        best = min(best, time.perf_counter() - t0)
+    return best * 1e3
+
+
 def run(
     json_out: bool = False,
     rooms: Sequence[str | Path] | None = None,
@@ -238,7 +254,9 @@ def run(
         if not rooms:
             where = Path.cwd() / "domains"
             raise InputError(f"no rooms to benchmark: no {where}/*.yaml (run it in the project)")
+    before = machine_ms()
     out = [_room(Path(r), seed, planner, reference, config) for r in rooms]
+    after = machine_ms()
     queries = [q for r in out for q in r["queries"]]
     ms = [q.ms for q in queries]
     unreachable = [q.ms for q in queries if q.status is Status.UNREACHABLE]
@@ -272,6 +290,8 @@ def run(
         "map_build_ms": _round(max(largest["build_ms"], default=None)),
         "map_update_ms": _round(statistics.mean([r["update_ms"] for r in out])),
         "plan_s_total": _round(sum(r["plan_s"] for r in out), 3),
+        "machine_ms_before": _round(before, 1),
+        "machine_ms_after": _round(after, 1),
     }
     if json_out:
         print(json.dumps(figures))

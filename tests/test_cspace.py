@@ -917,3 +917,14 @@ def test_the_planning_benchmark_plans_with_a_given_solve_config(
         assert refined and all(refined)
     assert figures["rooms"] == 1
     assert json.loads(capsys.readouterr().out.strip().splitlines()[-1])["queries"] > 0
+
+
+def test_the_planning_benchmark_reports_the_speed_of_the_machine_it_ran_on() -> None:
+    """The benchmark's figures carry the machine's speed before and after its rooms (a fixed
+    loop), so that two runs on a shared machine can be read side by side."""
+    from tamp_chairs import planning_bench
+
+    one = planning_bench.machine_ms(repeats=1)
+    assert 0.0 < one < 60_000.0
+    figures = planning_bench.run(False, [DOMAINS / "order_matters.yaml"], reference=False)
+    assert figures["machine_ms_before"] > 0 and figures["machine_ms_after"] > 0

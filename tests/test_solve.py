@@ -173,6 +173,52 @@ def test_an_automatic_assignment_leaves_out_a_slot_the_walls_close(tmp_path: Pat
     assert saved.assignment == {"c0": "T0.front"}
 
 
+SEAT_PAIR = """\
+name: seat_pair
+room: {width: 7.0, depth: 5.0}
+tables:
+  - id: T0
+    pose: [2.5, 1.0, 90]
+    slots: [{side: front, offset: -0.27}, {side: front, offset: 0.27}]
+  - {id: T1, pose: [5.5, 1.0, 90], slots: [{side: front}]}
+chairs:
+  - {id: c0, pose: [2.0, 3.0, 0]}
+  - {id: c1, pose: [3.0, 3.0, 0]}
+assignment: auto
+robot: {start: [0.8, 4.3, 0]}
+"""
+
+
+def test_an_automatic_assignment_fills_one_of_two_seats_that_close_each_other(
+    tmp_path: Path,
+) -> None:
+    """Two seats of one 1.2 m table, 0.54 m apart: the robot behind or beside a chair meets
+    the chair in the other seat, so whichever is filled second cannot be (before, the
+    least-distance matching gave the two chairs both, and one failed after 494 alternatives).
+    The pair is found, and the chairs go to one of the seats and to T1's slot: both arranged.
+    A slot far from the pair is not closed by it."""
+    from tamp_chairs.motion import MotionLayer
+    from tamp_chairs.planning import SimilarityPlanner
+    from tamp_chairs.posture import PaperScorer
+    from tamp_chairs.sequencer.slots import exclusive_pairs, open_slots
+
+    path = tmp_path / "pair.yaml"
+    path.write_text(SEAT_PAIR)
+    d = load_domain(path)
+    assert set(d.assignment.values()) == {"T0.front0", "T0.front1"}
+    motion = MotionLayer(d, d.robot.body(), SimilarityPlanner(), PaperScorer())
+    assert exclusive_pairs(d.slots, motion) == [("T0.front0", "T0.front1")]
+    posture, slots = motion.posture, d.slots
+    assert not posture.stow_blocked_by(slots["T1.front"].pose, slots["T0.front1"].pose)
+    assert not posture.stow_blocked_by(slots["T0.front1"].pose, slots["T1.front"].pose)
+    chosen = open_slots(d, motion).assignment
+    assert sorted(chosen.values()) == ["T0.front1", "T1.front"]
+    res = solve(path, out_dir=tmp_path / "out")
+    assert res.success
+    assert {c["slot"] for c in res.report["chairs"]} == {"T0.front1", "T1.front"}
+    assert Plan.load(tmp_path / "out" / "plan.json").assignment == chosen
+
+
 def test_a_chair_given_a_closed_slot_fails_at_once_naming_each_stance(tmp_path: Path) -> None:
     """With the closed slot assigned explicitly, the chair fails before any motion is planned,
     with one failure per stow stance (each outside the room); exit status 1."""

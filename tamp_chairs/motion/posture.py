@@ -12,7 +12,7 @@ from numpy.typing import NDArray
 from tamp_chairs.cspace import CSpaceMap, map_for
 from tamp_chairs.cspace.proofs import enclosing, separation
 from tamp_chairs.cspace.search import cost_to_go, free_cell_near
-from tamp_chairs.geometry import Pose2
+from tamp_chairs.geometry import Body, CollisionWorld, Pose2
 from tamp_chairs.motion.bodies import BodyFactory
 from tamp_chairs.motion.kinematics import GraspKinematics
 from tamp_chairs.motion.options import MotionOptions
@@ -72,6 +72,9 @@ class PostureService(MotionService):
         self._scorer = scorer
         self._out_of_time = out_of_time
         self._closed: dict[tuple[float, float, float], tuple[Exclusion, ...]] = {}
+        self._stow_motion: dict[
+            tuple[float, float, float], list[tuple[Candidate, Body, Body, list[Pose2]]]
+        ] = {}
 
     def _field(self, start: Pose2) -> tuple[CSpaceMap, NDArray[np.float64] | None]:
         """The robot's map and its cost-to-go field [m] from the free cell nearest base pose
@@ -202,19 +205,11 @@ class PostureService(MotionService):
             return hit
         with self._timings.timed("posture"):
             world, fixed = self._room.world, self._room.fixed_world()
-            offsets = self._grasps.offsets
-            pre = slot @ Pose2(-offsets.push_distance, 0.0, 0.0)  # the chair's, as it starts
-            pushed = slot @ Pose2(-self._grasps.arm_push, 0.0, 0.0)  # and as the base push ends
             out = []
-            for c in stow_candidates(slot, offsets):
-                grasp = self._grasps.grasp(c.mode)
-                body = self._bodies.carried(grasp)
+            for c, body, straight, push in self._stow_motions(slot):
                 if not world.bounds_contain(body, c.pose):
                     out.append(Exclusion(c, outside_room=True))
                     continue
-                to_base = grasp.chair_in_base.inverse()
-                push = [pre @ to_base, pushed @ to_base]  # (as the stow pushes: no margin)
-                straight = self._bodies.carried(grasp, margin=0.0)
                 hit_at = fixed.collisions(body, c.pose) or (
                     () if (h := fixed.first_collision(straight, push)) is None else h.obstacles
                 )
@@ -222,6 +217,53 @@ class PostureService(MotionService):
                     out.append(Exclusion(c, blocking=hit_at))
             self._closed[key] = tuple(out)
         return self._closed[key]
+
+    def _stow_motions(self, slot: Pose2) -> list[tuple[Candidate, Body, Body, list[Pose2]]]:
+        """Per stow candidate p1..p3 at a slot whose stowed chair pose is ``slot``: the
+        candidate, the body at it (the robot carrying the chair in its mode), the body of the
+        straight push (the chair without its margin) and the base poses where that push starts
+        and ends.  Kept per slot."""
+        key = (slot.x, slot.y, slot.yaw)
+        hit = self._stow_motion.get(key)
+        if hit is not None:
+            return hit
+        offsets = self._grasps.offsets
+        pre = slot @ Pose2(-offsets.push_distance, 0.0, 0.0)  # the chair's, as it starts
+        pushed = slot @ Pose2(-self._grasps.arm_push, 0.0, 0.0)  # and as the base push ends
+        out = []
+        for c in stow_candidates(slot, offsets):
+            grasp = self._grasps.grasp(c.mode)
+            to_base = grasp.chair_in_base.inverse()
+            body = self._bodies.carried(grasp)
+            straight = self._bodies.carried(grasp, margin=0.0)  # (as the stow pushes)
+            out.append((c, body, straight, [pre @ to_base, pushed @ to_base]))
+        self._stow_motion[key] = out
+        return out
+
+    def stow_blocked_by(self, slot: Pose2, other: Pose2) -> bool:
+        """Whether a chair stowed at ``other`` (its pose) closes the slot whose stowed chair
+        pose is ``slot``: every stow candidate p1..p3 there that the fixed obstacles leave
+        open meets that chair, at the candidate or on the straight push into the slot (the
+        slot is then filled before that one or not at all).  ``False`` for a slot the fixed
+        obstacles close already (:meth:`stow_blocked`)."""
+        fixed = {e.candidate.label for e in self._fixed_exclusions(slot)}
+        motions = [m for m in self._stow_motions(slot) if m[0].label not in fixed]
+        if not motions:
+            return False
+        chair = self._bodies.chair
+        if any(
+            _segment_distance(other, push[0], push[1]) > body.radius + chair.radius
+            and c.pose.distance(other) > body.radius + chair.radius
+            for c, body, _, push in motions
+        ):
+            return False  # (a candidate whose every point stays out of that chair's reach)
+        with self._timings.timed("posture"):
+            world = CollisionWorld()
+            world.add("chair", chair, other)
+            return all(
+                world.in_collision(body, c.pose) or not world.path_free(straight, push)
+                for c, body, straight, push in motions
+            )
 
     def regrasp_allowed(
         self, first: GraspMode, second: GraspMode, chair: Pose2, clearance: float
@@ -262,3 +304,12 @@ def _field_near(
     total = np.where(way <= reach_m, field[y0:y1, x0:x1] + way, np.inf)
     best = float(total.min())
     return best if math.isfinite(best) else None
+
+
+def _segment_distance(p: Pose2, a: Pose2, b: Pose2) -> float:
+    """The distance [m] from the position of ``p`` to the segment between those of ``a`` and
+    ``b``."""
+    dx, dy = b.x - a.x, b.y - a.y
+    span = dx * dx + dy * dy
+    t = 0.0 if span == 0 else min(1.0, max(0.0, ((p.x - a.x) * dx + (p.y - a.y) * dy) / span))
+    return math.hypot(p.x - (a.x + t * dx), p.y - (a.y + t * dy))

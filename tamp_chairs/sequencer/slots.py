@@ -6,18 +6,26 @@ not what closes it.  With ``assignment: auto``, the chairs are matched with the 
 before the sequencer orders them, so that a room with spare slots arranges every chair; a chair
 left with such a slot (an explicit assignment, or too few open slots) fails at once, with the
 candidates and what closes each (:meth:`ChairRefiner.refine`).
+
+Two slots may also close each other: every open stow candidate of each meets a chair stowed in
+the other (two seats side by side, nearer than the robot behind a chair is wide). Then at most
+one of them can take a chair, in either order; the automatic assignment uses one slot of such a
+pair where the open slots are enough for every chair without it.
 """
 
 from __future__ import annotations
 
 import logging
+from collections.abc import Mapping, Sequence
 from dataclasses import replace
+from itertools import combinations
 
 from tamp_chairs.domain import Domain
+from tamp_chairs.domain.model import Chair, Slot
 from tamp_chairs.domain.placement import auto_assignment
 from tamp_chairs.motion import MotionLayer
 
-__all__ = ["closed_slots", "open_slots"]
+__all__ = ["closed_slots", "exclusive_pairs", "open_slots"]
 
 log = logging.getLogger(__name__)
 
@@ -32,29 +40,81 @@ def closed_slots(domain: Domain, motion: MotionLayer) -> list[str]:
     )
 
 
+def exclusive_pairs(slots: Mapping[str, Slot], motion: MotionLayer) -> list[tuple[str, str]]:
+    """The pairs of ``slots`` (ids, sorted) that close each other: a chair stowed in either
+    closes every open stow candidate of the other
+    (:meth:`~tamp_chairs.motion.posture.PostureService.stow_blocked_by`)."""
+    posture = motion.posture
+    return [
+        (a, b)
+        for a, b in combinations(sorted(slots), 2)
+        if posture.stow_blocked_by(slots[a].pose, slots[b].pose)
+        and posture.stow_blocked_by(slots[b].pose, slots[a].pose)
+    ]
+
+
+def _matching(
+    chairs: Sequence[Chair], slots: Mapping[str, Slot], pairs: list[tuple[str, str]]
+) -> dict[str, str]:
+    """The least-distance matching of ``chairs`` with ``slots`` (:func:`auto_assignment`) that
+    uses at most one slot of each of the exclusive ``pairs`` where the slots are enough: while
+    it uses both slots of a pair, the one whose removal costs less is left out (the first of the
+    pair when equal), as long as a slot remains for every chair."""
+    poses = {c.id: c.pose for c in chairs}
+    allowed = dict(slots)
+    chosen = auto_assignment(chairs, allowed)
+    while len(allowed) > len(chairs):
+        used = set(chosen.values())
+        both = next(((a, b) for a, b in pairs if a in used and b in used), None)
+        if both is None:
+            break
+        options = []
+        for k, drop in enumerate(both):
+            rest = {s: v for s, v in allowed.items() if s != drop}
+            m = auto_assignment(chairs, rest)
+            cost = sum(poses[c].distance(slots[s].pose) for c, s in m.items())
+            options.append((cost, k, rest, m))
+        _, _, allowed, chosen = min(options, key=lambda o: (o[0], o[1]))
+    return chosen
+
+
 def open_slots(domain: Domain, motion: MotionLayer) -> Domain:
-    """``domain`` with its automatic assignment made again without the closed slots
-    (:func:`closed_slots`) where it gives a chair one of them: the chairs in their slots keep
-    them, the others are matched with the open slots left (least total distance), and those
+    """``domain`` with its automatic assignment made again where it gives a chair a slot
+    that cannot take it: a closed slot (:func:`closed_slots`), a slot that a chair standing in
+    its own slot closes, or both slots of an exclusive pair (:func:`exclusive_pairs`).  The
+    chairs in their slots keep them, the others are matched with the open slots left (least
+    total distance, one slot of each exclusive pair where the slots are enough), and those
     left over, if the open slots are too few, with the closed ones.  ``domain`` as it is with
-    an explicit assignment, or where no chair has a closed slot; ``motion`` is its motion
+    an explicit assignment, or where every chair's slot can take it; ``motion`` is its motion
     layer."""
     if not domain.assignment_auto:
         return domain
-    closed = set(closed_slots(domain, motion))
-    if not closed & set(domain.assignment.values()):
-        return domain
+    posture = motion.posture
     stay = {c.id: domain.assignment[c.id] for c in domain.chairs if motion.room.in_slot(c.id)}
-    movable = [c for c in domain.chairs if c.id not in stay]
     taken = set(stay.values())
     free = {s: slot for s, slot in domain.slots.items() if s not in taken}
-    chosen = auto_assignment(movable, {s: v for s, v in free.items() if s not in closed})
+    closed = set(closed_slots(domain, motion)) & set(free)
+    closed |= {
+        s
+        for s in set(free) - closed
+        if any(posture.stow_blocked_by(free[s].pose, domain.slots[t].pose) for t in taken)
+    }
+    usable = {s: v for s, v in free.items() if s not in closed}
+    pairs = exclusive_pairs(usable, motion)
+    wanted = {domain.assignment[c.id] for c in domain.chairs if c.id not in stay}
+    if not closed & wanted and not any(a in wanted and b in wanted for a, b in pairs):
+        return domain
+    movable = [c for c in domain.chairs if c.id not in stay]
+    chosen = _matching(movable, usable, pairs)
     left = [c for c in movable if c.id not in chosen]
     chosen.update(auto_assignment(left, {s: v for s, v in free.items() if s in closed}))
     assignment = {c.id: stay.get(c.id) or chosen[c.id] for c in domain.chairs}
+    if assignment == dict(domain.assignment):
+        return domain
     log.info(
-        "slots %s: no stow candidate is free of the walls and tables; the automatic "
-        "assignment leaves them out",
-        ", ".join(sorted(closed)),
+        "automatic assignment made again: slots %s cannot take a chair (the walls and tables "
+        "or the chairs in their slots close them); %d pairs of slots close each other",
+        ", ".join(sorted(closed)) or "none",
+        len(pairs),
     )
     return replace(domain, assignment=assignment)

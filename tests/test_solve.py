@@ -217,6 +217,10 @@ def test_an_automatic_assignment_fills_one_of_two_seats_that_close_each_other(
     assert res.success
     assert {c["slot"] for c in res.report["chairs"]} == {"T0.front1", "T1.front"}
     assert Plan.load(tmp_path / "out" / "plan.json").assignment == chosen
+    # the routing sequencer, free to choose among 3 slots a chair, keeps to one seat too
+    routing = SolveConfig(sequencer="routing", sequencer_options={"slot_candidates": 3})
+    res = solve(path, config=routing, topview=False)
+    assert res.success and "T1.front" in {c["slot"] for c in res.report["chairs"]}
 
 
 def test_a_chair_given_a_closed_slot_fails_at_once_naming_each_stance(tmp_path: Path) -> None:

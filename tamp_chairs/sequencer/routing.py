@@ -43,6 +43,7 @@ from tamp_chairs.sequencer.refine import RefineOptions
 from tamp_chairs.sequencer.routing_assign import AssignmentSolution, solve_assignment
 from tamp_chairs.sequencer.routing_model import OrderProblem, SolverOptions, solve_order
 from tamp_chairs.sequencer.run import RoomRun
+from tamp_chairs.sequencer.slots import breaks_a_pair, usable_slots
 
 __all__ = ["Feedback", "RoutingOptions", "RoutingSequencer", "order_problem", "room_problem"]
 
@@ -173,7 +174,9 @@ class RoutingSequencer(Sequencer):
     def assign(self, domain: Domain, motion: MotionLayer) -> Domain:
         """With ``assignment: auto``, the slots chosen with the order: every chair may go to
         its auto-assigned slot or one of ``slot_candidates - 1`` others of least carry time
-        (free slots only), and the routing model picks one per chair, each slot once.  The
+        (usable slots only, :func:`~tamp_chairs.sequencer.slots.usable_slots`), and the routing
+        model picks one per chair, each slot once (an answer that fills both slots of a pair
+        that close each other is not taken).  The
         precedence is the dependency graph's pairs that do not depend on the slots (a chair
         in another's grasp stance or corridor); the plan then orders with the whole graph of
         the chosen assignment."""
@@ -181,8 +184,8 @@ class RoutingSequencer(Sequencer):
         todo = [c.id for c in domain.chairs if not motion.room.in_slot(c.id)]
         if not domain.assignment_auto or o.slot_candidates < 2 or len(todo) < 2:
             return domain
-        taken = {domain.assignment[c.id] for c in domain.chairs if c.id not in todo}
-        free = sorted(s for s in domain.slots if s not in taken)
+        usable, pairs = usable_slots(domain, motion)
+        free = sorted(usable)
         with motion.timings.timed("routing"):
             travel = TravelModel(motion, {s.id: s.pose for s in domain.slots.values()})
             candidates: dict[str, list[str]] = {}
@@ -200,6 +203,9 @@ class RoutingSequencer(Sequencer):
         self.assignment_solution = solution
         chosen = {**domain.assignment, **solution.assignment}
         if chosen == dict(domain.assignment):
+            return domain
+        if breaks_a_pair(solution.assignment, pairs):
+            log.info("slots chosen with the order fill two slots that close each other: kept")
             return domain
         moved = sorted(c for c in chosen if chosen[c] != domain.assignment[c])
         log.info(

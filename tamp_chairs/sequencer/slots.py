@@ -25,7 +25,7 @@ from tamp_chairs.domain.model import Chair, Slot
 from tamp_chairs.domain.placement import auto_assignment
 from tamp_chairs.motion import MotionLayer
 
-__all__ = ["closed_slots", "exclusive_pairs", "open_slots"]
+__all__ = ["breaks_a_pair", "closed_slots", "exclusive_pairs", "open_slots", "usable_slots"]
 
 log = logging.getLogger(__name__)
 
@@ -64,8 +64,7 @@ def _matching(
     allowed = dict(slots)
     chosen = auto_assignment(chairs, allowed)
     while len(allowed) > len(chairs):
-        used = set(chosen.values())
-        both = next(((a, b) for a, b in pairs if a in used and b in used), None)
+        both = _broken(chosen, pairs)
         if both is None:
             break
         options = []
@@ -78,43 +77,64 @@ def _matching(
     return chosen
 
 
+def usable_slots(
+    domain: Domain, motion: MotionLayer
+) -> tuple[dict[str, Slot], list[tuple[str, str]]]:
+    """The slots of ``domain`` that a chair not yet in its slot may take: free, not closed
+    (:func:`closed_slots`) and not closed by a chair already in its slot; and the exclusive
+    pairs among them (:func:`exclusive_pairs`)."""
+    posture = motion.posture
+    taken = {domain.assignment[c.id] for c in domain.chairs if motion.room.in_slot(c.id)}
+    closed = set(closed_slots(domain, motion))
+    usable = {
+        s: slot
+        for s, slot in domain.slots.items()
+        if s not in taken
+        and s not in closed
+        and not any(posture.stow_blocked_by(slot.pose, domain.slots[t].pose) for t in taken)
+    }
+    return usable, exclusive_pairs(usable, motion)
+
+
 def open_slots(domain: Domain, motion: MotionLayer) -> Domain:
     """``domain`` with its automatic assignment made again where it gives a chair a slot
-    that cannot take it: a closed slot (:func:`closed_slots`), a slot that a chair standing in
-    its own slot closes, or both slots of an exclusive pair (:func:`exclusive_pairs`).  The
-    chairs in their slots keep them, the others are matched with the open slots left (least
-    total distance, one slot of each exclusive pair where the slots are enough), and those
-    left over, if the open slots are too few, with the closed ones.  ``domain`` as it is with
-    an explicit assignment, or where every chair's slot can take it; ``motion`` is its motion
-    layer."""
+    that cannot take it: one that is not usable (:func:`usable_slots`: closed by the walls and
+    tables or by a chair in its slot), or both slots of an exclusive pair.  The chairs in their
+    slots keep them, the others are matched with the usable slots (least total distance, one
+    slot of each exclusive pair where the slots are enough), and those left over, if the usable
+    slots are too few, with the other free ones.  ``domain`` as it is with an explicit
+    assignment, or where every chair's slot can take it; ``motion`` is its motion layer."""
     if not domain.assignment_auto:
         return domain
-    posture = motion.posture
     stay = {c.id: domain.assignment[c.id] for c in domain.chairs if motion.room.in_slot(c.id)}
-    taken = set(stay.values())
-    free = {s: slot for s, slot in domain.slots.items() if s not in taken}
-    closed = set(closed_slots(domain, motion)) & set(free)
-    closed |= {
-        s
-        for s in set(free) - closed
-        if any(posture.stow_blocked_by(free[s].pose, domain.slots[t].pose) for t in taken)
-    }
-    usable = {s: v for s, v in free.items() if s not in closed}
-    pairs = exclusive_pairs(usable, motion)
-    wanted = {domain.assignment[c.id] for c in domain.chairs if c.id not in stay}
-    if not closed & wanted and not any(a in wanted and b in wanted for a, b in pairs):
+    usable, pairs = usable_slots(domain, motion)
+    moving = {c.id: domain.assignment[c.id] for c in domain.chairs if c.id not in stay}
+    if set(moving.values()) <= set(usable) and not breaks_a_pair(moving, pairs):
         return domain
+    taken = set(stay.values())
+    others = {s: v for s, v in domain.slots.items() if s not in taken and s not in usable}
     movable = [c for c in domain.chairs if c.id not in stay]
     chosen = _matching(movable, usable, pairs)
     left = [c for c in movable if c.id not in chosen]
-    chosen.update(auto_assignment(left, {s: v for s, v in free.items() if s in closed}))
+    chosen.update(auto_assignment(left, others))
     assignment = {c.id: stay.get(c.id) or chosen[c.id] for c in domain.chairs}
     if assignment == dict(domain.assignment):
         return domain
     log.info(
         "automatic assignment made again: slots %s cannot take a chair (the walls and tables "
         "or the chairs in their slots close them); %d pairs of slots close each other",
-        ", ".join(sorted(closed)) or "none",
+        ", ".join(sorted(others)) or "none",
         len(pairs),
     )
     return replace(domain, assignment=assignment)
+
+
+def breaks_a_pair(assignment: Mapping[str, str], pairs: list[tuple[str, str]]) -> bool:
+    """Whether ``assignment`` (chair -> slot) uses both slots of one of ``pairs``."""
+    return _broken(assignment, pairs) is not None
+
+
+def _broken(assignment: Mapping[str, str], pairs: list[tuple[str, str]]) -> tuple[str, str] | None:
+    """The first of ``pairs`` whose two slots ``assignment`` (chair -> slot) uses, if any."""
+    used = set(assignment.values())
+    return next(((a, b) for a, b in pairs if a in used and b in used), None)

@@ -80,6 +80,25 @@ def test_a_5cm_post_on_the_path_is_never_missed() -> None:
     assert world.first_collision(robot, [Pose2(0, 0.3, 0), Pose2(4, 0.3, 0)]) is None
 
 
+def test_the_obstacles_named_follow_every_change_of_the_world() -> None:
+    """``collisions`` names every obstacle the body meets (two at once where it stands
+    between them, each named once however many of its boxes it meets, a touching one
+    included), and follows the obstacles as they are removed, added and moved."""
+    world = CollisionWorld()
+    table = TableSpec().body("T")
+    world.add("T", table, Pose2(0.0, 0.0, 0.0))
+    world.add("post", Body.box("post", 0.1, 0.1, 1.0), Pose2(1.0, 0.0, 0.0))
+    robot = Body.box("robot", 0.7, 0.45, 1.3)
+    between = Pose2(0.7, 0.0, 0.0)  # over the table's edge and the post
+    assert world.collisions(robot, between) == ("T", "post")
+    assert world.collisions(robot, Pose2(1.0 + 0.05 + 0.35, 0.0, 0.0)) == ("post",)  # touching
+    world.remove("post")
+    assert world.collisions(robot, between) == ("T",)
+    world.add("post", Body.box("post", 0.1, 0.1, 1.0), Pose2(3.0, 0.0, 0.0))
+    assert world.collisions(robot, Pose2(3.0, 0.0, 0.5)) == ("post",)
+    assert world.collisions(robot, Pose2(2.0, 0.0, 0.0)) == ()
+
+
 def test_a_chair_seat_slides_under_the_table_top_but_the_robot_does_not() -> None:
     world = CollisionWorld()
     table = TableSpec().body("T")

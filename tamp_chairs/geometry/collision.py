@@ -116,6 +116,10 @@ class CollisionWorld:
     def __init__(self) -> None:
         self._manager = coal.DynamicAABBTreeCollisionManager()
         self._objects: dict[str, list[coal.CollisionObject]] = {}
+        # every obstacle box's name, object and bounds (rows of ``lo``, ``hi``), for
+        # :meth:`collisions`; made again after a change of the obstacles
+        self._boxes: tuple[list[str], list[coal.CollisionObject], np.ndarray, np.ndarray] | None
+        self._boxes = None
         self._bodies: dict[str, tuple[Body, Pose2]] = {}
         self._queries: dict[int, _Query] = {}
         self._callback = coal.CollisionCallBackDefault()
@@ -132,12 +136,14 @@ class CollisionWorld:
             self._manager.registerObject(obj)
         self._manager.setup()
         self._objects[name] = objs
+        self._boxes = None
         self._bodies[name] = (body, pose)
 
     def remove(self, name: str) -> None:
         """Remove obstacle ``name`` (no error if absent)."""
         for obj in self._objects.pop(name, []):
             self._manager.unregisterObject(obj)
+        self._boxes = None
         self._bodies.pop(name, None)
         self._manager.update()
 
@@ -168,21 +174,32 @@ class CollisionWorld:
         """Names of the obstacles that ``body`` at ``pose`` collides with (sorted)."""
         if not self.in_collision(body, pose):  # the broadphase answers the common case
             return ()
-        hit = set()
+        hit: set[str] = set()
         req = coal.CollisionRequest()
+        names, others, lo, hi = self._obstacle_boxes()
         for obj in self._query(body).place(pose):
             box = obj.getAABB()
-            for name, others in self._objects.items():
-                if name in hit:
+            # the obstacle boxes whose bounds meet this part's (touching bounds meet)
+            near = np.all((lo <= box.max_) & (hi >= box.min_), axis=1)
+            for i in np.flatnonzero(near):
+                if names[i] in hit:
                     continue
-                for other in others:
-                    if not box.overlap(other.getAABB()):  # (touching boxes overlap)
-                        continue
-                    res = coal.CollisionResult()
-                    if coal.collide(obj, other, req, res):
-                        hit.add(name)
-                        break
+                res = coal.CollisionResult()
+                if coal.collide(obj, others[i], req, res):
+                    hit.add(names[i])
         return tuple(sorted(hit))
+
+    def _obstacle_boxes(
+        self,
+    ) -> tuple[list[str], list[coal.CollisionObject], np.ndarray, np.ndarray]:
+        """Every obstacle box: its obstacle's name, its object, and its bounds' lower and upper
+        corners ``(n, 3)`` [m]."""
+        if self._boxes is None:
+            pairs = [(n, o) for n, objs in self._objects.items() for o in objs]
+            lo = np.array([o.getAABB().min_ for _, o in pairs]).reshape(-1, 3)
+            hi = np.array([o.getAABB().max_ for _, o in pairs]).reshape(-1, 3)
+            self._boxes = ([n for n, _ in pairs], [o for _, o in pairs], lo, hi)
+        return self._boxes
 
     def clearance(self, body: Body, pose: Pose2) -> float:
         """Smallest distance [m] from ``body`` at ``pose`` to any obstacle (negative when it

@@ -225,7 +225,7 @@ def _pct(values: Sequence[float], q: float) -> float | None:
 
 def machine_ms(repeats: int = 3) -> float:
     """The machine's speed: the least time [ms] of ``repeats`` runs of a fixed pure-Python
-    loop (a million additions; about 50 ms on this project's 2-core machine in a fast hour)."""
+    loop (a million additions; 26-52 ms on this project's 2-core machine in a fast hour)."""
     best = math.inf
     for _ in range(repeats):
         t0 = time.perf_counter()

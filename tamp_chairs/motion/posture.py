@@ -39,6 +39,11 @@ from tamp_chairs.posture.selection import Exclusion, Travel
 __all__ = ["PostureService"]
 
 
+#: A stow candidate's motions (:meth:`PostureService._stow_motions`): the candidate, the
+#: carried body, the body of the straight push, the push's base poses and the final base pose.
+_StowMotion = tuple[Candidate, Body, Body, list[Pose2], Pose2]
+
+
 class PostureService(MotionService):
     """Grasp and stow candidates (p1..p3, then the robot's extra stances) in the room as it
     is now.
@@ -72,9 +77,9 @@ class PostureService(MotionService):
         self._scorer = scorer
         self._out_of_time = out_of_time
         self._closed: dict[tuple[float, float, float], tuple[Exclusion, ...]] = {}
-        self._stow_motion: dict[
-            tuple[float, float, float], list[tuple[Candidate, Body, Body, list[Pose2]]]
-        ] = {}
+        self._stow_motion: dict[tuple[float, float, float], list[_StowMotion]] = {}
+        self._chair_at: dict[tuple[float, float, float], CollisionWorld] = {}
+        self._reach: dict[GraspMode, float] | None = None
 
     def _field(self, start: Pose2) -> tuple[CSpaceMap, NDArray[np.float64] | None]:
         """The robot's map and its cost-to-go field [m] from the free cell nearest base pose
@@ -206,7 +211,7 @@ class PostureService(MotionService):
         with self._timings.timed("posture"):
             world, fixed = self._room.world, self._room.fixed_world()
             out = []
-            for c, body, straight, push in self._stow_motions(slot):
+            for c, body, straight, push, _ in self._stow_motions(slot):
                 if not world.bounds_contain(body, c.pose):
                     out.append(Exclusion(c, outside_room=True))
                     continue
@@ -218,11 +223,11 @@ class PostureService(MotionService):
             self._closed[key] = tuple(out)
         return self._closed[key]
 
-    def _stow_motions(self, slot: Pose2) -> list[tuple[Candidate, Body, Body, list[Pose2]]]:
+    def _stow_motions(self, slot: Pose2) -> list[_StowMotion]:
         """Per stow candidate p1..p3 at a slot whose stowed chair pose is ``slot``: the
         candidate, the body at it (the robot carrying the chair in its mode), the body of the
-        straight push (the chair without its margin) and the base poses where that push starts
-        and ends.  Kept per slot."""
+        straight push (the chair without its margin), the base poses where that push starts
+        and ends, and the base pose with the chair in the slot.  Kept per slot."""
         key = (slot.x, slot.y, slot.yaw)
         hit = self._stow_motion.get(key)
         if hit is not None:
@@ -236,33 +241,66 @@ class PostureService(MotionService):
             to_base = grasp.chair_in_base.inverse()
             body = self._bodies.carried(grasp)
             straight = self._bodies.carried(grasp, margin=0.0)  # (as the stow pushes)
-            out.append((c, body, straight, [pre @ to_base, pushed @ to_base]))
+            ends = [pre @ to_base, pushed @ to_base]
+            out.append((c, body, straight, ends, slot @ grasp.base_in_chair))
         self._stow_motion[key] = out
         return out
+
+    def stow_met_by(self, slot: Pose2, other: Pose2) -> tuple[tuple[str, ...], tuple[str, ...]]:
+        """The stow candidates p1..p3 (labels) at the slot whose stowed chair pose is ``slot``
+        that a chair stowed at ``other`` (its pose) meets: at the candidate, and at the
+        candidate or at the base pose with the chair in the slot (the robot carrying the chair
+        in the candidate's mode, both)."""
+        key = (other.x, other.y, other.yaw)
+        world = self._chair_at.get(key)
+        if world is None:
+            world = self._chair_at[key] = CollisionWorld()
+            world.add("chair", self._bodies.chair, other)
+        at, at_or_end = [], []
+        with self._timings.timed("posture"):
+            reach = self._stow_reach()
+            for c, body, _, _, end in self._stow_motions(slot):
+                # a body and a chair farther apart than their reaches cannot touch
+                if min(other.distance(c.pose), other.distance(end)) > reach[c.mode]:
+                    continue
+                if world.in_collision(body, c.pose):
+                    at.append(c.label)
+                    at_or_end.append(c.label)
+                elif world.in_collision(body, end):
+                    at_or_end.append(c.label)
+        return tuple(at), tuple(at_or_end)
+
+    def _stow_reach(self) -> dict[GraspMode, float]:
+        """Per grasp mode, the distance [m] between the base and a chair beyond which the
+        robot carrying a chair in that mode cannot meet it."""
+        if self._reach is None:
+            chair = self._bodies.chair.reach + 1e-6
+            self._reach = {
+                m: self._bodies.carried(self._grasps.grasp(m)).reach + chair for m in GraspMode
+            }
+        return self._reach
 
     def stow_blocked_by(self, slot: Pose2, other: Pose2) -> bool:
         """Whether a chair stowed at ``other`` (its pose) closes the slot whose stowed chair
         pose is ``slot``: every stow candidate p1..p3 there that the fixed obstacles leave
-        open meets that chair, at the candidate or on the straight push into the slot (the
-        slot is then filled before that one or not at all).  ``False`` for a slot the fixed
-        obstacles close already (:meth:`stow_blocked`)."""
+        open meets that chair, at the candidate (:meth:`stow_met_by`) or on the straight push
+        into the slot (the slot is then filled before that one or not at all).  ``False`` for
+        a slot the fixed obstacles close already (:meth:`stow_blocked`)."""
         fixed = {e.candidate.label for e in self._fixed_exclusions(slot)}
         motions = [m for m in self._stow_motions(slot) if m[0].label not in fixed]
         if not motions:
             return False
-        chair = self._bodies.chair
-        if any(
-            _segment_distance(other, push[0], push[1]) > body.radius + chair.radius
-            and c.pose.distance(other) > body.radius + chair.radius
-            for c, body, _, push in motions
-        ):
-            return False  # (a candidate whose every point stays out of that chair's reach)
+        reach = self._stow_reach()
+        for c, _, _, push, _ in motions:
+            far = reach[c.mode]  # (the pushed body, not grown, reaches no farther)
+            if c.pose.distance(other) > far and _segment_distance(other, *push) > far:
+                return False  # (a candidate that stays out of that chair's reach)
+        at, _ = self.stow_met_by(slot, other)
+        world = self._chair_at[(other.x, other.y, other.yaw)]
         with self._timings.timed("posture"):
-            world = CollisionWorld()
-            world.add("chair", chair, other)
             return all(
-                world.in_collision(body, c.pose) or not world.path_free(straight, push)
-                for c, body, straight, push in motions
+                c.label in at or not world.path_free(straight, push)
+                for c, _, straight, push, _ in motions
             )
 
     def regrasp_allowed(

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import networkx as nx
 
-from tamp_chairs.geometry import Body, CollisionWorld, Pose2
+from tamp_chairs.geometry import Body, Pose2
 from tamp_chairs.motion import MotionLayer
 from tamp_chairs.motion.room import RoomState
 from tamp_chairs.plan import PlanBuilder
@@ -101,30 +101,15 @@ def dependency_graph(
                 edge(a, b, "corridor", f"{a} stands in the corridor of {b} to its slot")
     # a stowed chair that would block another slot's stow postures: fill that slot first;
     # the seats of one table are one resource, filled in one order (see _seat_order)
-    reach = {mode: body.reach + bodies.chair.reach + 1e-6 for mode, body in carried.items()}
     blocked: dict[tuple[str, str], list[str]] = {}  # in front of the slot
-    pushed: dict[tuple[str, str], list[str]] = {}  # there or on the push into it
+    pushed: dict[tuple[str, str], list[str]] = {}  # there or with the chair in the slot
     for a in chairs:
         if motion.out_of_time:
             break
-        stowed = CollisionWorld()
-        slot_a = room.slot(a)
-        stowed.add(a, bodies.chair, slot_a)
         for b in chairs:
-            if a == b:
-                continue
-            slot_b = room.slot(b)
-            blocked[a, b], pushed[a, b] = [], []
-            for cand in stow_candidates(slot_b, offsets):
-                end = slot_b @ offsets.base_in_chair(cand.mode)
-                # a body and a chair farther apart than their radii cannot touch
-                if min(slot_a.distance(cand.pose), slot_a.distance(end)) > reach[cand.mode]:
-                    continue
-                if stowed.in_collision(carried[cand.mode], cand.pose):
-                    blocked[a, b].append(cand.label)
-                    pushed[a, b].append(cand.label)
-                elif stowed.in_collision(carried[cand.mode], end):
-                    pushed[a, b].append(cand.label)
+            if a != b:
+                at, at_or_end = motion.posture.stow_met_by(room.slot(b), room.slot(a))
+                blocked[a, b], pushed[a, b] = list(at), list(at_or_end)
     tables: dict[str, list[str]] = {}
     for c in chairs:
         tables.setdefault(room.table_of(c), []).append(c)

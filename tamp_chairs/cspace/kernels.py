@@ -203,7 +203,7 @@ class _Spectra:
         rows = sfft.rfft(kernels, n=self.shape[1], axis=-1, workers=_WORKERS)
         if work is None:
             return np.asarray(sfft.fft(rows, n=self.shape[0], axis=-2, workers=_WORKERS))
-        padded = _work(work, (len(rows), self.shape[0], rows.shape[2]), np.complex64)
+        padded = _work(work, (len(rows), self.shape[0], rows.shape[2]))
         m = rows.shape[1]
         padded[:, :m] = rows
         padded[:, m:] = 0
@@ -213,15 +213,15 @@ class _Spectra:
 _WORK = threading.local()
 
 
-def _work(slot: str, shape: tuple[int, ...], dtype: type[np.complex64]) -> NDArray[np.complex64]:
-    """A work array of ``shape`` (its values undefined), the same memory on every call for
+def _work(slot: str, shape: tuple[int, ...]) -> NDArray[np.complex64]:
+    """A complex work array of ``shape`` (its values undefined), the same memory on every call for
     ``slot`` in this thread: fresh memory for the large transforms of every map build costs
     the system the zeroing and mapping of its pages each time."""
     pool: dict[str, NDArray[np.complex64]] = _WORK.__dict__
     size = math.prod(shape)
     buf = pool.get(slot)
     if buf is None or buf.size < size:
-        buf = pool[slot] = np.empty(size, dtype)
+        buf = pool[slot] = np.empty(size, np.complex64)
     return buf[:size].reshape(shape)
 
 
@@ -270,9 +270,9 @@ def correlate_sum(
             if not spectra:
                 continue
             total = np.multiply(
-                ks[used[0]], spectra[used[0]], out=_work("total", ks[used[0]].shape, np.complex64)
+                ks[used[0]], spectra[used[0]], out=_work("total", ks[used[0]].shape)
             )
-            buf = _work("term", total.shape, np.complex64) if len(used) > 1 else total
+            buf = _work("term", total.shape) if len(used) > 1 else total
             for g in used[1:]:
                 np.multiply(ks[g], spectra[g], out=buf)
                 total += buf

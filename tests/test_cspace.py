@@ -16,6 +16,8 @@ import numpy as np
 import pytest
 
 from tamp_chairs.cspace import CSpaceMap, Lattice, map_for, proofs
+from tamp_chairs.cspace.grid import rect_touches
+from tamp_chairs.cspace.kernels import BodyKernels, overlaps
 from tamp_chairs.cspace.proofs import LATTICE_MOVES, components, lattice_components, split
 from tamp_chairs.cspace.search import LatticeSearch, SearchOptions, cost_to_go
 from tamp_chairs.cspace.smoothing import segment_free
@@ -84,6 +86,36 @@ def test_a_free_state_is_free_and_a_surely_occupied_one_collides(
     ]
     marked = sum(bool(cmap.free[s]) for s in truly)
     assert marked / len(truly) > 0.6
+
+
+@pytest.mark.parametrize("cell", [0.05, 0.025])
+def test_each_part_is_rasterised_near_itself_exactly_as_over_the_whole_kernel(cell: float) -> None:
+    # a body with a part far off its origin, turned: each bin's kernel cells must be those of
+    # the separating-axis tests over every offset of the kernel
+    arm = Part(Box2(Pose2(0.3, -0.5, 0.4), 0.3, 0.08), 0.6, 0.9)
+    body = Body("armed", (*_carrying().parts, arm), Box2(Pose2(0.26, 0, 0), 1.3, 1.2))
+    heights = ((0.0, 0.02), (0.67, 0.7), (0.0, 1.2))
+    lattice = Lattice.over((0.0, 0.0, 4.0, 4.0), cell, 72)
+    kernels = BodyKernels(body, lattice, heights)
+    r, h = kernels.radius, cell / 2
+    offs = np.arange(-r, r + 1) * cell
+    ox, oy = np.meshgrid(offs, offs)
+    theta = (np.arange(72) * lattice.dtheta)[:, None, None]
+    touched = np.zeros((72, 2 * r + 1, 2 * r + 1), bool)
+    for part in body.parts:
+        if not any(overlaps(z, (part.z_min, part.z_max)) for z in heights):
+            continue
+        rot = 2 * float(np.max(np.linalg.norm(part.box.corners(), axis=1))) * math.sin(
+            lattice.dtheta / 4
+        )
+        q, a, b = part.box.pose, part.box.length / 2 + rot, part.box.width / 2 + rot
+        cx = np.cos(theta) * q.x - np.sin(theta) * q.y
+        cy = np.sin(theta) * q.x + np.cos(theta) * q.y
+        touched |= rect_touches(cx, cy, theta + q.yaw, a, b, ox, oy, 2 * h)
+    union = np.zeros_like(touched)
+    for group in kernels.groups:
+        union |= group.touch[:, ::-1, ::-1] > 0.5
+    assert touched.any() and np.array_equal(union, touched)
 
 
 def test_heights_a_low_box_passes_under_a_table_top_a_tall_one_does_not() -> None:

@@ -102,7 +102,6 @@ class BodyKernels:
         self.radius = math.ceil((reach + sweep + 2 * h) / lattice.cell) + 1
         r = self.radius
         offs = (np.arange(-r, r + 1) * lattice.cell).astype(np.float64)
-        ox, oy = np.meshgrid(offs, offs)
         n_k = lattice.headings
         half_turn = n_k // 2 if n_k % 2 == 0 else None
         # a half turn maps every box point p to -p: the kernels of the second half of the bins
@@ -120,19 +119,13 @@ class BodyKernels:
                 cx = np.cos(theta) * q.x - np.sin(theta) * q.y
                 cy = np.sin(theta) * q.x + np.cos(theta) * q.y
                 a, b = p.box.length / 2, p.box.width / 2
-                touch |= rect_touches(cx, cy, theta + q.yaw, a + rot, b + rot, ox, oy, 2 * h)
+                # each bin's cells within reach of the box (the squares it touches lie there)
+                at, ox, oy = _near(offs, cx, cy, math.hypot(a + rot, b + rot) + 3 * h)
+                touch[at] |= rect_touches(cx, cy, theta + q.yaw, a + rot, b + rot, ox, oy, 2 * h)
                 shrink = rot + h * math.sqrt(2)
-                core |= rect_covers(cx, cy, theta + q.yaw, a - shrink, b - shrink, ox, oy, h)
-            if half_turn is not None:
-                touch = np.concatenate([touch, touch[:, ::-1, ::-1]])
-                core = np.concatenate([core, core[:, ::-1, ::-1]])
+                core[at] |= rect_covers(cx, cy, theta + q.yaw, a - shrink, b - shrink, ox, oy, h)
             groups.append(
-                _Group(
-                    touch_meets,
-                    core_meets,
-                    touch[:, ::-1, ::-1].astype(np.float32),
-                    core[:, ::-1, ::-1].astype(np.float32),
-                )
+                _Group(touch_meets, core_meets, _flipped(touch, n_k), _flipped(core, n_k))
             )
         self.groups: tuple[_Group, ...] = tuple(groups)
         self._spectra: dict[tuple[str, tuple[int, int]], _Spectra] = {}
@@ -164,6 +157,38 @@ class BodyKernels:
             out.keep()
             self._spectra[key] = out
         return out
+
+
+def _flipped(kernels: NDArray[np.bool_], bins: int) -> FloatArray:
+    """The kernels of ``bins`` heading bins, flipped for correlation, from ``kernels``: those
+    of every bin, or of the first half-turn (the second's are those reflected)."""
+    out = np.empty((bins, *kernels.shape[1:]), np.float32)
+    first = len(kernels)
+    out[:first] = kernels[:, ::-1, ::-1]
+    if first < bins:
+        out[first:] = kernels  # (a reflected kernel, flipped: the kernel itself)
+    return out
+
+
+def _near(
+    offs: NDArray[np.float64], cx: NDArray[np.float64], cy: NDArray[np.float64], reach: float
+) -> tuple[tuple[NDArray[np.intp], ...], NDArray[np.float64], NDArray[np.float64]]:
+    """Per heading bin (the first axis of ``cx``, ``cy``: a box centre [m]), the square of
+    kernel cells (offsets ``offs`` [m] a side) within ``reach`` [m] of the centre: the index
+    of those cells into a ``(bins, len(offs), len(offs))`` kernel, and their offsets ``x``,
+    ``y`` [m] (a box's kernel cells are computed there alone, not over the whole kernel)."""
+    cell, n = float(offs[1] - offs[0]), len(offs)
+    side = min(n, 2 * math.ceil(reach / cell) + 3)
+    lo = np.arange(side)
+
+    def first(c: NDArray[np.float64]) -> NDArray[np.intp]:
+        mid = np.rint((c.reshape(-1) - offs[0]) / cell).astype(np.intp)
+        return np.asarray(np.clip(mid - side // 2, 0, n - side), np.intp)
+
+    ix = first(cx)[:, None, None] + lo[None, None, :]
+    iy = first(cy)[:, None, None] + lo[None, :, None]
+    bins = np.arange(len(ix))[:, None, None]
+    return (bins, iy, ix), offs[ix], offs[iy]
 
 
 class _Spectra:

@@ -77,22 +77,27 @@ def window_path(
     ids[free] = np.arange(count, dtype=np.int32)
     pen = penalty[y0:y1, x0:x1]
     moves = len(MOVES) + 2
-    weights = np.full((count, moves), np.inf)
-    targets = np.repeat(np.arange(count, dtype=np.int32)[:, None], moves, axis=1)
+    # per move, the id of each free state's neighbour (-1: not free or off the window) and the
+    # move's cost, gathered in id order: a move to no free state costs inf and goes nowhere
+    weights = np.empty((count, moves))
+    targets = np.empty((count, moves), np.int32)
+    shifted = np.full_like(ids, -1)
+    cost = np.empty((h, w))
     for m, (dy, dx) in enumerate(MOVES):
         a = (slice(None), slice(max(0, -dy), h - max(0, dy)), slice(max(0, -dx), w - max(0, dx)))
         b = (slice(None), slice(max(0, dy), h + min(0, dy)), slice(max(0, dx), w + min(0, dx)))
-        both = free[a] & free[b]
-        cost = lat.cell * math.hypot(dx, dy) * (1.0 + 0.5 * (pen[a[1:]] + pen[b[1:]]))
-        src = ids[a][both]
-        weights[src, m] = np.broadcast_to(cost[None], both.shape)[both]
-        targets[src, m] = ids[b][both]
+        shifted[...] = -1
+        shifted[a] = ids[b]
+        cost[...] = np.inf
+        cost[a[1:]] = lat.cell * math.hypot(dx, dy) * (1.0 + 0.5 * (pen[a[1:]] + pen[b[1:]]))
+        targets[:, m] = shifted[free]
+        weights[:, m] = np.broadcast_to(cost[None], free.shape)[free]
     for m, dk in ((len(MOVES), 1), (len(MOVES) + 1, -1)):
-        turned = np.roll(free, -dk, axis=0)  # turned[k] = free[(k + dk) % n_k]
-        both = free & turned
-        src = ids[both]
-        weights[src, m] = turn
-        targets[src, m] = np.roll(ids, -dk, axis=0)[both]
+        targets[:, m] = np.roll(ids, -dk, axis=0)[free]  # the state at bin (k + dk) % n_k
+        weights[:, m] = turn
+    missing = targets < 0
+    weights[missing] = np.inf
+    targets[missing] = np.nonzero(missing)[0]
     graph = csr_matrix(
         (weights.ravel(), targets.ravel(), np.arange(0, count * moves + 1, moves)),
         shape=(count, count),

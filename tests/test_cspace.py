@@ -105,9 +105,8 @@ def test_each_part_is_rasterised_near_itself_exactly_as_over_the_whole_kernel(ce
     for part in body.parts:
         if not any(overlaps(z, (part.z_min, part.z_max)) for z in heights):
             continue
-        rot = 2 * float(np.max(np.linalg.norm(part.box.corners(), axis=1))) * math.sin(
-            lattice.dtheta / 4
-        )
+        rho = float(np.max(np.linalg.norm(part.box.corners(), axis=1)))
+        rot = 2 * rho * math.sin(lattice.dtheta / 4)
         q, a, b = part.box.pose, part.box.length / 2 + rot, part.box.width / 2 + rot
         cx = np.cos(theta) * q.x - np.sin(theta) * q.y
         cy = np.sin(theta) * q.x + np.cos(theta) * q.y
@@ -200,6 +199,35 @@ def test_the_map_of_a_window_is_the_whole_maps_there(school_world: World) -> Non
         school_world.add(chair, chair_body, pose)
     with pytest.raises(ValueError, match="aligned"):
         CSpaceMap(school_world, body, Lattice(room.x0 + 0.01, room.y0, 0.05, 10, 10, 72))
+
+
+def test_a_window_read_from_the_kept_room_map_is_the_one_built_and_follows_the_world(
+    school_world: World,
+) -> None:
+    body = _carrying()
+    whole = map_for(school_world, body)
+    chair = "c0"
+    _, chair_body, pose = next(b for b in school_world.collision.bodies() if b[0] == chair)
+    iy, ix = whole.lattice.cell_of(pose.x, pose.y)
+    sub = whole.lattice.sub(iy - 40, iy + 40, ix - 50, ix + 50)  # (round the chair)
+    read = CSpaceMap(school_world, body, sub, room=whole)
+    built = CSpaceMap(school_world, body, sub)
+    assert read.free.any() and np.array_equal(read.free, built.free)
+    assert np.array_equal(read.surely_covered(), built.surely_covered())
+    try:
+        school_world.remove(chair)
+        # the room map is a revision behind (not synced): a window must not read its counts
+        stale = CSpaceMap(school_world, body, sub, room=whole)
+        now = CSpaceMap(school_world, body, sub)
+        assert not np.array_equal(now.free, built.free)
+        assert np.array_equal(stale.free, now.free)
+        read.sync()
+        assert read.updates >= 1 and np.array_equal(read.free, now.free)
+        # nor the map of another body
+        robot_map = CSpaceMap(school_world, ROBOT, sub, room=map_for(school_world, body))
+        assert np.array_equal(robot_map.free, CSpaceMap(school_world, ROBOT, sub).free)
+    finally:
+        school_world.add(chair, chair_body, pose)
 
 
 def test_surely_covered_counts_of_a_window_are_the_whole_maps() -> None:

@@ -63,6 +63,13 @@ class CSpaceMap:
     reach.  Get maps through :func:`tamp_chairs.cspace.map_for`, which keeps one map per body
     and world.
 
+    Args:
+        world, body, lattice: the room, the moving body, and the cells and heading bins (the
+            room's, or a window of them: :meth:`Lattice.sub`).
+        room: the map of the same body over the whole room on the same cells, if one is kept:
+            a map of a window then reads its counts from it (the same counts, no transform)
+            where it is up to the world's revision.
+
     Attributes:
         body: the moving body.
         lattice: the cells and heading bins.
@@ -73,7 +80,9 @@ class CSpaceMap:
             recomputed, in all.
     """
 
-    def __init__(self, world: World, body: Body, lattice: Lattice) -> None:
+    def __init__(
+        self, world: World, body: Body, lattice: Lattice, room: CSpaceMap | None = None
+    ) -> None:
         t0 = time.perf_counter()
         self.world = world
         self.body = body
@@ -98,7 +107,11 @@ class CSpaceMap:
             self._raster(name, obstacle, pose, 1.0)
         self.revision = self._forgotten = world.revision
         self._journal: list[tuple[int, _Window]] = []
-        self._count = correlate_sum(self._touch, self.kernels, "touch")
+        oy, ox = self._at
+        if room is not None and _holds(room, self):  # (the counts are local: the same)
+            self._count = room._count[:, oy : oy + lattice.ny, ox : ox + lattice.nx].copy()
+        else:
+            self._count = correlate_sum(self._touch, self.kernels, "touch")
         self.free = self._count < 0.5
         # a map of a window of the room: its outer ring of cells is never free (the searches
         # step to neighbouring cells without bounds checks; the room's own ring never is)
@@ -388,6 +401,17 @@ def _rasterised(
         touch = touched_cells(box, x, y, h)
         touch.flags.writeable = cover.flags.writeable = False  # shared by the maps
         yield part, (iy0, iy1, ix0, ix1), touch, cover
+
+
+def _holds(room: CSpaceMap, window: CSpaceMap) -> bool:
+    """Whether map ``room`` holds the counts of map ``window`` (being built): a map of the
+    whole room with the same kernels (body, cells, heights), up to the world's revision."""
+    return (
+        room.world is window.world
+        and room.revision == window.world.revision
+        and room.kernels is window.kernels
+        and not room._window
+    )
 
 
 def stale(cmap: CSpaceMap) -> bool:

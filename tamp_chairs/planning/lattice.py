@@ -280,7 +280,8 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
             hi = (max(a.x, b.x) + grow, max(a.y, b.y) + grow)
             room, window = self._window(problem, o.cell, lo, hi)
             if window != room:
-                yield CSpaceMap(problem.world, body, window), False
+                kept = cached_map(problem.world, body, o.cell, o.headings)
+                yield CSpaceMap(problem.world, body, window, room=kept), False
         cells = self.cells()[:1] if _coarse_only(problem) else self.cells()
         for cell in cells:
             yield map_for(problem.world, body, cell, o.headings), True
@@ -321,9 +322,9 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         where ``path`` is more than ``refine_ratio`` times as long as the straight line (the
         coarse map's margins may have closed a shorter way): a map of ``fine_cell`` over the
         ellipse that holds every shorter path (foci the start and the goal), built for this
-        query; where that ellipse holds more than half the room, the room's map of
-        ``fine_cell`` (kept for the next queries), if it has at most ``_REFINE_STATES`` states
-        or is built already."""
+        query (read from the room's map of ``fine_cell`` where that is kept); where that
+        ellipse holds more than half the room, the room's map of ``fine_cell`` (kept for the
+        next queries), if it has at most ``_REFINE_STATES`` states or is built already."""
         o = self.options
         if o.refine_ratio is None or o.fine_cell is None:
             return path
@@ -338,7 +339,8 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         mx, my = (a.x + b.x) / 2, (a.y + b.y) / 2
         room, window = self._window(problem, o.fine_cell, (mx - ex, my - ey), (mx + ex, my + ey))
         if window.nx * window.ny * 2 <= room.nx * room.ny:
-            cmap: CSpaceMap | None = CSpaceMap(problem.world, body, window)
+            kept = cached_map(problem.world, body, o.fine_cell, o.headings)
+            cmap: CSpaceMap | None = CSpaceMap(problem.world, body, window, room=kept)
         elif room.nx * room.ny * room.headings <= _REFINE_STATES:
             cmap = map_for(problem.world, body, o.fine_cell, o.headings)
         else:  # (a large room's finer map: only where it is built already)

@@ -46,13 +46,13 @@ def main() -> None:
     caught: list[tuple[Any, Any, Any]] = []
     build = cspace_map.CSpaceMap.__init__
 
-    def recording(self: Any, world: Any, body: Any, lattice: Any) -> None:
-        build(self, world, body, lattice)
+    def recording(self: Any, world: Any, body: Any, lattice: Any, **room: Any) -> None:
+        build(self, world, body, lattice, **room)  # (timed below without a room map to read)
         caught.append((world, body, lattice))
         if len(caught) >= args.maps:
             raise _Enough
 
-    cspace_map.CSpaceMap.__init__ = recording  # type: ignore[method-assign]
+    cspace_map.CSpaceMap.__init__ = recording  # type: ignore[method-assign,assignment]
     try:
         solve(args.room, seed=args.seed, topview=False)
     except _Enough:

@@ -108,6 +108,7 @@ class CSpaceMap:
         self.revision = self._forgotten = world.revision
         self._journal: list[tuple[int, _Window]] = []
         oy, ox = self._at
+        self._count: FloatArray
         if room is not None and _holds(room, self):  # (the counts are local: the same)
             self._count = room._count[:, oy : oy + lattice.ny, ox : ox + lattice.nx].copy()
         else:

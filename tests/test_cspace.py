@@ -641,33 +641,6 @@ def test_a_first_try_leaves_the_finer_map_and_ompl_to_the_full_try(
     assert result.status is Status.EXACT and result.stats.extra["cell_m"] == 0.025
 
 
-def test_the_robot_alone_leaves_only_ompl_to_the_full_try(monkeypatch: pytest.MonkeyPatch) -> None:
-    """A door 2 cm wider than the robot: no map has a path (their margins close it) and none
-    proves that none exists, so only OMPL could decide.  The robot's first try searches both
-    maps and leaves OMPL to the full try, which asks it."""
-    from tamp_chairs.planning.ompl_planner import OmplPlanner
-
-    asked: list[bool] = []
-    original = OmplPlanner.solve
-
-    def counted(self: OmplPlanner, problem: MotionProblem, budget: Budget) -> Any:
-        asked.append(True)
-        return original(self, problem, budget)
-
-    monkeypatch.setattr(OmplPlanner, "solve", counted)
-    lo, hi = 2.0 - 0.235, 2.0 + 0.235
-    world = walled_world(
-        (8, 8), {"a": (0.2, lo, 4.0, lo / 2), "b": (0.2, 8 - hi, 4.0, (hi + 8) / 2)}
-    )
-    full = MotionProblem(world, ROBOT, Pose2(2.0, 2.0, 0.0), Pose2(6.0, 2.0, 0.0))
-    first = LatticePlanner().solve(dataclasses.replace(full, first_try=True), Budget())
-    assert first.status is Status.TIMEOUT and not asked
-    assert first.stats.extra["left_out"] == "OMPL"
-    assert "no free lattice state joins a path at 2.5 cm" in first.message
-    LatticePlanner().solve(full, Budget())
-    assert asked
-
-
 def test_shortcuts_past_an_obstacle_are_taken_where_coal_finds_them_free() -> None:
     """Round a wall's end, the map's margins keep the shortcut path off the corner by more
     than the body needs; with ``coal_shortcuts`` a straight motion the map rejects is taken

@@ -34,10 +34,8 @@ shortcuts; an unreachable goal is proven on the map and answered at once.
    answer is ``TIMEOUT`` with ``stats.extra["left_out"]``, without the finer map or OMPL.  In
    a crowded room these are the costly queries (a finer map of the whole room per held body,
    searched and labelled, and OMPL runs that seldom succeed), and most of them ask for a chair
-   that other chairs still hem in.  The robot alone plans on its finer map as in a full try
-   (it is one map, kept for the whole solve, and its approaches often need it), and leaves
-   only OMPL to the full try: where neither map has a path or a proof, its first tries' OMPL
-   runs found no path in the generated rooms of 32 and 48 chairs (0 of 16, 0.1-0.3 s each).
+   that other chairs still hem in.  The robot alone plans as in a full try: its finer map is
+   one map, kept for the whole solve, and its approaches often need it.
 """
 
 from __future__ import annotations
@@ -211,7 +209,7 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
                 return run.end(Status.UNREACHABLE, [problem.start], proof[0])
             where = "the start" if start is None else "the goal" if goal is None else "a path"
             why = f"no free lattice state joins {where} at {cell * 100:.1f} cm"
-        left = self._left_out(problem)
+        left = self._left_out() if _coarse_only(problem) else ""
         if left:  # (a later, full try decides)
             run.stats.extra["left_out"] = left
             return run.end(Status.TIMEOUT, [problem.start], f"{why}; {left} left to a later try")
@@ -288,16 +286,11 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         for cell in cells:
             yield map_for(problem.world, body, cell, o.headings), True
 
-    def _left_out(self, problem: MotionProblem) -> str:
-        """What ``problem``, if a first try (``MotionProblem.first_try``), leaves out where its
-        maps have no path and cannot prove that none exists: with a held chair the finer map
-        and the fallback, the robot alone the fallback ("": nothing)."""
-        if not problem.first_try:
-            return ""
+    def _left_out(self) -> str:
+        """What a first try (``MotionProblem.first_try``) leaves out where the map of ``cell``
+        has no path and cannot prove that none exists: the finer map and the fallback."""
         o = self.options
-        fine = o.fine_cell
-        coarse = fine is not None and _coarse_only(problem)
-        left = [f"the {fine * 100:.1f} cm map"] if fine is not None and coarse else []
+        left = [] if o.fine_cell is None else [f"the {o.fine_cell * 100:.1f} cm map"]
         if o.fallback == "ompl":
             left.append("OMPL")
         return " and ".join(left)

@@ -23,7 +23,7 @@ from tamp_chairs.cspace.search import LatticeSearch, SearchOptions, cost_to_go
 from tamp_chairs.cspace.smoothing import segment_free
 from tamp_chairs.domain import build_world, load_domain
 from tamp_chairs.geometry import Body, Box2, Part, Pose2, World
-from tamp_chairs.planning import Budget, LatticeOptions, LatticePlanner, MotionProblem, Status
+from tamp_chairs.planning import Budget, LatticePlanner, MotionProblem, Status
 from tamp_chairs.planning_bench import reversals
 from tests.conftest import DOMAINS, walled_world
 
@@ -530,6 +530,7 @@ def test_a_long_way_round_is_refined_through_a_door_only_the_finer_map_opens(gap
     path found on the 5 cm map goes round (three times the straight line); it is searched
     again on the finer map and goes through the door, collision-free."""
     from tamp_chairs.geometry import path_length
+    from tamp_chairs.planning import LatticeOptions
 
     lo, hi = 2.0 - gap / 2, 2.0 + gap / 2
     world = walled_world(
@@ -596,19 +597,8 @@ def test_a_long_search_that_no_window_holds_searches_the_whole_component_at_once
         return out
 
     monkeypatch.setattr(search_module.LatticeSearch, "_window", windows_only)
-    flood = LatticeSearch(cmap, rod.radius, options).find(start, goal)
-    assert flood.states is None and flood.expansions > 1500 and not flood.left
+    assert LatticeSearch(cmap, rod.radius, options).find(start, goal).states is None
     assert windows == [False, False]
-    # a first try stops there instead, saying it left the way to a full try
-    first = LatticeSearch(cmap, rod.radius, options).find(start, goal, first_try=True)
-    assert first.states is None and first.left and first.expansions == 1024
-    world = cmap.world
-    problem = MotionProblem(world, rod, lat.pose_of(*start), lat.pose_of(*goal), first_try=True)
-    planner = LatticePlanner(LatticeOptions(fine_cell=None, fallback="none", search=options))
-    result = planner.solve(problem, Budget())
-    assert result.status is Status.TIMEOUT
-    assert result.stats.extra["left_out"] == "the rest of the 5.0 cm search"
-    assert "left to a later try" in result.message
 
 
 def test_a_first_try_leaves_the_finer_map_and_ompl_to_the_full_try(

@@ -57,13 +57,11 @@ _LONG_SEARCH = 20 * 1024
 @dataclass(frozen=True)
 class _Found:
     """A search's answer: the states of the path (start first), or none, how many states it
-    expanded, whether the budget stopped it, and whether a first try stopped it (``left``:
-    the goal can be reached on the lattice, but only a long flood would find the way)."""
+    expanded, and whether the budget stopped it."""
 
     states: tuple[int, ...] | None
     expansions: int
     timed_out: bool = False
-    left: bool = False
 
 
 class LatticeSearch:
@@ -89,12 +87,10 @@ class LatticeSearch:
         start: tuple[int, int, int],
         goal: tuple[int, int, int],
         stop: Callable[[int], bool] | None = None,
-        first_try: bool = False,
     ) -> _Found:
         """The cheapest lattice path from state ``start`` to state ``goal`` (both free), or
         none; ``stop(expansions)`` (asked every 1024 expansions) ends it early, as a
-        planner's budget does.  A ``first_try`` (``MotionProblem.first_try``) stops where
-        the compiled searches found no way and only the A* flooding on could (``left``)."""
+        planner's budget does."""
         lat = self.cmap.lattice
         nx, nyx, n_k = lat.nx, lat.ny * lat.nx, lat.headings
         # the field per block of cells, read through each cell's block (a smaller list)
@@ -152,8 +148,6 @@ class LatticeSearch:
                     states, _ = self._window(start, goal, to_goal, whole=True)
                     if states is not None:
                         return _Found(states, expansions)
-                    if first_try:  # (a long way round: a later, full try decides)
-                        return _Found(None, expansions, left=True)
             g = -neg_g
             c = s % nyx
             k = s // nyx

@@ -36,10 +36,6 @@ shortcuts; an unreachable goal is proven on the map and answered at once.
    searched and labelled, and OMPL runs that seldom succeed), and most of them ask for a chair
    that other chairs still hem in.  The robot alone plans as in a full try: its finer map is
    one map, kept for the whole solve, and its approaches often need it.
-   Nor does a first try flood on where the compiled searches of the region and of the whole
-   component found no way (:class:`~tamp_chairs.cspace.search.LatticeSearch`): the goal can be
-   reached, but only the long way round that the chairs still to arrange often force, and the
-   A* could expand up to ``max_expansions`` states (seconds) before a later, full try.
 """
 
 from __future__ import annotations
@@ -90,14 +86,6 @@ class _TimedOut:
 
 
 _TIMED_OUT = _TimedOut()
-
-
-class _Left:
-    """A first try's search that stopped before a long flood (the goal can be reached on the
-    lattice, the way is long: a later, full try searches on)."""
-
-
-_LEFT = _Left()
 
 
 class _Checks(NamedTuple):
@@ -196,7 +184,6 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         checks = _Checks(exact, roomy if o.coal_shortcuts else None)
         why = ""
         start = goal = None
-        cut: list[str] = []  # the searches a first try stopped before a long flood
         for cmap, whole in self._maps(problem, body):
             if budget.expired():
                 return run.end(Status.TIMEOUT, [problem.start], "the budget ran out")
@@ -207,10 +194,6 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
                 path = self._path_on(cmap, problem, body, (start, goal), checks, budget, run)
                 if isinstance(path, _TimedOut):
                     return run.end(Status.TIMEOUT, [problem.start], "the budget ran out")
-                if isinstance(path, _Left):  # (one lattice component: no proof to look for)
-                    cut.append(f"the rest of the {cell * 100:.1f} cm search")
-                    why = f"the {cell * 100:.1f} cm search found no short way"
-                    continue
                 if path is not None:
                     run.stats.extra["cell_m"] = cell
                     if not whole:
@@ -226,10 +209,7 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
                 return run.end(Status.UNREACHABLE, [problem.start], proof[0])
             where = "the start" if start is None else "the goal" if goal is None else "a path"
             why = f"no free lattice state joins {where} at {cell * 100:.1f} cm"
-        if _coarse_only(problem):
-            left = " and ".join(part for part in (*cut, self._left_out()) if part)
-        else:  # (the robot alone: where no fallback is asked, a stopped search stays open)
-            left = " and ".join(cut) if o.fallback == "none" else ""
+        left = self._left_out() if _coarse_only(problem) else ""
         if left:  # (a later, full try decides)
             run.stats.extra["left_out"] = left
             return run.end(Status.TIMEOUT, [problem.start], f"{why}; {left} left to a later try")
@@ -262,19 +242,16 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         checks: _Checks,
         budget: Budget,
         run: PlannerRun,
-    ) -> list[Pose2] | _TimedOut | _Left | None:
+    ) -> list[Pose2] | _TimedOut | None:
         """The path from the problem's start to its goal through the cheapest lattice path of
         ``cmap`` between the lattice ``states`` they join, shortcut and rounded; ``None`` if
-        the map has none (``_TIMED_OUT`` if the budget ran out, ``_LEFT`` if a first try's
-        search stopped before a long flood)."""
+        the map has none (``_TIMED_OUT`` if the budget ran out)."""
         o = self.options
         search = LatticeSearch(cmap, body.radius, o.search)
-        found = search.find(*states, budget.expired, first_try=problem.first_try)
+        found = search.find(*states, budget.expired)
         run.stats.iterations += found.expansions
         if found.timed_out:
             return _TIMED_OUT
-        if found.left:
-            return _LEFT
         if found.states is None:
             return None
         ends = [problem.start, *search.poses(found.states), problem.goal]

@@ -207,7 +207,8 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     print(
         f"{rep['domain']} seed {rep['seed']}: {rep['chairs_arranged']}/{rep['chairs_total']} "
         f"chairs arranged with {rep['planner']} (grasps: {modes}; OMPL fallbacks: {fallbacks}) "
-        f"in {rep['timings']['total']:.1f} s; plan {rep['plan_duration_s']:.0f} s long -> {out}"
+        f"planned in {rep['timings']['plan']:.1f} s ({rep['timings']['total']:.1f} s in all); "
+        f"plan {rep['plan_duration_s']:.0f} s long -> {out}"
     )
     if rep.get("verified"):
         v = rep["verification"]

@@ -358,3 +358,14 @@ def test_the_readme_examples_are_valid(tmp_path: Path) -> None:
     (tmp_path / "room.yaml").write_text(domain)
     d = load_domain(tmp_path / "room.yaml")
     assert len(d.chairs) == 8 and len(d.tables) == 9
+
+
+def test_the_solve_summary_gives_the_planning_time_and_the_whole_runs(
+    tiny_domain: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "o"
+    assert main(["solve", str(tiny_domain), "--no-verify", "--no-html", "--out", str(out)]) == 0
+    line = capsys.readouterr().out.strip().splitlines()[-1]
+    timings = json.loads((out / "report.json").read_text())["timings"]
+    assert "1/1 chairs arranged" in line
+    assert f"planned in {timings['plan']:.1f} s ({timings['total']:.1f} s in all)" in line

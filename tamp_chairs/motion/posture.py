@@ -251,11 +251,7 @@ class PostureService(MotionService):
         that a chair stowed at ``other`` (its pose) meets: at the candidate, and at the
         candidate or at the base pose with the chair in the slot (the robot carrying the chair
         in the candidate's mode, both)."""
-        key = (other.x, other.y, other.yaw)
-        world = self._chair_at.get(key)
-        if world is None:
-            world = self._chair_at[key] = CollisionWorld()
-            world.add("chair", self._bodies.chair, other)
+        world = self._chair_world(other)
         at, at_or_end = [], []
         with self._timings.timed("posture"):
             reach = self._stow_reach()
@@ -269,6 +265,16 @@ class PostureService(MotionService):
                 elif world.in_collision(body, end):
                     at_or_end.append(c.label)
         return tuple(at), tuple(at_or_end)
+
+    def _chair_world(self, pose: Pose2) -> CollisionWorld:
+        """A world of one chair at ``pose`` (kept per pose: the stowed chairs of the slot
+        relations)."""
+        key = (pose.x, pose.y, pose.yaw)
+        world = self._chair_at.get(key)
+        if world is None:
+            world = self._chair_at[key] = CollisionWorld()
+            world.add("chair", self._bodies.chair, pose)
+        return world
 
     def _stow_reach(self) -> dict[GraspMode, float]:
         """Per grasp mode, the distance [m] between the base and a chair beyond which the
@@ -296,7 +302,7 @@ class PostureService(MotionService):
             if c.pose.distance(other) > far and _segment_distance(other, *push) > far:
                 return False  # (a candidate that stays out of that chair's reach)
         at, _ = self.stow_met_by(slot, other)
-        world = self._chair_at[(other.x, other.y, other.yaw)]
+        world = self._chair_world(other)
         with self._timings.timed("posture"):
             return all(
                 c.label in at or not world.path_free(straight, push)

@@ -11,7 +11,8 @@ Per room (each ``domains/*.yaml``, seed 0, default solve config, no physics):
 - the path of every successful query is compared with the shortest path on a 2.5 cm lattice
   of the same body in the same room (the conservative 2.5 cm map, 8 neighbours, 72 headings,
   turns all but free): ``detour`` = path length / that length (an 8-connected grid path is up
-  to 8 % longer than the straight line, so a shortcut path can come out below 1);
+  to 8 % longer than the straight line, so a shortcut path can come out below 1); its maps
+  are kept apart from the planners', so that each query is timed as in a solve;
 - every move of the plan (approach, transport, re-grasp) is resampled every 5 cm and its
   reversals counted (two successive steps whose directions differ by more than 115 deg);
 - the maps: the longest full build (``map_build_ms``, of the largest room) and the mean local
@@ -37,7 +38,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from tamp_chairs.cspace import CSpaceMap, map_for, maps_of
+from tamp_chairs.cspace import CSpaceMap, MapStore, map_for, maps_of
 from tamp_chairs.cspace.search import LatticeSearch, SearchOptions, free_cell_near
 from tamp_chairs.errors import InputError
 from tamp_chairs.geometry import Pose2, World, path_length
@@ -53,6 +54,9 @@ MOVE_ACTIONS = ("approach", "transport", "regrasp")
 #: Two successive 5 cm steps whose directions differ by more than this are a reversal [deg].
 REVERSAL_DEG = 115.0
 _REFERENCE_CELL = 0.025
+#: The reference maps: kept apart from the planners' (which would otherwise read them, and
+#: bring them up to date inside the queries timed).
+_REFERENCES = MapStore()
 _STEP = 0.05
 
 
@@ -103,7 +107,7 @@ def reference_length(problem: MotionProblem) -> float | None:
     the moving body (the conservative map, 8 neighbours and 72 headings, turns all but free),
     from the free states nearest the two ends; ``None`` when the lattice has no path."""
     body = problem.moving_body()
-    cmap: CSpaceMap = map_for(problem.world, body, _REFERENCE_CELL)
+    cmap: CSpaceMap = _REFERENCES.map_for(problem.world, body, _REFERENCE_CELL)
     lat = cmap.lattice
     ends = []
     extra = 0.0
@@ -171,6 +175,8 @@ def _room(
     base = np.array(plan.trajectory.base, float).reshape(-1, 3)
     moves = [a for a in plan.actions if a.type in MOVE_ACTIONS]
     revs = [reversals(base[a.start : a.end + 1, :2]) for a in moves]
+    # (the maps of the planners' coarse cells: a solve builds few finer ones, and only for the
+    # refinement; scripts/bench_map_builds.py times those)
     maps = [m for w in worlds for m in maps_of(w) if m.lattice.cell > _REFERENCE_CELL]
     updates = sum(m.updates for m in maps)
     summary = result.summary

@@ -230,6 +230,23 @@ def test_a_window_read_from_the_kept_room_map_is_the_one_built_and_follows_the_w
         school_world.add(chair, chair_body, pose)
 
 
+def test_a_store_of_its_own_keeps_its_maps_from_the_planners() -> None:
+    """The benchmark's reference maps (a :class:`MapStore` of its own) are not the planners'
+    to read (``cached_map``), and each store keeps its map up to the world."""
+    from tamp_chairs.cspace import MapStore, cached_map, maps_of
+
+    world = build_world(load_domain(DOMAINS / "school.yaml", seed=0))
+    own = MapStore()
+    mine = own.map_for(world, ROBOT, 0.025)
+    assert own.cached_map(world, ROBOT, 0.025) is mine and own.maps_of(world) == (mine,)
+    assert cached_map(world, ROBOT, 0.025) is None and maps_of(world) == ()
+    theirs = map_for(world, ROBOT, 0.025)
+    assert theirs is not mine and maps_of(world) == (theirs,)
+    world.remove("c0")
+    assert own.map_for(world, ROBOT, 0.025).revision == world.revision
+    assert mine.updates >= 1 and theirs.revision < world.revision
+
+
 def test_surely_covered_counts_of_a_window_are_the_whole_maps() -> None:
     """Counted over a window alone (the whole map's counts not built), or read from the
     whole map's: the same counts."""

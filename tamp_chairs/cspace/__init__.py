@@ -4,6 +4,7 @@ and the searches on them (lattice paths, cost-to-go fields, reachability)."""
 from tamp_chairs.cspace.cache import (
     DEFAULT_CELL,
     DEFAULT_HEADINGS,
+    MapStore,
     cached_map,
     map_for,
     maps_of,
@@ -18,6 +19,7 @@ __all__ = [
     "BodyKernels",
     "CSpaceMap",
     "Lattice",
+    "MapStore",
     "cached_map",
     "map_for",
     "maps_of",

@@ -260,6 +260,27 @@ def test_surely_covered_counts_of_a_window_are_the_whole_maps() -> None:
     assert np.array_equal(cmap.surely_covered_in(rows, cols), window)
 
 
+def test_a_chair_set_down_where_it_stood_since_the_last_sync_costs_no_update() -> None:
+    """Lifted and set down at the same pose between two syncs (a sequencer's alternative that
+    failed): the map is left as it is, and still equals a map built afresh; a chair set down
+    elsewhere is updated as before."""
+    world = build_world(load_domain(DOMAINS / "school.yaml", seed=0))
+    cmap = CSpaceMap(world, ROBOT, Lattice.over(world.bounds, 0.05, 72))
+    _, body, pose = next(b for b in world.collision.bodies() if b[0] == "c0")
+    before = cmap.free.copy()
+    world.remove("c0")
+    world.add("c0", body, pose)
+    cmap.sync()
+    assert cmap.revision == world.revision and cmap.updates == 0
+    assert np.array_equal(cmap.free, before)
+    world.remove("c0")
+    world.add("c0", body, pose @ Pose2(0.4, 0.0, 0.5))
+    cmap.sync()
+    assert cmap.updates == 2
+    fresh = CSpaceMap(world, ROBOT, Lattice.over(world.bounds, 0.05, 72))
+    assert not np.array_equal(cmap.free, before) and np.array_equal(cmap.free, fresh.free)
+
+
 def test_labels_are_built_again_only_for_an_arrangement_not_seen_just_before() -> None:
     """A chair lifted and set down where it stood brings back the labels built for the room
     as it was (the refinement of a chair lifts it once per alternative); a chair set down

@@ -173,7 +173,8 @@ class CSpaceMap:
     def sync(self) -> None:
         """Bring the map up to the world's revision: every obstacle that changed since is taken
         out where it was and put in where it is, and only the states its footprints reach are
-        recomputed (:meth:`stale` says when that cannot be done)."""
+        recomputed (:meth:`stale` says when that cannot be done); one set down where it stood
+        before is left as it is (no update: the same counts)."""
         if self.revision == self.world.revision:
             return
         t0 = time.perf_counter()
@@ -181,7 +182,10 @@ class CSpaceMap:
         now = {n: (b, p) for n, b, p in self.world.collision.bodies() if n in changed}
         changes = []
         for name in sorted(changed):
-            old = self._placed.pop(name, None)
+            old = self._placed.get(name)
+            if old is not None and name in now and _same_placement(old, now[name]):
+                continue  # (set down where it stood, since the last sync: nothing changed)
+            self._placed.pop(name, None)
             self._footprints.pop(name, None)
             if old is not None:
                 changes.append(self._raster(name, old[0], old[1], -1.0))
@@ -402,6 +406,12 @@ def _rasterised(
         touch = touched_cells(box, x, y, h)
         touch.flags.writeable = cover.flags.writeable = False  # shared by the maps
         yield part, (iy0, iy1, ix0, ix1), touch, cover
+
+
+def _same_placement(a: tuple[Body, Pose2], b: tuple[Body, Pose2]) -> bool:
+    """Whether two placements ``(body, pose)`` of an obstacle put the same boxes in the same
+    place (a chair lifted and set down where it stood)."""
+    return a[0].parts == b[0].parts and a[1] == b[1]
 
 
 def _holds(room: CSpaceMap, window: CSpaceMap) -> bool:

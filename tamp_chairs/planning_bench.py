@@ -5,9 +5,9 @@ Per room (each ``domains/*.yaml``, seed 0, default solve config, no physics):
 
 - every base-planner call is timed (``query_ms``: its wall time, map updates included;
   ``unreachable_ms``: those answered ``UNREACHABLE``, and the probes: the robot at its start
-  sent behind each chair of the room as loaded, the world changed before each query so that
-  the proof is redone on a just-updated map; the solve itself rarely asks, since the posture
-  selection leaves unreachable candidates out on the same proof);
+  sent behind each chair of the room as loaded, that chair set down 1 mm aside before each
+  query so that the proof is redone on a just-updated map; the solve itself rarely asks,
+  since the posture selection leaves unreachable candidates out on the same proof);
 - the path of every successful query is compared with the shortest path on a 2.5 cm lattice
   of the same body in the same room (the conservative 2.5 cm map, 8 neighbours, 72 headings,
   turns all but free): ``detour`` = path length / that length (an 8-connected grid path is up
@@ -198,9 +198,9 @@ def _room(
 def _probes(path: Path, seed: int, config: SolveConfig | None) -> list[float]:
     """The time [ms] of every query that the lattice planner (with the options of ``config``
     where it plans with the lattice) answers ``UNREACHABLE`` when the robot, at its start in
-    the room as loaded, is sent behind each chair (where p1 stands); the world changes before
-    each query, so every proof starts from a map just updated (its build is not counted: that
-    is ``map_build_ms``)."""
+    the room as loaded, is sent behind each chair (where p1 stands); that chair is first set
+    down 1 mm aside, so every proof starts from a map just updated (its build is not counted:
+    that is ``map_build_ms``)."""
     from tamp_chairs import registry
     from tamp_chairs.domain import build_world, load_domain
 
@@ -216,7 +216,9 @@ def _probes(path: Path, seed: int, config: SolveConfig | None) -> list[float]:
         if world.collision.in_collision(robot, goal) or not world.bounds_contain(robot, goal):
             continue
         _, body, pose = next(b for b in world.collision.bodies() if b[0] == chair.id)
-        world.add(chair.id, body, pose)  # a new revision: the map is updated, the proof redone
+        # the chair set down 1 mm aside: a new revision whose map is updated and the proof
+        # redone (set down where it stood, it would leave the map as it was)
+        world.add(chair.id, body, Pose2(pose.x + 0.001, pose.y, pose.yaw))
         problem = MotionProblem(world, robot, domain.robot.start, goal)
         t0 = time.perf_counter()
         result = planner.solve(problem, Budget())

@@ -1026,3 +1026,24 @@ def test_the_planning_benchmark_reports_the_speed_of_the_machine_it_ran_on() -> 
     assert 0.0 < one < 60_000.0
     figures = planning_bench.run(False, [DOMAINS / "order_matters.yaml"], reference=False)
     assert figures["machine_ms_before"] > 0 and figures["machine_ms_after"] > 0
+
+
+def test_each_unreachable_probe_of_the_benchmark_is_proven_on_a_map_just_updated(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """The benchmark's probes (the robot sent behind each chair) move that chair first, so the
+    robot's map is updated before each proof, not read as the proof before left it."""
+    from tamp_chairs import planning_bench
+
+    updates: list[int] = []
+    original = CSpaceMap._update
+
+    def counted(self: CSpaceMap, change: Any) -> Any:
+        updates.append(1)
+        return original(self, change)
+
+    monkeypatch.setattr(CSpaceMap, "_update", counted)
+    room = DOMAINS / "enclosed.yaml"
+    probes = planning_bench._probes(room, 0, None)
+    chairs = len(load_domain(room, seed=0).chairs)
+    assert probes and len(updates) >= 2 * (chairs - 1)  # (out and in, for each chair probed)

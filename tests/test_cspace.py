@@ -644,8 +644,8 @@ def test_a_first_try_leaves_the_finer_map_and_ompl_to_the_full_try(
 ) -> None:
     """A wall across the room whose one door (0.56 m) only the 2.5 cm map opens: a first try
     (``first_try``) with a held box stops after the 5 cm map, neither building the finer map
-    nor asking OMPL, and says what it left out; the full try goes through the door, and so
-    does the robot alone at its first try."""
+    nor asking OMPL nor trying to prove on the possibly free states, and says what it left
+    out; the full try goes through the door, and so does the robot alone at its first try."""
     from tamp_chairs.cspace import cached_map
     from tamp_chairs.planning import HeldChair
     from tamp_chairs.planning.ompl_planner import OmplPlanner
@@ -658,6 +658,14 @@ def test_a_first_try_leaves_the_finer_map_and_ompl_to_the_full_try(
         return original(self, problem, budget)
 
     monkeypatch.setattr(OmplPlanner, "solve", counted)
+    proofs: list[bool] = []
+    window = CSpaceMap.surely_covered_in
+
+    def read(self: CSpaceMap, rows: slice, cols: slice) -> Any:
+        proofs.append(True)
+        return window(self, rows, cols)
+
+    monkeypatch.setattr(CSpaceMap, "surely_covered_in", read)
     lo, hi = 2.0 - 0.28, 2.0 + 0.28
     world = walled_world(
         (8, 8), {"a": (0.2, lo, 4.0, lo / 2), "b": (0.2, 8 - hi, 4.0, (hi + 8) / 2)}
@@ -670,8 +678,10 @@ def test_a_first_try_leaves_the_finer_map_and_ompl_to_the_full_try(
     assert first.stats.extra["left_out"] == "the 2.5 cm map and OMPL"
     assert "left to a later try" in first.message
     assert cached_map(world, body, 0.025) is None and not asked and first.stats.fallbacks == 0
+    assert not proofs  # (the possibly free states are left to the full try's proof)
     result = LatticePlanner().solve(full, Budget())
     assert result.status is Status.EXACT and result.stats.extra["cell_m"] == 0.025
+    assert proofs  # (on the 5 cm map, before the finer one)
     assert "left_out" not in result.stats.extra
     assert world.collision.path_free(body, result.path, 0.02)
     alone = dataclasses.replace(full, held=None, first_try=True)

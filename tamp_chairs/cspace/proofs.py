@@ -193,15 +193,18 @@ def split(
         reach *= _GROWTH
 
 
-def separation(cmap: CSpaceMap, a: Pose2, b: Pose2) -> tuple[str, NDArray[np.bool_]] | None:
+def separation(
+    cmap: CSpaceMap, a: Pose2, b: Pose2, states: bool = True
+) -> tuple[str, NDArray[np.bool_]] | None:
     """Whether the map proves that no collision-free motion joins poses ``a`` and ``b``:
     then which side is closed off (``"a"`` or ``"b"``, the smaller) and its cells
     ``(ny, nx)``; ``None`` when it cannot.
 
     First the robot's disc: every body that holds a box round its origin covers, at any
     heading, the disc inscribed in that box, so the cells where that disc surely meets an
-    obstacle split the floor in two dimensions (milliseconds); then the possibly free
-    states in three (:func:`components`)."""
+    obstacle split the floor in two dimensions (milliseconds); then, with ``states``, the
+    possibly free states in three (:func:`components`: a labelling of windows of the map,
+    up to the whole of it)."""
     lat = cmap.lattice
     cells = [lat.cell_of(p.x, p.y) for p in (a, b)]
     if not all(lat.inside(*c) for c in cells):
@@ -212,6 +215,8 @@ def separation(cmap: CSpaceMap, a: Pose2, b: Pose2) -> tuple[str, NDArray[np.boo
         sides = [labels == la, labels == lb]
         small = 0 if sides[0].sum() < sides[1].sum() else 1
         return "ab"[small], np.asarray(sides[small], bool)
+    if not states:
+        return None
     ka, kb = lat.heading_of(a.yaw), lat.heading_of(b.yaw)
 
     def possibly_free(w: tuple[slice, ...]) -> NDArray[np.bool_]:

@@ -30,8 +30,10 @@ shortcuts; an unreachable goal is proven on the map and answered at once.
    ``fallback_once``, OMPL is also asked only once per pocket (the sequencer's alternatives
    for one chair often start or end in the same pocket).
 5. A first try with a held chair (``MotionProblem.first_try``: the sequencer will come back to
-   the chair) stops after the map of ``cell``: where that map has no path and no proof, the
-   answer is ``TIMEOUT`` with ``stats.extra["left_out"]``, without the finer map or OMPL.  In
+   the chair) stops after the map of ``cell``, and proves on the disc test of step 4 alone
+   (the possibly free states, a labelling of much of the map for a body this large, are
+   left to the full try too): where that map has no path and no proof, the answer is
+   ``TIMEOUT`` with ``stats.extra["left_out"]``, without the finer map or OMPL.  In
    a crowded room these are the costly queries (a finer map of the whole room per held body,
    searched and labelled, and OMPL runs that seldom succeed), and most of them ask for a chair
    that other chairs still hem in.  The robot alone plans as in a full try: its finer map is
@@ -401,8 +403,9 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         self, cmap: CSpaceMap, problem: MotionProblem
     ) -> tuple[str, tuple[str, ...]] | None:
         """Why no motion joins the start and the goal, and the obstacles that close off the
-        smaller side, if the map proves it; ``None`` when it cannot."""
-        proof = separation(cmap, problem.start, problem.goal)
+        smaller side, if the map proves it (a first try with a held chair: by the disc test
+        alone); ``None`` when it cannot."""
+        proof = separation(cmap, problem.start, problem.goal, not _coarse_only(problem))
         if proof is None:
             return None
         which, region = proof

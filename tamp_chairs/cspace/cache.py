@@ -69,24 +69,9 @@ class MapStore:
 
 _PLANNERS = MapStore()
 
-
-def map_for(
-    world: World, body: Body, cell: float = DEFAULT_CELL, headings: int = DEFAULT_HEADINGS
-) -> CSpaceMap:
-    """:meth:`MapStore.map_for` of the planners' store: the map of ``body`` in ``world`` on
-    cells of ``cell`` [m] and ``headings`` bins, built on first use and brought up to the
-    world's revision on every call."""
-    return _PLANNERS.map_for(world, body, cell, headings)
-
-
-def cached_map(
-    world: World, body: Body, cell: float = DEFAULT_CELL, headings: int = DEFAULT_HEADINGS
-) -> CSpaceMap | None:
-    """:meth:`MapStore.cached_map` of the planners' store: the map :func:`map_for` would give,
-    if it is built already (brought up to the world's revision), else ``None``."""
-    return _PLANNERS.cached_map(world, body, cell, headings)
-
-
-def maps_of(world: World) -> tuple[CSpaceMap, ...]:
-    """The maps the planners' store has built so far for ``world`` (for statistics)."""
-    return _PLANNERS.maps_of(world)
+#: The planners' store: :meth:`MapStore.map_for`, :meth:`MapStore.cached_map` and
+#: :meth:`MapStore.maps_of` of the one store every planner, the posture selection and the
+#: sequencer share.
+map_for = _PLANNERS.map_for
+cached_map = _PLANNERS.cached_map
+maps_of = _PLANNERS.maps_of

@@ -514,55 +514,6 @@ def test_an_enclosed_goal_is_unreachable_at_once_with_the_enclosing_bodies() -> 
     assert elapsed < 5.0  # (generous: proven on the map, not by timing out a sampler)
 
 
-def test_a_closed_component_proven_once_answers_the_next_goals_without_labelling(
-    monkeypatch: pytest.MonkeyPatch,
-) -> None:
-    """A pen whose 0.5 m door the robot's disc passes, but not the robot holding a 0.8 m wide
-    box: the first goal outside is proven unreachable on the possibly free states; a second
-    goal outside is answered from the component kept, without labelling it again, with the
-    same enclosing bodies; once the pen is opened the proof is gone."""
-    from tamp_chairs.planning import HeldChair, LatticeOptions
-
-    world = walled_world(  # (a large room: the proofs label windows of it, not all of it)
-        (20, 20),
-        {
-            "S0": (1.25, 0.2, 2.5 + 0.625, 2.6),  # the south wall, a 0.5 m door in it
-            "S1": (1.25, 0.2, 5.5 - 0.625, 2.6),
-            "N": (3.0, 0.2, 4.0, 5.4),
-            "W": (0.2, 3.0, 2.6, 4.0),
-            "E": (0.2, 3.0, 5.4, 4.0),
-        },
-    )
-    labelled: list[str] = []  # (the proofs on the possibly free states label under this key)
-    original = proofs.split
-
-    def counted(*args: Any) -> Any:
-        if args[-1] == "components":
-            labelled.append(args[-1])
-        return original(*args)
-
-    monkeypatch.setattr(proofs, "split", counted)
-    held = HeldChair("box", Body.box("box", 0.3, 0.8, 0.5), Pose2(0.55, 0.0, 0.0))
-    inside = Pose2(3.7, 4.0, 0.0)
-    planner = LatticePlanner(LatticeOptions(fallback="none"))
-    results = []
-    for goal in (Pose2(4.0, 1.8, 0.0), Pose2(3.0, 1.7, 0.5)):
-        before = len(labelled)
-        result = planner.solve(MotionProblem(world, ROBOT, inside, goal, held), Budget())
-        results.append((result, len(labelled) - before))
-    (first, n_first), (second, n_second) = results
-    assert first.status is Status.UNREACHABLE and n_first > 0
-    # (the 5 cm map proves nothing here, and is asked again; the 2.5 cm proof is kept)
-    assert second.status is Status.UNREACHABLE and n_second < n_first
-    assert first.stats.extra["enclosing"] == second.stats.extra["enclosing"]
-    assert {"N", "W", "E"} <= set(first.stats.extra["enclosing"])
-    world.remove("N")
-    opened = planner.solve(
-        MotionProblem(world, ROBOT, inside, Pose2(6.5, 1.3, 0.5), held), Budget()
-    )
-    assert opened.status is Status.EXACT
-
-
 def test_a_local_problem_is_planned_in_its_window_or_else_over_the_room() -> None:
     """A local motion (a replan) is searched on a map of the window round its start and goal
     first; where the way leaves the window, over the whole room, and the window's edge is no

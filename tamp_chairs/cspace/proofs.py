@@ -204,9 +204,7 @@ def separation(
     heading, the disc inscribed in that box, so the cells where that disc surely meets an
     obstacle split the floor in two dimensions (milliseconds); then, with ``states``, the
     possibly free states in three (:func:`components`: a labelling of windows of the map,
-    up to the whole of it).  A closed component proven so is kept with the map's arrangement
-    of the obstacles: a later question with one end in it and one outside is answered from
-    it (that side is named, even where the other one is closed off too)."""
+    up to the whole of it)."""
     lat = cmap.lattice
     cells = [lat.cell_of(p.x, p.y) for p in (a, b)]
     if not all(lat.inside(*c) for c in cells):
@@ -221,23 +219,11 @@ def separation(
         return None
     ka, kb = lat.heading_of(a.yaw), lat.heading_of(b.yaw)
 
-    sa, sb = (ka, *cells[0]), (kb, *cells[1])
-    # the closed components proven before, for the obstacles as they are now (the sequencer's
-    # alternatives for one chair start in the same one, for other goals)
-    kept: list[tuple[Pocket, NDArray[np.bool_]]] = cmap.derived("possibly-free pockets", list)
-    for pocket, region in kept:
-        inside = pocket.holds(sa)
-        if inside != pocket.holds(sb):
-            return ("a" if inside else "b"), region
-
     def possibly_free(w: tuple[slice, ...]) -> NDArray[np.bool_]:
         return np.asarray(cmap.surely_covered_in(w[1], w[2]) < 0.5)
 
-    found = split(cmap, sa, sb, possibly_free, None, "components")
-    if found is None:
-        return None
-    kept.append((found[2], found[1]))
-    return found[:2]
+    found = split(cmap, (ka, *cells[0]), (kb, *cells[1]), possibly_free, None, "components")
+    return None if found is None else found[:2]
 
 
 def _disc_labels(cmap: CSpaceMap) -> NDArray[np.int32]:

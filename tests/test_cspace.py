@@ -232,7 +232,8 @@ def test_a_window_read_from_the_kept_room_map_is_the_one_built_and_follows_the_w
 
 def test_a_store_of_its_own_keeps_its_maps_from_the_planners() -> None:
     """The benchmark's reference maps (a :class:`MapStore` of its own) are not the planners'
-    to read (``cached_map``), and each store keeps its map up to the world."""
+    to read (``cached_map``), and each store keeps its map up to the world; the reference
+    path of a query leaves nothing in the planners' store."""
     from tamp_chairs.cspace import MapStore, cached_map, maps_of
 
     world = build_world(load_domain(DOMAINS / "school.yaml", seed=0))
@@ -245,6 +246,12 @@ def test_a_store_of_its_own_keeps_its_maps_from_the_planners() -> None:
     world.remove("c0")
     assert own.map_for(world, ROBOT, 0.025).revision == world.revision
     assert mine.updates >= 1 and theirs.revision < world.revision
+    # the benchmark's reference path builds its map in its own store
+    from tamp_chairs.planning_bench import reference_length
+
+    other = build_world(load_domain(DOMAINS / "school.yaml", seed=0))
+    problem = MotionProblem(other, ROBOT, Pose2(1.0, 1.0, 0.0), Pose2(1.8, 1.2, 0.0))
+    assert reference_length(problem) is not None and maps_of(other) == ()
 
 
 def test_surely_covered_counts_of_a_window_are_the_whole_maps() -> None:

@@ -282,8 +282,7 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
             hi = (max(a.x, b.x) + grow, max(a.y, b.y) + grow)
             room, window = self._window(problem, o.cell, lo, hi)
             if window != room:
-                kept = cached_map(problem.world, body, o.cell, o.headings)
-                yield CSpaceMap(problem.world, body, window, room=kept), False
+                yield self._window_map(problem, body, window), False
         cells = self.cells()[:1] if _coarse_only(problem) else self.cells()
         for cell in cells:
             yield map_for(problem.world, body, cell, o.headings), True
@@ -296,6 +295,12 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         if o.fallback == "ompl":
             left.append("OMPL")
         return " and ".join(left)
+
+    def _window_map(self, problem: MotionProblem, body: Body, window: Lattice) -> CSpaceMap:
+        """The map of ``body`` over ``window`` (a window of the room's lattice), built for one
+        query: its counts read from the room's map on the same cells where that is kept."""
+        kept = cached_map(problem.world, body, window.cell, window.headings)
+        return CSpaceMap(problem.world, body, window, room=kept)
 
     def _window(
         self,
@@ -341,8 +346,7 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         mx, my = (a.x + b.x) / 2, (a.y + b.y) / 2
         room, window = self._window(problem, o.fine_cell, (mx - ex, my - ey), (mx + ex, my + ey))
         if window.nx * window.ny * 2 <= room.nx * room.ny:
-            kept = cached_map(problem.world, body, o.fine_cell, o.headings)
-            cmap: CSpaceMap | None = CSpaceMap(problem.world, body, window, room=kept)
+            cmap: CSpaceMap | None = self._window_map(problem, body, window)
         elif room.nx * room.ny * room.headings <= _REFINE_STATES:
             cmap = map_for(problem.world, body, o.fine_cell, o.headings)
         else:  # (a large room's finer map: only where it is built already)

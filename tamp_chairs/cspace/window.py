@@ -71,29 +71,32 @@ def window_path(
     if labels[local[0]] != labels[local[1]]:
         return None
     free &= labels == labels[local[0]]
-    count = int(np.count_nonzero(free))
+    # the states in id order, and their flat indices into arrays padded by one cell all round
+    # (a neighbour off the window then reads the padding: no state, -1)
+    ks, ys, xs = np.nonzero(free)
+    count = len(ks)
     h, w = y1 - y0, x1 - x0
-    ids = np.full((n_k, h, w), -1, np.int32)
-    ids[free] = np.arange(count, dtype=np.int32)
-    pen = penalty[y0:y1, x0:x1]
+    row, plane = w + 2, (h + 2) * (w + 2)
+    ids = np.full(n_k * plane, -1, np.int32)
+    cells = (ys + 1) * row + xs + 1
+    flat = ks * plane + cells
+    ids[flat] = np.arange(count, dtype=np.int32)
+    pen = np.zeros((h + 2, w + 2))
+    pen[1:-1, 1:-1] = penalty[y0:y1, x0:x1]
+    pen = pen.ravel()
+    pen_here = pen[cells]
     moves = len(MOVES) + 2
     # per move, the id of each free state's neighbour (-1: not free or off the window) and the
-    # move's cost, gathered in id order: a move to no free state costs inf and goes nowhere
+    # move's cost, in id order: a move to no free state costs inf and goes nowhere
     weights = np.empty((count, moves))
     targets = np.empty((count, moves), np.int32)
-    shifted = np.full_like(ids, -1)
-    cost = np.empty((h, w))
     for m, (dy, dx) in enumerate(MOVES):
-        a = (slice(None), slice(max(0, -dy), h - max(0, dy)), slice(max(0, -dx), w - max(0, dx)))
-        b = (slice(None), slice(max(0, dy), h + min(0, dy)), slice(max(0, dx), w + min(0, dx)))
-        shifted[...] = -1
-        shifted[a] = ids[b]
-        cost[...] = np.inf
-        cost[a[1:]] = lat.cell * math.hypot(dx, dy) * (1.0 + 0.5 * (pen[a[1:]] + pen[b[1:]]))
-        targets[:, m] = shifted[free]
-        weights[:, m] = np.broadcast_to(cost[None], free.shape)[free]
+        step = dy * row + dx
+        targets[:, m] = ids[flat + step]
+        length = lat.cell * math.hypot(dx, dy)
+        weights[:, m] = length * (1.0 + 0.5 * (pen_here + pen[cells + step]))
     for m, dk in ((len(MOVES), 1), (len(MOVES) + 1, -1)):
-        targets[:, m] = np.roll(ids, -dk, axis=0)[free]  # the state at bin (k + dk) % n_k
+        targets[:, m] = ids[(ks + dk) % n_k * plane + cells]  # the state at bin (k + dk) % n_k
         weights[:, m] = turn
     missing = targets < 0
     weights[missing] = np.inf
@@ -102,13 +105,12 @@ def window_path(
         (weights.ravel(), targets.ravel(), np.arange(0, count * moves + 1, moves)),
         shape=(count, count),
     )
-    source, target = int(ids[local[0]]), int(ids[local[1]])
+    source, target = (int(ids[(s[0] * (h + 2) + s[1] + 1) * row + s[2] + 1]) for s in local)
     dist, pred = dijkstra(graph, directed=True, indices=source, return_predecessors=True)
     if not math.isfinite(float(dist[target])):
         return None
     chain = [target]
     while chain[-1] != source:
         chain.append(int(pred[chain[-1]]))
-    ks, ys, xs = np.nonzero(free)  # the states in id order
     out = (ks[chain[::-1]] * lat.ny + ys[chain[::-1]] + y0) * lat.nx + xs[chain[::-1]] + x0
     return tuple(int(v) for v in out)

@@ -120,6 +120,10 @@ class LatticeSearch:
         closed: set[int] = set()
         expansions, cap = 0, self.options.max_expansions
         push, pop = heapq.heappush, heapq.heappop
+        seen, inf = best.get, math.inf
+        # per heading bin, the steps (flat) to the next and the previous bin, wrapping round
+        up = [nyx if k < n_k - 1 else -(n_k - 1) * nyx for k in range(n_k)]
+        down = [-nyx if k else (n_k - 1) * nyx for k in range(n_k)]
         while heap:
             _f, neg_g, s = pop(heap)
             if s in closed:
@@ -160,19 +164,16 @@ class LatticeSearch:
                     continue
                 c2 = c + dc
                 ng = g + length * (1.0 + 0.5 * (pc + pen[c2]))
-                if ng < best.get(t, math.inf):
+                if ng < seen(t, inf):
                     best[t] = ng
                     parent[t] = s
                     push(heap, (ng + hb[block[c2]] + tk, -ng, t))
-            for dk in (1, -1):
-                t = ((k + dk) % n_k) * nyx + c
-                if not free[t]:
-                    continue
-                ng = g + turn
-                if ng < best.get(t, math.inf):
+            ng = g + turn
+            for t in (s + up[k], s + down[k]):
+                if free[t] and ng < seen(t, inf):
                     best[t] = ng
                     parent[t] = s
-                    push(heap, (ng + hc + turns[(k + dk) % n_k], -ng, t))
+                    push(heap, (ng + hc + turns[t // nyx], -ng, t))
         return _Found(None, expansions)
 
     def _window(

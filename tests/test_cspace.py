@@ -646,6 +646,61 @@ def test_a_long_search_that_no_window_holds_searches_the_whole_component_at_once
     assert windows == [False, False]
 
 
+def _closed_crossing() -> World:
+    """:func:`_crossing` with the east end of the east-west corridor closed: its west arm is
+    reached only through the crossing, where a long rod cannot turn into it."""
+    world = _crossing()
+    world.add("plug", Body.box("plug", 0.5, 0.55, 2.0), Pose2(7.75, 2.0, 0))
+    return world
+
+
+def test_pooled_labels_part_only_states_that_no_lattice_path_joins() -> None:
+    """The labels of blocks of 2 x 2 cells (:func:`~tamp_chairs.cspace.proofs.lattice_apart`)
+    never part two states that the lattice's own labels join, and they do part the rod in the
+    closed corridor's west arm from the rod in the rest of the room (a split that the 2D field
+    of the cells does not see: the crossing's cells are free at some heading)."""
+    rod = Body.box("rod", 1.8, 0.2, 1.0)
+    cmap = map_for(_closed_crossing(), rod, 0.05)
+    lat = cmap.lattice
+    labels = lattice_components(cmap)
+    arm = lat.state_of(Pose2(2.5, 2.0, math.pi))
+    north = lat.state_of(Pose2(5.0, 3.2, math.pi / 2))
+    assert cmap.is_free(*arm) and cmap.is_free(*north) and labels[arm] != labels[north]
+    assert proofs.lattice_apart(cmap, arm, north)
+    rng = np.random.default_rng(5)
+    free = np.argwhere(cmap.free)
+    parted = joined = 0
+    for _ in range(400):
+        i, j = (free[rng.integers(len(free))] for _ in range(2))
+        a, b = (int(i[0]), int(i[1]), int(i[2])), (int(j[0]), int(j[1]), int(j[2]))
+        apart = proofs.lattice_apart(cmap, a, b)
+        if labels[a] == labels[b]:
+            assert not apart, (a, b)
+            joined += 1
+        parted += apart
+    assert joined > 50 and parted > 0
+
+
+def test_a_search_into_another_component_ends_at_the_labels_not_after_a_flood() -> None:
+    """The rod from the north corridor to the closed corridor's west arm: no lattice path, but
+    the field leads through the crossing, so the A* floods the north of the room; once it
+    runs long, the labels end it (not ``_LONG_SEARCH`` expansions later), and a second
+    search between the same components ends before its first expansion."""
+    from tamp_chairs.cspace import search as search_module
+
+    rod = Body.box("rod", 1.8, 0.2, 1.0)
+    cmap = map_for(_closed_crossing(), rod, 0.05)
+    lat = cmap.lattice
+    arm = lat.state_of(Pose2(2.5, 2.0, math.pi))
+    options = SearchOptions(window_margin=0.1)
+    found = LatticeSearch(cmap, rod.radius, options).find(
+        lat.state_of(Pose2(5.0, 3.2, math.pi / 2)), arm
+    )
+    assert found.states is None and found.expansions == search_module._LABEL_SEARCH
+    again = LatticeSearch(cmap, rod.radius, options).find(lat.state_of(Pose2(3.0, 5.0, 0)), arm)
+    assert again.states is None and again.expansions == 0
+
+
 def test_a_first_try_leaves_the_finer_map_and_ompl_to_the_full_try(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:

@@ -30,6 +30,7 @@ __all__ = [
     "closed_off",
     "components",
     "enclosing",
+    "lattice_apart",
     "lattice_components",
     "lattice_joined",
     "pockets",
@@ -112,6 +113,43 @@ def lattice_components(cmap: CSpaceMap) -> NDArray[np.integer[Any]]:
     one heading, the neighbouring heading bins in one cell): a search between states of
     different labels cannot succeed on this map."""
     return cmap.derived(LATTICE_LABELS, lambda: ring_labels(cmap.free, LATTICE_MOVES))
+
+
+#: The key of the labels of :func:`lattice_apart` (:meth:`CSpaceMap.derived`), and the side of
+#: its blocks [cells].
+POOLED_LABELS = "lattice-labels-pooled"
+_POOL = 2
+
+
+def lattice_apart(cmap: CSpaceMap, a: _State, b: _State, build: bool = True) -> bool:
+    """Whether the free states ``a`` and ``b`` surely lie in different components of the
+    lattice's moves, by the labels of a coarser lattice: its states are (heading bin, block of
+    ``_POOL`` x ``_POOL`` cells), free where one of the block's cells is free at that bin.  A
+    lattice move joins states of one block or of neighbouring blocks at one bin, or of one
+    block at neighbouring bins, so every lattice path has its image there: states in blocks
+    of different labels are not joined.  Those labels are of a quarter of the states, so
+    they cost about a quarter of :func:`lattice_components`; they miss a split only where
+    an obstacle thinner than a block separates free cells.  They are kept until the map
+    changes; without ``build``, only labels kept already answer (``False`` without them)."""
+    labels = cmap.fresh(POOLED_LABELS)
+    if labels is None:
+        if not build:
+            return False
+        labels = cmap.derived(POOLED_LABELS, lambda: ring_labels(_pooled(cmap.free), LATTICE_MOVES))
+    la, lb = (int(labels[s[0], s[1] // _POOL, s[2] // _POOL]) for s in (a, b))
+    return la != lb
+
+
+def _pooled(free: NDArray[np.bool_]) -> NDArray[np.bool_]:
+    """``free`` ``(headings, ny, nx)`` over blocks of ``_POOL`` x ``_POOL`` cells: a block is
+    free at a heading where one of its cells is (the last blocks may hold fewer cells)."""
+    n_k, ny, nx = free.shape
+    out = np.zeros((n_k, -(-ny // _POOL), -(-nx // _POOL)), bool)
+    for dy in range(_POOL):
+        for dx in range(_POOL):
+            part = free[:, dy::_POOL, dx::_POOL]  # (one strided OR a cell: far faster than
+            out[:, : part.shape[1], : part.shape[2]] |= part  # any() over a reshaped view)
+    return out
 
 
 def lattice_joined(cmap: CSpaceMap, a: _State, b: _State) -> bool:

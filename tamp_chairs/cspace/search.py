@@ -36,7 +36,12 @@ from tamp_chairs.cspace.fields import (
     unpooled,
 )
 from tamp_chairs.cspace.map import CSpaceMap
-from tamp_chairs.cspace.proofs import LATTICE_LABELS, lattice_joined, separating_pocket
+from tamp_chairs.cspace.proofs import (
+    LATTICE_LABELS,
+    lattice_apart,
+    lattice_joined,
+    separating_pocket,
+)
 from tamp_chairs.cspace.window import MAX_WINDOW_STATES, region_states, window_path
 from tamp_chairs.geometry import Pose2
 
@@ -52,6 +57,13 @@ __all__ = [
 #: at all, instead of exhausting the start's component to find out; where it can, every cell
 #: the field reaches is searched in compiled code.
 _LONG_SEARCH = 20 * 1024
+#: After this many expansions (a multiple of 1024, below ``_LONG_SEARCH``) a search asks
+#: whether the start and the goal lie in different components of the lattice
+#: (:func:`~tamp_chairs.cspace.proofs.lattice_apart`, labels kept for the searches after it
+#: until the map changes), and ends there if they do: a search that has gone this far often
+#: floods a component that does not hold its goal, and the labels cost less than the
+#: expansions to ``_LONG_SEARCH`` (tens of milliseconds against a few microseconds each).
+_LABEL_SEARCH = 4 * 1024
 
 
 @dataclass(frozen=True)
@@ -103,6 +115,8 @@ class LatticeSearch:
         labels = self.cmap.fresh(LATTICE_LABELS)  # (when a search before made them)
         if labels is not None and labels[start] != labels[goal]:
             return _Found(None, 0)  # what this search would find out after a long flood
+        if lattice_apart(self.cmap, start, goal, build=False):
+            return _Found(None, 0)
         if separating_pocket(self.cmap, start, goal) is not None:
             return _Found(None, 0)  # (a closed-off region that an earlier search found)
         eps = self.options.heuristic_weight
@@ -137,6 +151,8 @@ class LatticeSearch:
             if not expansions & 1023:
                 if stop is not None and stop(expansions):
                     return _Found(None, expansions, timed_out=True)
+                if expansions == _LABEL_SEARCH and lattice_apart(self.cmap, start, goal):
+                    break  # (what the flood would find out, or the window search at its end)
                 if expansions == _LONG_SEARCH:
                     to_goal = unpooled(self.cmap, pooled, self.options).ravel()
                     states, too_large = self._window(start, goal, to_goal)

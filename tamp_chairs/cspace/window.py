@@ -81,9 +81,9 @@ def window_path(
     cells = (ys + 1) * row + xs + 1
     flat = ks * plane + cells
     ids[flat] = np.arange(count, dtype=np.int32)
-    pen = np.zeros((h + 2, w + 2))
-    pen[1:-1, 1:-1] = penalty[y0:y1, x0:x1]
-    pen = pen.ravel()
+    padded = np.zeros((h + 2, w + 2))
+    padded[1:-1, 1:-1] = penalty[y0:y1, x0:x1]
+    pen = padded.ravel()
     pen_here = pen[cells]
     moves = len(MOVES) + 2
     # per move, the id of each free state's neighbour (-1: not free or off the window) and the

@@ -701,6 +701,39 @@ def test_a_search_into_another_component_ends_at_the_labels_not_after_a_flood() 
     assert again.states is None and again.expansions == 0
 
 
+def test_a_refinement_makes_no_labels_to_ask_whether_its_ends_lie_apart(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A search told that its ends are joined (``joined``: a refinement of a coarser map's
+    path) makes no labels when it runs long: in the closed crossing it floods on to
+    ``_LONG_SEARCH``; and the lattice planner says so of its refinement's search alone (the
+    door only the finer map opens)."""
+    from tamp_chairs.cspace import search as search_module
+
+    rod = Body.box("rod", 1.8, 0.2, 1.0)
+    cmap = map_for(_closed_crossing(), rod, 0.05)
+    lat = cmap.lattice
+    ends = lat.state_of(Pose2(5.0, 3.2, math.pi / 2)), lat.state_of(Pose2(2.5, 2.0, math.pi))
+    found = LatticeSearch(cmap, rod.radius, SearchOptions(window_margin=0.1)).find(
+        *ends, joined=True
+    )
+    assert found.states is None and found.expansions == search_module._LONG_SEARCH
+    assert cmap.fresh(proofs.POOLED_LABELS) is None
+    asked: list[tuple[float, bool]] = []
+    find = LatticeSearch.find
+
+    def recorded(self: LatticeSearch, *args: Any, joined: bool = False) -> Any:
+        asked.append((self.cmap.lattice.cell, joined))
+        return find(self, *args, joined=joined)
+
+    monkeypatch.setattr(LatticeSearch, "find", recorded)
+    world = walled_world((8, 8), {"a": (0.2, 1.72, 4.0, 0.86), "b": (0.2, 4.72, 4.0, 4.64)})
+    problem = MotionProblem(world, ROBOT, Pose2(2.0, 2.0, 0.0), Pose2(6.0, 2.0, 0.0))
+    result = LatticePlanner().solve(problem, Budget())
+    assert result.stats.extra["refined_cell_m"] == 0.025
+    assert asked == [(0.05, False), (0.025, True)]
+
+
 def test_a_first_try_leaves_the_finer_map_and_ompl_to_the_full_try(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:

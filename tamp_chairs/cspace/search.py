@@ -99,10 +99,13 @@ class LatticeSearch:
         start: tuple[int, int, int],
         goal: tuple[int, int, int],
         stop: Callable[[int], bool] | None = None,
+        joined: bool = False,
     ) -> _Found:
         """The cheapest lattice path from state ``start`` to state ``goal`` (both free), or
         none; ``stop(expansions)`` (asked every 1024 expansions) ends it early, as a
-        planner's budget does."""
+        planner's budget does.  ``joined``: the caller knows a path between the two on a map
+        like this one (a coarser map's, to be refined), so no labels are made to find out
+        whether they lie apart (``_LABEL_SEARCH``)."""
         lat = self.cmap.lattice
         nx, nyx, n_k = lat.nx, lat.ny * lat.nx, lat.headings
         # the field per block of cells, read through each cell's block (a smaller list)
@@ -151,7 +154,7 @@ class LatticeSearch:
             if not expansions & 1023:
                 if stop is not None and stop(expansions):
                     return _Found(None, expansions, timed_out=True)
-                if expansions == _LABEL_SEARCH and lattice_apart(self.cmap, start, goal):
+                if expansions == _LABEL_SEARCH and not joined and self._apart(start, goal):
                     break  # (what the flood would find out, or the window search at its end)
                 if expansions == _LONG_SEARCH:
                     to_goal = unpooled(self.cmap, pooled, self.options).ravel()
@@ -220,6 +223,11 @@ class LatticeSearch:
             if states is not None:
                 return states, False
         return None, False
+
+    def _apart(self, start: tuple[int, int, int], goal: tuple[int, int, int]) -> bool:
+        """Whether states ``start`` and ``goal`` surely lie in different components of the
+        lattice (labels made once per map version, for the searches after this one too)."""
+        return lattice_apart(self.cmap, start, goal)
 
     def _joined(self, start: tuple[int, int, int], goal: tuple[int, int, int]) -> bool:
         """Whether states ``start`` and ``goal`` lie in one component of the lattice (asked

@@ -244,13 +244,15 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         checks: _Checks,
         budget: Budget,
         run: PlannerRun,
+        refining: bool = False,
     ) -> list[Pose2] | _TimedOut | None:
         """The path from the problem's start to its goal through the cheapest lattice path of
         ``cmap`` between the lattice ``states`` they join, shortcut and rounded; ``None`` if
-        the map has none (``_TIMED_OUT`` if the budget ran out)."""
+        the map has none (``_TIMED_OUT`` if the budget ran out).  ``refining``: a coarser
+        map has a path between them (the search does not ask whether they lie apart)."""
         o = self.options
         search = LatticeSearch(cmap, body.radius, o.search)
-        found = search.find(*states, budget.expired)
+        found = search.find(*states, budget.expired, joined=refining)
         run.stats.iterations += found.expansions
         if found.timed_out:
             return _TIMED_OUT
@@ -357,7 +359,7 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         goal = self._join(cmap, problem, body, b)
         if start is None or goal is None or budget.expired():
             return path
-        better = self._path_on(cmap, problem, body, (start, goal), checks, budget, run)
+        better = self._path_on(cmap, problem, body, (start, goal), checks, budget, run, True)
         if not isinstance(better, list) or path_length(better) >= length:
             return path
         run.stats.extra["refined_cell_m"] = o.fine_cell

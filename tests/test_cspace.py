@@ -722,9 +722,9 @@ def test_a_refinement_makes_no_labels_to_ask_whether_its_ends_lie_apart(
     asked: list[tuple[float, bool]] = []
     find = LatticeSearch.find
 
-    def recorded(self: LatticeSearch, *args: Any, joined: bool = False) -> Any:
+    def recorded(self: LatticeSearch, start: Any, goal: Any, stop: Any, joined: bool) -> Any:
         asked.append((self.cmap.lattice.cell, joined))
-        return find(self, *args, joined=joined)
+        return find(self, start, goal, stop, joined)
 
     monkeypatch.setattr(LatticeSearch, "find", recorded)
     world = walled_world((8, 8), {"a": (0.2, 1.72, 4.0, 0.86), "b": (0.2, 4.72, 4.0, 4.64)})

@@ -127,7 +127,7 @@ def reference_length(problem: MotionProblem) -> float | None:
         window_margin=None,  # the shortest path, wherever it goes
     )
     search = LatticeSearch(cmap, body.radius, options)
-    found = search.find(ends[0], ends[1])
+    found = search.find(ends[0], ends[1], joined=True)  # (the planner's move joins them)
     if found.states is None:
         return None
     return path_length(search.poses(found.states)) + extra

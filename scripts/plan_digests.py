@@ -12,7 +12,8 @@ Each room is solved in a fresh process (OMPL seeds its RNG once per process, so 
 process would depend on their order). Each line: layout, seed, sha256 of plan.json (its first 16
 hex digits), the number of OMPL fallbacks, the chairs arranged of all, how many planner calls a
 safety cap in seconds stopped (``caps``, from the planners' warnings), the planning time [s] and
-how many ``pull``, ``side_push`` and ``park`` actions the plan has. The planners' limits are
+how many ``pull``, ``side_push`` and ``park`` actions the plan has, then the plan's robot time [s]
+and base path [m]. The planners' limits are
 counted in iterations, so a plan changes without a code change only where ``caps`` is not 0 (a
 very slow or overloaded machine).
 """
@@ -71,9 +72,10 @@ def main() -> None:
             arranged = f"{report['chairs_arranged']}/{report['chairs_total']}"
             caps = proc.stderr.count("stopped by a cap in seconds")
             plan_s = report["timings"]["plan"]
+            robot = f"robot_s={report['plan_duration_s']:.1f} path_m={report['base_path_length_m']:.1f}"
             print(
                 f"{layout} {seed} {digest} fallbacks={fallbacks} arranged={arranged} caps={caps} "
-                f"plan_s={plan_s:.1f} {moves}",
+                f"plan_s={plan_s:.1f} {moves} {robot}",
                 flush=True,
             )
 

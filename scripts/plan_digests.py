@@ -72,7 +72,8 @@ def main() -> None:
             arranged = f"{report['chairs_arranged']}/{report['chairs_total']}"
             caps = proc.stderr.count("stopped by a cap in seconds")
             plan_s = report["timings"]["plan"]
-            robot = f"robot_s={report['plan_duration_s']:.1f} path_m={report['base_path_length_m']:.1f}"
+            robot_s, path_m = report["plan_duration_s"], report["base_path_length_m"]
+            robot = f"robot_s={robot_s:.1f} path_m={path_m:.1f}"
             print(
                 f"{layout} {seed} {digest} fallbacks={fallbacks} arranged={arranged} caps={caps} "
                 f"plan_s={plan_s:.1f} {moves} {robot}",

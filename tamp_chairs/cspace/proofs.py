@@ -26,6 +26,7 @@ from tamp_chairs.geometry import Pose2
 __all__ = [
     "LATTICE_LABELS",
     "LATTICE_MOVES",
+    "POOLED_LABELS",
     "Pocket",
     "closed_off",
     "components",

@@ -119,7 +119,7 @@ class LatticeSearch:
         if labels is not None and labels[start] != labels[goal]:
             return _Found(None, 0)  # what this search would find out after a long flood
         if lattice_apart(self.cmap, start, goal, build=False):
-            return _Found(None, 0)
+            return _Found(None, 0)  # (by the block labels a search before made)
         if separating_pocket(self.cmap, start, goal) is not None:
             return _Found(None, 0)  # (a closed-off region that an earlier search found)
         eps = self.options.heuristic_weight

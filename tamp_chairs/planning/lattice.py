@@ -359,7 +359,9 @@ class LatticePlanner(BasePlanner[LatticeOptions]):
         goal = self._join(cmap, problem, body, b)
         if start is None or goal is None or budget.expired():
             return path
-        better = self._path_on(cmap, problem, body, (start, goal), checks, budget, run, True)
+        better = self._path_on(
+            cmap, problem, body, (start, goal), checks, budget, run, refining=True
+        )
         if not isinstance(better, list) or path_length(better) >= length:
             return path
         run.stats.extra["refined_cell_m"] = o.fine_cell

@@ -681,6 +681,20 @@ def test_pooled_labels_part_only_states_that_no_lattice_path_joins() -> None:
     assert joined > 50 and parted > 0
 
 
+def test_a_block_is_free_at_a_heading_where_one_of_its_cells_is() -> None:
+    """The blocks of :func:`~tamp_chairs.cspace.proofs.lattice_apart` on a lattice whose sides
+    are not multiples of the block (the last blocks hold fewer cells): each block is free at a
+    heading exactly where one of its cells is."""
+    rng = np.random.default_rng(2)
+    free = rng.random((4, 5, 7)) < 0.2
+    blocks = proofs._pooled(free)
+    side = proofs._POOL
+    assert blocks.shape == (4, -(-5 // side), -(-7 // side))
+    for k, by, bx in itertools.product(*(range(n) for n in blocks.shape)):
+        cells = free[k, by * side : (by + 1) * side, bx * side : (bx + 1) * side]
+        assert blocks[k, by, bx] == cells.any()
+
+
 def test_a_search_into_another_component_ends_at_the_labels_not_after_a_flood() -> None:
     """The rod from the north corridor to the closed corridor's west arm: no lattice path, but
     the field leads through the crossing, so the A* floods the north of the room; once it

@@ -105,7 +105,7 @@ def window_path(
         (weights.ravel(), targets.ravel(), np.arange(0, count * moves + 1, moves)),
         shape=(count, count),
     )
-    source, target = (int(ids[(s[0] * (h + 2) + s[1] + 1) * row + s[2] + 1]) for s in local)
+    source, target = (int(ids[k * plane + (iy + 1) * row + ix + 1]) for k, iy, ix in local)
     dist, pred = dijkstra(graph, directed=True, indices=source, return_predecessors=True)
     if not math.isfinite(float(dist[target])):
         return None

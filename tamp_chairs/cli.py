@@ -22,6 +22,7 @@ from types import FrameType
 
 from tamp_chairs import registry
 from tamp_chairs.errors import InputError, TampChairsError
+from tamp_chairs.memory import keep_freed_memory
 
 __all__ = ["main"]
 
@@ -426,6 +427,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "robot": _cmd_robot,
         "export": _cmd_export,
     }
+    keep_freed_memory()  # (large arrays come and go all the time: see tamp_chairs.memory)
     previous = _sigterm_as_interrupt()
     try:
         return commands[args.command](args)

@@ -33,6 +33,7 @@ from typing import Any, ClassVar
 from tamp_chairs.closing import Closing
 from tamp_chairs.errors import BackendMissing, ConfigError
 from tamp_chairs.experiments.trial import failure_record, hard_limit, run_trial
+from tamp_chairs.memory import keep_freed_memory
 
 __all__ = ["EXECUTORS", "Executor", "LocalExecutor", "RayExecutor", "make_executor"]
 
@@ -64,8 +65,10 @@ class Executor(Closing):
 
 
 def _init_worker() -> None:
-    """Keep workers' logging to errors (the parent owns the terminal and the progress bar), and
-    end the worker as soon as its parent dies (even by SIGKILL), not after its trial."""
+    """Keep workers' logging to errors (the parent owns the terminal and the progress bar), keep
+    freed memory as the command line does (:mod:`tamp_chairs.memory`), and end the worker as
+    soon as its parent dies (even by SIGKILL), not after its trial."""
+    keep_freed_memory()
     logging.basicConfig(level=logging.ERROR, format="%(levelname)s %(name)s: %(message)s")
     logging.getLogger().setLevel(logging.ERROR)
     parent = multiprocessing.parent_process()

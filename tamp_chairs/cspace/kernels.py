@@ -28,6 +28,8 @@ __all__ = ["BodyKernels", "correlate_sum", "kernels_for", "obstacle_heights", "o
 FloatArray = NDArray[np.float32]
 _CHUNK_CELLS = 24 * 256 * 256  # transform cells per FFT batch (bounds a full build's memory)
 _WORKERS = 2  # threads of one FFT
+_ONE_WORKER = 512 * 512  # a single 2-D transform of fewer cells runs in one thread (the
+# threads' hand-offs cost more than they save there: 2-4x slower for a local update's raster)
 _CACHED_FFT = 160 * 160  # FFT sizes (cells) whose kernel spectra are kept: local updates
 _MAX_GROUPS = 3  # height groups of a body (see _merged)
 _FULL_STEP = 8  # the transform sizes of a change are rounded up to this many cells
@@ -281,7 +283,8 @@ def correlate_sum(
     used = [g for g, raster in enumerate(rasters) if raster.any()]
     if not used:
         return out
-    spectra_r = {g: sfft.rfft2(rasters[g], s=shape, workers=_WORKERS) for g in used}
+    workers = 1 if shape[0] * shape[1] < _ONE_WORKER else _WORKERS
+    spectra_r = {g: sfft.rfft2(rasters[g], s=shape, workers=workers) for g in used}
     kspecs = kernels.spectra(which, shape, keep=shape[0] * shape[1] <= _CACHED_FFT)
     # a mirrored bin's term is conj(K) * S = conj(K * conj(S)): one conjugate of the sum
     conj_r = {g: np.conj(spectra_r[g]) for g in used} if kspecs.half is not None else {}

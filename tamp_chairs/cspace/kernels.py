@@ -279,10 +279,10 @@ def correlate_sum(
         out_rows, out_cols, offset = rows - 2 * r, cols - 2 * r, 2 * r
         shape = _fast_shape(rows, cols)
     n = kernels.lattice.headings
-    out = np.zeros((n, out_rows, out_cols), np.float32)
     used = [g for g, raster in enumerate(rasters) if raster.any()]
     if not used:
-        return out
+        return np.zeros((n, out_rows, out_cols), np.float32)
+    out = np.empty((n, out_rows, out_cols), np.float32)  # (every bin is written below)
     workers = 1 if shape[0] * shape[1] < _ONE_WORKER else _WORKERS
     spectra_r = {g: sfft.rfft2(rasters[g], s=shape, workers=workers) for g in used}
     kspecs = kernels.spectra(which, shape, keep=shape[0] * shape[1] <= _CACHED_FFT)

@@ -10,8 +10,8 @@ serve large allocations from its heap and to keep what is freed there, so the pa
 mapped once: the system time about halves, the peak memory is the same (the heap is only
 not shrunk after the peak), and the results do not change.
 
-The command line (:func:`tamp_chairs.cli.main`) and every experiment worker call it; a
-program that imports the library decides for itself.  Set ``TAMP_CHAIRS_MALLOC=system`` to
+The command line (:func:`tamp_chairs.cli.main`) and every worker of the local experiment
+executor call it; a program that imports the library (or a Ray worker) decides for itself.  Set ``TAMP_CHAIRS_MALLOC=system`` to
 leave malloc as it is (for example, to measure it).  Elsewhere than glibc it does nothing.
 """
 

@@ -4,15 +4,16 @@ A solve allocates and frees large numpy arrays all the time (the transforms of e
 build, the fields and labels of every search: megabytes each, thousands of them).  glibc's
 malloc hands an allocation above its mmap threshold (128 KiB to 32 MiB, adjusted as it goes)
 to the system and gives it back on free; the next one of that size is fresh memory again,
-whose pages the kernel maps and zeroes as they are first written.  In a 48-chair room that
-was about 6-7 s of system time of a 35-45 s solve.  :func:`keep_freed_memory` asks malloc to
-serve large allocations from its heap and to keep what is freed there, so the pages are
-mapped once: the system time about halves, the peak memory is the same (the heap is only
-not shrunk after the peak), and the results do not change.
+whose pages the kernel maps and zeroes as they are first written.  :func:`keep_freed_memory`
+asks malloc to serve large allocations from its heap and to keep what is freed there, so the
+pages are mapped once.  In a 48-chair room (seed 2 of the scaling experiment's) the system
+time of a solve fell from 6.5-7.4 s to 2.7-4.0 s, the peak memory stayed about the same
+(2.13 against 2.10 GB), and the plan is the same: only where memory comes from changes.
 
 The command line (:func:`tamp_chairs.cli.main`) and every worker of the local experiment
-executor call it; a program that imports the library (or a Ray worker) decides for itself.  Set ``TAMP_CHAIRS_MALLOC=system`` to
-leave malloc as it is (for example, to measure it).  Elsewhere than glibc it does nothing.
+executor (one trial per worker process) call it; a program that imports the library, or a
+Ray worker, decides for itself.  ``TAMP_CHAIRS_MALLOC=system`` leaves malloc as it is (for
+example, to measure it).  Elsewhere than glibc it does nothing.
 """
 
 from __future__ import annotations

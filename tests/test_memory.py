@@ -42,3 +42,22 @@ def test_a_freed_large_array_is_reused_without_mapping_its_pages_again() -> None
     assert on and not off
     assert fresh >= 20 * 32  # (every allocation faulted its pages in again)
     assert kept * 10 < fresh  # (the pages were mapped once, before the loop)
+
+
+# Each entry point in a fresh process: whether the policy is in force after it ran.
+_ENTRY = {
+    "the command line": "from tamp_chairs.cli import main\nmain(['plugins'])",
+    "an experiment worker": (
+        "from tamp_chairs.experiments.executors import _init_worker\n_init_worker()"
+    ),
+}
+
+
+@pytest.mark.parametrize("entry", sorted(_ENTRY))
+def test_the_command_line_and_each_experiment_worker_keep_freed_memory(entry: str) -> None:
+    code = _ENTRY[entry] + "\nimport tamp_chairs.memory as m\nprint('policy', m._applied)"
+    env = {k: v for k, v in os.environ.items() if k != "TAMP_CHAIRS_MALLOC"}
+    out = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+    ).stdout
+    assert out.splitlines()[-1] == "policy True"

@@ -6,9 +6,12 @@ malloc hands an allocation above its mmap threshold (128 KiB to 32 MiB, adjusted
 to the system and gives it back on free; the next one of that size is fresh memory again,
 whose pages the kernel maps and zeroes as they are first written.  :func:`keep_freed_memory`
 asks malloc to serve large allocations from its heap and to keep what is freed there, so the
-pages are mapped once.  In a 48-chair room (seed 2 of the scaling experiment's) the system
-time of a solve fell from 6.5-7.4 s to 2.7-4.0 s, the peak memory stayed about the same
-(2.13 against 2.10 GB), and the plan is the same: only where memory comes from changes.
+pages are mapped once.  The plan is the same: only where memory comes from changes.  On the
+project's 2-core machine, ``tamp-chairs solve domains/school.yaml`` planned in 2.10 s against
+2.47 s (the means of six runs, alternating); in a 48-chair room the system time fell from
+5.0-7.4 s to 2.7-4.0 s, but the user time rose by about as much in some runs (malloc now zeroes
+what the kernel zeroed), so the wall time did not change measurably there.  The peak memory
+stays about the same (2.13 against 2.10 GB in that room).
 
 The command line (:func:`tamp_chairs.cli.main`) and every worker of the local experiment
 executor (one trial per worker process) call it; a program that imports the library, or a

@@ -17,6 +17,10 @@ Per room (each ``domains/*.yaml``, seed 0, default solve config, no physics):
   reversals counted (two successive steps whose directions differ by more than 115 deg);
 - the maps: the longest full build (``map_build_ms``, of the largest room) and the mean local
   update after a chair moves (``map_update_ms``);
+- the work: the planners' iterations (the lattice's A* expansions, the local method's steps,
+  OMPL's iterations) and collision checks over every query (``planner_iterations``,
+  ``collision_checks``); unlike the times they are the same from run to run of the same code,
+  so two commits can be compared in any hour;
 - the machine: the time of a fixed pure-Python loop before and after the rooms
   (``machine_ms_before``, ``machine_ms_after``; see :func:`machine_ms`), so that figures taken
   on a shared machine, whose speed changes from hour to hour, can be read side by side.
@@ -66,6 +70,8 @@ class _Query:
     status: Status
     length: float
     reference: float | None
+    iterations: int
+    checks: int
 
 
 @contextmanager
@@ -89,7 +95,11 @@ def _recording(
             return result
         t1 = time.perf_counter()
         ref = reference_length(problem) if result and reference else None
-        queries.append(_Query(ms, result.status, path_length(result.path), ref))
+        stats = result.stats
+        length = path_length(result.path)
+        queries.append(
+            _Query(ms, result.status, length, ref, stats.iterations, stats.collision_checks)
+        )
         spent[0] += time.perf_counter() - t1
         if not any(w is problem.world for w in worlds):
             worlds.append(problem.world)
@@ -298,6 +308,8 @@ def run(
         "map_build_ms": _round(max(largest["build_ms"], default=None)),
         "map_update_ms": _round(statistics.mean([r["update_ms"] for r in out])),
         "plan_s_total": _round(sum(r["plan_s"] for r in out), 3),
+        "planner_iterations": sum(q.iterations for q in queries),
+        "collision_checks": sum(q.checks for q in queries),
         "machine_ms_before": _round(before, 1),
         "machine_ms_after": _round(after, 1),
     }

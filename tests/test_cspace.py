@@ -1147,6 +1147,18 @@ def test_the_planning_benchmark_reports_the_speed_of_the_machine_it_ran_on() -> 
     assert figures["machine_ms_before"] > 0 and figures["machine_ms_after"] > 0
 
 
+def test_the_planning_benchmarks_work_is_the_same_in_two_runs_of_a_room() -> None:
+    """The benchmark's work figures (the planners' iterations and collision checks over every
+    query) do not depend on the machine's speed: two runs of one room give the same."""
+    from tamp_chairs import planning_bench
+
+    room = [DOMAINS / "order_matters.yaml"]
+    one, two = (planning_bench.run(False, room, reference=False) for _ in range(2))
+    assert one["planner_iterations"] > 0 and one["collision_checks"] > 0
+    work = ("planner_iterations", "collision_checks")
+    assert [one[k] for k in work] == [two[k] for k in work]
+
+
 def test_each_unreachable_probe_of_the_benchmark_is_proven_on_a_map_just_updated(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:

@@ -687,7 +687,7 @@ def test_a_block_is_free_at_a_heading_where_one_of_its_cells_is() -> None:
     heading exactly where one of its cells is."""
     rng = np.random.default_rng(2)
     free = rng.random((4, 5, 7)) < 0.2
-    blocks = proofs._pooled(free)
+    blocks = proofs._block_free(free)
     side = proofs._POOL
     assert blocks.shape == (4, -(-5 // side), -(-7 // side))
     for k, by, bx in itertools.product(*(range(n) for n in blocks.shape)):

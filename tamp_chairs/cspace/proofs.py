@@ -136,12 +136,14 @@ def lattice_apart(cmap: CSpaceMap, a: _State, b: _State, build: bool = True) -> 
     if labels is None:
         if not build:
             return False
-        labels = cmap.derived(POOLED_LABELS, lambda: ring_labels(_pooled(cmap.free), LATTICE_MOVES))
+        labels = cmap.derived(
+            POOLED_LABELS, lambda: ring_labels(_block_free(cmap.free), LATTICE_MOVES)
+        )
     la, lb = (int(labels[s[0], s[1] // _POOL, s[2] // _POOL]) for s in (a, b))
     return la != lb
 
 
-def _pooled(free: NDArray[np.bool_]) -> NDArray[np.bool_]:
+def _block_free(free: NDArray[np.bool_]) -> NDArray[np.bool_]:
     """``free`` ``(headings, ny, nx)`` over blocks of ``_POOL`` x ``_POOL`` cells: a block is
     free at a heading where one of its cells is (the last blocks may hold fewer cells)."""
     n_k, ny, nx = free.shape

@@ -154,7 +154,11 @@ class LatticeSearch:
             if not expansions & 1023:
                 if stop is not None and stop(expansions):
                     return _Found(None, expansions, timed_out=True)
-                if expansions == _LABEL_SEARCH and not joined and self._apart(start, goal):
+                if (
+                    expansions == _LABEL_SEARCH
+                    and not joined
+                    and lattice_apart(self.cmap, start, goal)
+                ):
                     break  # (what the flood would find out, or the window search at its end)
                 if expansions == _LONG_SEARCH:
                     to_goal = unpooled(self.cmap, pooled, self.options).ravel()
@@ -163,7 +167,7 @@ class LatticeSearch:
                         return _Found(states, expansions)
                     if too_large:  # any path here is far longer than the field's: a finer
                         break  # map may have a short one, where this A* would flood for long
-                    if not self._joined(start, goal):
+                    if not lattice_joined(self.cmap, start, goal):
                         break  # the goal lies in another component of the lattice: no path
                     # one component, so a path, but none near the field's ways (the field's
                     # cells pass at some heading, the path needs turns they do not allow):
@@ -223,16 +227,6 @@ class LatticeSearch:
             if states is not None:
                 return states, False
         return None, False
-
-    def _apart(self, start: tuple[int, int, int], goal: tuple[int, int, int]) -> bool:
-        """Whether states ``start`` and ``goal`` surely lie in different components of the
-        lattice (labels made once per map version, for the searches after this one too)."""
-        return lattice_apart(self.cmap, start, goal)
-
-    def _joined(self, start: tuple[int, int, int], goal: tuple[int, int, int]) -> bool:
-        """Whether states ``start`` and ``goal`` lie in one component of the lattice (asked
-        only of a search that runs long)."""
-        return lattice_joined(self.cmap, start, goal)
 
     def poses(self, states: tuple[int, ...]) -> list[Pose2]:
         """The centre poses of ``states``."""

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 from tamp_chairs.cspace import CSpaceMap, Lattice, map_for, proofs
+from tamp_chairs.cspace.fields import ReachField
 from tamp_chairs.cspace.grid import rect_touches
 from tamp_chairs.cspace.kernels import BodyKernels, overlaps
 from tamp_chairs.cspace.proofs import LATTICE_MOVES, components, lattice_components, split
@@ -491,6 +492,67 @@ def test_the_cost_to_go_is_the_travel_distance_and_inf_where_walled_off() -> Non
     near = field[lat.cell_of(1.0, 3.0)]
     assert near == pytest.approx(1.0, rel=0.09)  # 8-connected: at most 8 % over the line
     assert math.isinf(field[lat.cell_of(5.0, 2.0)])
+
+
+def test_a_field_cut_at_a_reach_answers_as_the_whole_field() -> None:
+    """A field computed out to 0.5 m answers near its goal at once, and farther off (or where
+    no way leads) as the whole field does: it is computed whole the first time it is asked
+    beyond its reach."""
+    world = walled_world((6, 4), {"wall": (0.1, 4.0, 3.0, 2.0)})  # splits the room in two
+    cmap = map_for(world, Body.box("r", 0.3, 0.3, 1.0))
+    lat = cmap.lattice
+    goal = lat.cell_of(1.0, 2.0)
+    whole = cost_to_go(cmap, goal)
+    near, far, walled = lat.cell_of(1.2, 2.1), lat.cell_of(2.5, 0.8), lat.cell_of(5.0, 2.0)
+    field = ReachField(cmap, goal, reach=0.5)
+    assert math.isinf(field.values[far]) and field.at(*near) == whole[near]
+    assert field.reach == 0.5  # (nothing beyond the reach asked yet)
+    extra = np.full((3, 3), np.inf)
+    extra[1, 1] = 0.25
+    rows, cols = slice(far[0] - 1, far[0] + 2), slice(far[1] - 1, far[1] + 2)
+    assert field.least(rows, cols, extra) == whole[far] + 0.25
+    assert math.isinf(field.reach) and np.array_equal(field.values, whole)
+    assert math.isinf(ReachField(cmap, goal, reach=0.5).at(*walled))
+
+
+@pytest.mark.parametrize("weight, long_search", [(1.0, 10**9), (1.5, 10**9), (1.5, 2048)])
+def test_a_search_whose_field_is_cut_at_a_reach_is_the_whole_fields_search(
+    school_world: World, monkeypatch: pytest.MonkeyPatch, weight: float, long_search: int
+) -> None:
+    """A search reads its heuristic field out to a reach first (``_FIELD_REACH``) and the
+    whole field once it takes a state beyond it: the same path after the same expansions as
+    with the whole field from the start, also where it runs long (its windows).  The reach
+    here: just over the start's cost (any state the search takes farther off widens it)."""
+    from tamp_chairs.cspace import search as search_module
+    from tamp_chairs.cspace.fields import block_of, pooled_cost_to_go
+
+    monkeypatch.setattr(search_module, "_LONG_SEARCH", long_search)  # (10**9: no windows)
+    body = _carrying()
+    cmap = map_for(school_world, body)
+    lat = cmap.lattice
+    options = SearchOptions(heuristic_weight=weight)
+    free = np.argwhere(cmap.free)
+    rng = np.random.default_rng(5)
+    widened = 0
+    whole_field = search_module.LatticeSearch._whole_field
+
+    def counted(self: LatticeSearch, *args: Any) -> Any:
+        nonlocal widened
+        widened += 1
+        return whole_field(self, *args)
+
+    monkeypatch.setattr(search_module.LatticeSearch, "_whole_field", counted)
+    for _ in range(8):
+        a, b = (tuple(int(v) for v in free[i]) for i in rng.integers(0, len(free), 2))
+        start, goal = (a[0], a[1], a[2]), (b[0], b[1], b[2])
+        monkeypatch.setattr(search_module, "_FIELD_REACH", (0.0, math.inf))  # the whole field
+        expected = LatticeSearch(cmap, body.radius, options).find(start, goal)
+        field = pooled_cost_to_go(cmap, goal[1:], options).ravel()
+        at_start = field[block_of(cmap, options)[start[1] * lat.nx + start[2]]]
+        monkeypatch.setattr(search_module, "_FIELD_REACH", (0.0, at_start + 0.05))
+        found = LatticeSearch(cmap, body.radius, options).find(start, goal)
+        assert (found.states, found.expansions) == (expected.states, expected.expansions)
+    assert widened >= (4 if weight == 1.0 else 1)  # (searches that went beyond the reach)
 
 
 def _ring_world() -> World:

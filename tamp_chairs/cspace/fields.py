@@ -26,6 +26,7 @@ from tamp_chairs.ranges import Checked, at_least, nonnegative, positive, within
 
 __all__ = [
     "MOVES",
+    "ReachField",
     "SearchOptions",
     "block_of",
     "cost_to_go",
@@ -267,29 +268,79 @@ def _graph_update(
 
 
 def cost_to_go(
-    cmap: CSpaceMap, goal: tuple[int, int], options: SearchOptions | None = None
+    cmap: CSpaceMap,
+    goal: tuple[int, int],
+    options: SearchOptions | None = None,
+    reach: float = math.inf,
 ) -> NDArray[np.float64]:
     """The cost [m] from every cell to cell ``goal`` = ``(iy, ix)`` over the cells where some
     heading is free, ``(ny, nx)`` (``inf`` where none leads there).  Turns cost nothing in it;
     with ``field_pool`` 1 it is a lower bound of the lattice cost, pooled it is within a block's
-    diagonal of one (and much cheaper: the searches weigh their heuristic anyway)."""
+    diagonal of one (and much cheaper: the searches weigh their heuristic anyway).  ``reach``
+    [m]: see :func:`pooled_cost_to_go`."""
     o = options or SearchOptions()
-    return unpooled(cmap, pooled_cost_to_go(cmap, goal, o), o)
+    return unpooled(cmap, pooled_cost_to_go(cmap, goal, o, reach), o)
 
 
 def pooled_cost_to_go(
-    cmap: CSpaceMap, goal: tuple[int, int], options: SearchOptions
+    cmap: CSpaceMap, goal: tuple[int, int], options: SearchOptions, reach: float = math.inf
 ) -> NDArray[np.float64]:
     """:func:`cost_to_go` per block of ``field_pool`` x ``field_pool`` cells (the value of
-    each of its cells), ``(ceil(ny / f), ceil(nx / f))``."""
+    each of its cells), ``(ceil(ny / f), ceil(nx / f))``.  ``reach`` [m]: only the blocks
+    whose cost is at most this are given it, the others read ``inf`` (the Dijkstra stops
+    there: a query across a corner of a large room floods only that corner)."""
     o = options
     graph = cmap.derived(
         f"graph{o}", lambda: _graph(cmap, o), lambda g, windows: _graph_update(cmap, o, g, windows)
     )
     lat, f = cmap.lattice, o.field_pool
     nx = -(-lat.nx // f)
-    dist = dijkstra(graph, directed=True, indices=(goal[0] // f) * nx + goal[1] // f)
+    dist = dijkstra(graph, directed=True, indices=(goal[0] // f) * nx + goal[1] // f, limit=reach)
     return np.asarray(dist, np.float64).reshape(-1, nx)
+
+
+class ReachField:
+    """The cost-to-go field [m] to cell ``goal`` (:func:`cost_to_go`, ``(ny, nx)``), computed
+    out to the cost ``reach`` [m] first and over the whole map the first time a value beyond
+    that is asked: every answer is the whole field's.  For fields read near their goal (a
+    candidate's travel from the robot), in a room many times their reach.
+
+    Ask while the map's obstacles stand as they stood when it was made (the whole field is
+    computed on the map as it is then)."""
+
+    def __init__(
+        self,
+        cmap: CSpaceMap,
+        goal: tuple[int, int],
+        options: SearchOptions | None = None,
+        reach: float = math.inf,
+    ) -> None:
+        self._cmap, self._goal, self._options = cmap, goal, options
+        self.reach = reach
+        self.values = cost_to_go(cmap, goal, options, reach)
+
+    def _widen(self) -> None:
+        """The whole field, from now on."""
+        if self.reach < math.inf:
+            self.values = cost_to_go(self._cmap, self._goal, self._options)
+            self.reach = math.inf
+
+    def at(self, iy: int, ix: int) -> float:
+        """The cost [m] from cell ``(iy, ix)`` (``inf``: no way leads from it)."""
+        value = float(self.values[iy, ix])
+        if value == math.inf and self.reach < math.inf:
+            self._widen()
+            value = float(self.values[iy, ix])
+        return value
+
+    def least(self, rows: slice, cols: slice, extra: NDArray[np.float64]) -> float:
+        """The least over the cells ``rows`` x ``cols`` of the cost [m] plus ``extra`` (>= 0,
+        that block's shape; ``inf`` leaves a cell out)."""
+        best = float((self.values[rows, cols] + extra).min())
+        if best > self.reach:  # (a cell beyond the reach may cost less)
+            self._widen()
+            best = float((self.values[rows, cols] + extra).min())
+        return best
 
 
 def unpooled(

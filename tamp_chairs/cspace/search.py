@@ -52,6 +52,13 @@ __all__ = [
     "free_cell_near",
 ]
 
+#: A search's heuristic field is computed out to this cost [m] first, ``(a, b)``: ``a`` times
+#: the straight line between the start and the goal plus ``b`` (the whole field where the
+#: start lies beyond it, or once the search takes a state beyond it).  The states a search
+#: takes seldom lie farther: 16 of 208 searches of the 5 cm map went beyond (2, 2) in a
+#: 48-chair room (and 2 of its 82 searches at 2.5 cm), where the whole field cost 4 ms a search
+#: against 1 ms to the reach.
+_FIELD_REACH = (2.0, 2.0)
 #: After this many expansions (a multiple of 1024) a search searches the region round its start
 #: and goal in compiled code, and then checks once that the goal can be reached on the lattice
 #: at all, instead of exhausting the start's component to find out; where it can, every cell
@@ -109,12 +116,18 @@ class LatticeSearch:
         lat = self.cmap.lattice
         nx, nyx, n_k = lat.nx, lat.ny * lat.nx, lat.headings
         # the field per block of cells, read through each cell's block (a smaller list)
-        pooled = pooled_cost_to_go(self.cmap, goal[1:], self.options)
+        # the field out to a reach (a query across a corner of a large room floods only that
+        # corner), the whole field once the search needs more (see _FIELD_REACH)
+        reach = _FIELD_REACH[0] * lat.cell * math.hypot(*np.subtract(start[1:], goal[1:]))
+        reach += _FIELD_REACH[1]
+        pooled = pooled_cost_to_go(self.cmap, goal[1:], self.options, reach)
         block = block_of(self.cmap, self.options)
         s0 = (start[0] * lat.ny + start[1]) * nx + start[2]
         goal_s = (goal[0] * lat.ny + goal[1]) * nx + goal[2]
-        if not math.isfinite(pooled.flat[block[s0 % nyx]]):
-            return _Found(None, 0)
+        if not math.isfinite(pooled.flat[block[s0 % nyx]]):  # (beyond the reach, or no way)
+            pooled, reach = pooled_cost_to_go(self.cmap, goal[1:], self.options), math.inf
+            if not math.isfinite(pooled.flat[block[s0 % nyx]]):
+                return _Found(None, 0)
         labels = self.cmap.fresh(LATTICE_LABELS)  # (when a search before made them)
         if labels is not None and labels[start] != labels[goal]:
             return _Found(None, 0)  # what this search would find out after a long flood
@@ -123,7 +136,12 @@ class LatticeSearch:
         if separating_pocket(self.cmap, start, goal) is not None:
             return _Found(None, 0)  # (a closed-off region that an earlier search found)
         eps = self.options.heuristic_weight
-        hb = (pooled.ravel() * eps).tolist()
+        # a block beyond the reach reads the reach (less than its cost): the search is the
+        # whole field's until it first takes a state there (all it took before cost less
+        # than that state, then as now); there the whole field is computed and the queue
+        # is keyed by it (its pushes are the same whatever the field: the same search)
+        beyond = eps * reach if reach < math.inf else -1.0
+        hb = (np.minimum(pooled.ravel(), reach) * eps).tolist()
         free, pen, turn = self._free, self._pen, self._turn
         # every path turns at least the bins between its heading and the goal's: that adds to
         # the cost-to-go of the cell (translation and turns are separate moves)
@@ -145,6 +163,11 @@ class LatticeSearch:
             _f, neg_g, s = pop(heap)
             if s in closed:
                 continue
+            if hb[block[s % nyx]] == beyond:  # (never, with the whole field: beyond is -1)
+                heap.append((_f, neg_g, s))  # (back in the queue, to be keyed anew)
+                pooled, hb = self._whole_field(goal, heap, block, turns)
+                beyond = -1.0
+                continue
             if s == goal_s:
                 return _Found(_unwind(parent, s), expansions)
             closed.add(s)
@@ -161,6 +184,9 @@ class LatticeSearch:
                 ):
                     break  # (what the flood would find out, or the window search at its end)
                 if expansions == _LONG_SEARCH:
+                    if beyond >= 0:  # (the windows need the whole field)
+                        pooled, hb = self._whole_field(goal, heap, block, turns)
+                        beyond = -1.0
                     to_goal = unpooled(self.cmap, pooled, self.options).ravel()
                     states, too_large = self._window(start, goal, to_goal)
                     if states is not None:
@@ -198,6 +224,24 @@ class LatticeSearch:
                     parent[t] = s
                     push(heap, (ng + hc + turns[t // nyx], -ng, t))
         return _Found(None, expansions)
+
+    def _whole_field(
+        self,
+        goal: tuple[int, int, int],
+        heap: list[tuple[float, float, int]],
+        block: list[int],
+        turns: list[float],
+    ) -> tuple[NDArray[np.float64], list[float]]:
+        """The whole pooled field to the goal and its weighted values per block (what the
+        search reads), with ``heap`` keyed anew by them in place: an entry ``(f, -g, state)``
+        gets the key its push would have had with them (the same sums, in the same order)."""
+        pooled = pooled_cost_to_go(self.cmap, goal[1:], self.options)
+        hb: list[float] = (pooled.ravel() * self.options.heuristic_weight).tolist()
+        lat = self.cmap.lattice
+        nyx = lat.ny * lat.nx
+        heap[:] = [(-ng + hb[block[t % nyx]] + turns[t // nyx], ng, t) for _f, ng, t in heap]
+        heapq.heapify(heap)
+        return pooled, hb
 
     def _window(
         self,

@@ -7,11 +7,11 @@ import math
 from collections.abc import Callable
 
 import numpy as np
-from numpy.typing import NDArray
 
 from tamp_chairs.cspace import CSpaceMap, map_for
+from tamp_chairs.cspace.fields import ReachField
 from tamp_chairs.cspace.proofs import enclosing, separation
-from tamp_chairs.cspace.search import cost_to_go, free_cell_near
+from tamp_chairs.cspace.search import free_cell_near
 from tamp_chairs.geometry import Body, CollisionWorld, Pose2
 from tamp_chairs.motion.bodies import BodyFactory
 from tamp_chairs.motion.kinematics import GraspKinematics
@@ -42,6 +42,10 @@ __all__ = ["PostureService"]
 #: A stow candidate's motions (:meth:`PostureService._stow_motions`): the candidate, the
 #: carried body, the body of the straight push, the push's base poses and the final base pose.
 _StowMotion = tuple[Candidate, Body, Body, list[Pose2], Pose2]
+#: The robot's travel field to the candidates near a pose is computed out to ``a`` times the
+#: straight line to it plus ``b`` [m] first, ``(a, b)`` (the whole field when a candidate
+#: lies beyond that: see :class:`~tamp_chairs.cspace.fields.ReachField`).
+_TRAVEL_REACH = (2.0, 3.0)
 
 
 class PostureService(MotionService):
@@ -81,19 +85,21 @@ class PostureService(MotionService):
         self._chair_at: dict[tuple[float, float, float], CollisionWorld] = {}
         self._reach: dict[GraspMode, float] | None = None
 
-    def _field(self, start: Pose2) -> tuple[CSpaceMap, NDArray[np.float64] | None]:
+    def _field(self, start: Pose2, toward: Pose2) -> tuple[CSpaceMap, ReachField | None]:
         """The robot's map and its cost-to-go field [m] from the free cell nearest base pose
         ``start`` (``None``: no free cell near it), kept with the map's arrangement of the
         obstacles (:meth:`CSpaceMap.derived`: also for a chair lifted for an alternative and
-        set back where it stood)."""
+        set back where it stood); first computed out to ``_TRAVEL_REACH`` of the way to
+        ``toward`` (where the candidates lie), the whole field where one lies beyond it."""
         cmap = map_for(self._room.world, self._bodies.robot)
         cell = free_cell_near(cmap, start)
         if cell is None:
             return cmap, None
-        fields: dict[tuple[int, int], NDArray[np.float64]] = cmap.derived("travel fields", dict)
+        fields: dict[tuple[int, int], ReachField] = cmap.derived("travel fields", dict)
         field = fields.get(cell)
         if field is None:
-            field = fields[cell] = cost_to_go(cmap, cell)
+            reach = _TRAVEL_REACH[0] * start.distance(toward) + _TRAVEL_REACH[1]
+            field = fields[cell] = ReachField(cmap, cell, reach=reach)
         return cmap, field
 
     def reaches(self, start: Pose2, pose: Pose2) -> bool:
@@ -104,19 +110,19 @@ class PostureService(MotionService):
         if not self._options.map_ranking or self._out_of_time():
             return False
         with self._timings.timed("posture"):
-            cmap, field = self._field(start)
+            cmap, field = self._field(start, pose)
             return field is not None and _field_near(cmap, field, pose) is not None
 
-    def _travel(self, start: Pose2) -> Travel | None:
-        """The robot's travel from base pose ``start`` to a candidate, by the cost-to-go field
-        of the robot's map (``None`` without ``map_ranking``).
+    def _travel(self, start: Pose2, toward: Pose2) -> Travel | None:
+        """The robot's travel from base pose ``start`` to a candidate near ``toward``, by the
+        cost-to-go field of the robot's map (``None`` without ``map_ranking``).
 
         The robot alone, also for a stow candidate that the robot reaches carrying a chair:
         the robot is part of every body it moves, so where it cannot go, no body with it can
         (the proof holds), and its map is kept up to date anyway."""
         if not self._options.map_ranking or self._out_of_time():
             return None
-        cmap, field = self._field(start)
+        cmap, field = self._field(start, toward)
 
         def travel(c: Candidate) -> float | tuple[str, ...]:
             near = None if field is None else _field_near(cmap, field, c.pose)
@@ -135,7 +141,7 @@ class PostureService(MotionService):
         with self._timings.timed("posture"):
             bodies = dict.fromkeys(GraspMode, self._bodies.robot)
             offsets = self._grasps.offsets
-            travel = self._travel(robot_pose)
+            travel = self._travel(robot_pose, self._room.pose(chair))
             sel = Selection((), ())
             for extra in (False, True) if self._options.extra_stances else (False,):
                 cands = grasp_candidates(self._room.pose(chair), offsets, extra=extra)
@@ -161,7 +167,7 @@ class PostureService(MotionService):
         with self._timings.timed("posture"):
             cands = reposition_candidates(self._room.pose(chair), self.stances)
             bodies = dict.fromkeys(GraspMode, self._bodies.robot)
-            travel = self._travel(robot_pose)
+            travel = self._travel(robot_pose, self._room.pose(chair))
             world = self._room.world
             return select_candidates(
                 cands, world, bodies, self._scorer, robot_pose.position, [chair], travel
@@ -184,7 +190,7 @@ class PostureService(MotionService):
             grasps = {m: self._grasps.grasp(m) for m in GraspMode}
             bodies = {m: self._bodies.carried(g) for m, g in grasps.items()}
             world = self._room.world
-            travel = self._travel(robot_pose)
+            travel = self._travel(robot_pose, slot)
             selection = select_candidates(
                 cands, world, bodies, self._scorer, robot_pose.position, (), travel
             )
@@ -330,7 +336,7 @@ class PostureService(MotionService):
 
 
 def _field_near(
-    cmap: CSpaceMap, field: NDArray[np.float64], pose: Pose2, reach_m: float = 0.3
+    cmap: CSpaceMap, field: ReachField, pose: Pose2, reach_m: float = 0.3
 ) -> float | None:
     """The cost-to-go [m] at ``pose``: the least over the cells within ``reach_m`` [m] of the
     field plus the way from the cell to ``pose`` (a stance close to an obstacle lies off the
@@ -345,8 +351,7 @@ def _field_near(
     ys = lat.y0 + (np.arange(y0, y1) + 0.5) * lat.cell
     xs = lat.x0 + (np.arange(x0, x1) + 0.5) * lat.cell
     way = np.hypot(xs[None, :] - pose.x, ys[:, None] - pose.y)
-    total = np.where(way <= reach_m, field[y0:y1, x0:x1] + way, np.inf)
-    best = float(total.min())
+    best = field.least(slice(y0, y1), slice(x0, x1), np.where(way <= reach_m, way, np.inf))
     return best if math.isfinite(best) else None
 
 

@@ -504,15 +504,19 @@ def test_a_field_cut_at_a_reach_answers_as_the_whole_field() -> None:
     goal = lat.cell_of(1.0, 2.0)
     whole = cost_to_go(cmap, goal)
     near, far, walled = lat.cell_of(1.2, 2.1), lat.cell_of(2.5, 0.8), lat.cell_of(5.0, 2.0)
-    field = ReachField(cmap, goal, reach=0.5)
-    assert math.isinf(field.values[far]) and field.at(*near) == whole[near]
-    assert field.reach == 0.5  # (nothing beyond the reach asked yet)
     extra = np.full((3, 3), np.inf)
-    extra[1, 1] = 0.25
-    rows, cols = slice(far[0] - 1, far[0] + 2), slice(far[1] - 1, far[1] + 2)
-    assert field.least(rows, cols, extra) == whole[far] + 0.25
+    extra[1, 1] = 0.25  # (the middle cell alone, 0.25 m more)
+
+    def block(cell: tuple[int, int]) -> tuple[slice, slice]:
+        return slice(cell[0] - 1, cell[0] + 2), slice(cell[1] - 1, cell[1] + 2)
+
+    field = ReachField(cmap, goal, reach=0.5)
+    assert math.isinf(field.values[far])
+    assert field.least(*block(near), np.zeros((3, 3))) == whole[block(near)].min()
+    assert field.reach == 0.5  # (nothing beyond the reach asked yet)
+    assert field.least(*block(far), extra) == whole[far] + 0.25
     assert math.isinf(field.reach) and np.array_equal(field.values, whole)
-    assert math.isinf(ReachField(cmap, goal, reach=0.5).at(*walled))
+    assert math.isinf(ReachField(cmap, goal, reach=0.5).least(*block(walled), extra))
 
 
 @pytest.mark.parametrize("weight, long_search", [(1.0, 10**9), (1.5, 10**9), (1.5, 2048)])

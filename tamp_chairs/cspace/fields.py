@@ -325,14 +325,6 @@ class ReachField:
             self.values = cost_to_go(self._cmap, self._goal, self._options)
             self.reach = math.inf
 
-    def at(self, iy: int, ix: int) -> float:
-        """The cost [m] from cell ``(iy, ix)`` (``inf``: no way leads from it)."""
-        value = float(self.values[iy, ix])
-        if value == math.inf and self.reach < math.inf:
-            self._widen()
-            value = float(self.values[iy, ix])
-        return value
-
     def least(self, rows: slice, cols: slice, extra: NDArray[np.float64]) -> float:
         """The least over the cells ``rows`` x ``cols`` of the cost [m] plus ``extra`` (>= 0,
         that block's shape; ``inf`` leaves a cell out)."""

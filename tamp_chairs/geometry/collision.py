@@ -117,9 +117,11 @@ class CollisionWorld:
         self._manager = coal.DynamicAABBTreeCollisionManager()
         self._objects: dict[str, list[coal.CollisionObject]] = {}
         # every obstacle box's name, object and bounds (rows of ``lo``, ``hi``), for
-        # :meth:`collisions`; made again after a change of the obstacles
+        # :meth:`collisions`; made again after a change of the obstacles, from the bounds of
+        # each obstacle's boxes (``_bounds``, made when it is added)
         self._boxes: tuple[list[str], list[coal.CollisionObject], np.ndarray, np.ndarray] | None
         self._boxes = None
+        self._bounds: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         self._bodies: dict[str, tuple[Body, Pose2]] = {}
         self._queries: dict[int, _Query] = {}
         self._callback = coal.CollisionCallBackDefault()
@@ -136,6 +138,10 @@ class CollisionWorld:
             self._manager.registerObject(obj)
         self._manager.setup()
         self._objects[name] = objs
+        self._bounds[name] = (
+            np.array([o.getAABB().min_ for o in objs]).reshape(-1, 3),
+            np.array([o.getAABB().max_ for o in objs]).reshape(-1, 3),
+        )
         self._boxes = None
         self._bodies[name] = (body, pose)
 
@@ -143,6 +149,7 @@ class CollisionWorld:
         """Remove obstacle ``name`` (no error if absent)."""
         for obj in self._objects.pop(name, []):
             self._manager.unregisterObject(obj)
+        self._bounds.pop(name, None)
         self._boxes = None
         self._bodies.pop(name, None)
         self._manager.update()
@@ -195,10 +202,12 @@ class CollisionWorld:
         """Every obstacle box: its obstacle's name, its object, and its bounds' lower and upper
         corners ``(n, 3)`` [m]."""
         if self._boxes is None:
-            pairs = [(n, o) for n, objs in self._objects.items() for o in objs]
-            lo = np.array([o.getAABB().min_ for _, o in pairs]).reshape(-1, 3)
-            hi = np.array([o.getAABB().max_ for _, o in pairs]).reshape(-1, 3)
-            self._boxes = ([n for n, _ in pairs], [o for _, o in pairs], lo, hi)
+            names = [n for n, objs in self._objects.items() for _ in objs]
+            others = [o for objs in self._objects.values() for o in objs]
+            bounds = [self._bounds[n] for n in self._objects]
+            lo = np.concatenate([b[0] for b in bounds]) if bounds else np.empty((0, 3))
+            hi = np.concatenate([b[1] for b in bounds]) if bounds else np.empty((0, 3))
+            self._boxes = (names, others, lo, hi)
         return self._boxes
 
     def clearance(self, body: Body, pose: Pose2) -> float:

@@ -118,8 +118,8 @@ class LatticeSearch:
         # the field per block of cells, read through each cell's block (a smaller list)
         # the field out to a reach (a query across a corner of a large room floods only that
         # corner), the whole field once the search needs more (see _FIELD_REACH)
-        reach = _FIELD_REACH[0] * lat.cell * math.hypot(*np.subtract(start[1:], goal[1:]))
-        reach += _FIELD_REACH[1]
+        straight = lat.cell * math.hypot(start[1] - goal[1], start[2] - goal[2])
+        reach = _FIELD_REACH[0] * straight + _FIELD_REACH[1]
         pooled = pooled_cost_to_go(self.cmap, goal[1:], self.options, reach)
         block = block_of(self.cmap, self.options)
         s0 = (start[0] * lat.ny + start[1]) * nx + start[2]

@@ -306,7 +306,7 @@ class ReachField:
     candidate's travel from the robot), in a room many times their reach.
 
     Ask while the map's obstacles stand as they stood when it was made (the whole field is
-    computed on the map as it is then)."""
+    computed on the map as it is then; a widening after they moved is a caller's error)."""
 
     def __init__(
         self,
@@ -318,12 +318,14 @@ class ReachField:
         self._cmap, self._goal, self._options = cmap, goal, options
         self.reach = reach
         self.values = cost_to_go(cmap, goal, options, reach)
+        self._arranged = cmap._arrangement()  # (the obstacles the values are of)
 
     def _widen(self) -> None:
         """The whole field, from now on."""
         if self.reach < math.inf:
             self.values = cost_to_go(self._cmap, self._goal, self._options)
             self.reach = math.inf
+            assert self._cmap._arrangement() == self._arranged, "widened after the map changed"
 
     def least(self, rows: slice, cols: slice, extra: NDArray[np.float64]) -> float:
         """The least over the cells ``rows`` x ``cols`` of the cost [m] plus ``extra`` (>= 0,
